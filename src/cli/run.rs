@@ -1,0 +1,93 @@
+//! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
+
+use crate::engine::EngineKind;
+use crate::output::{summary, write_atomic};
+use crate::protocol::{self, Progress};
+use crate::scenario::Scenario;
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// Scenario JSON (keys it omits keep the paper's defaults); none: the embedded paper system.
+    pub config: Option<PathBuf>,
+    /// Override a key by its dotted path, e.g. --set belt.velocity=6 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// The DEM engine.
+    #[arg(long, value_enum, default_value = "reference")]
+    pub engine: EngineKind,
+    /// Write summary.json, crossings.csv and flow.csv into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A progress bar on stderr (hidden when stderr is not a terminal).
+pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
+    let bar = ProgressBar::new(
+        scenario
+            .run
+            .max_exits
+            .map(u64::from)
+            .unwrap_or(scenario.disks.count as u64),
+    );
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} exits  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+pub fn report(bar: &ProgressBar, p: Progress) {
+    if p.settling {
+        bar.set_message(format!(
+            "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
+            p.time, p.particle_steps_per_second
+        ));
+    } else {
+        bar.set_position(p.exits as u64);
+        bar.set_message(format!(
+            "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
+            p.time, p.pile, p.particle_steps_per_second
+        ));
+    }
+}
+
+pub fn execute(args: RunArgs) -> anyhow::Result<()> {
+    let scenario = Scenario::load(args.config.as_deref(), &args.sets)?;
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
+    }
+    let bar = progress_bar(&scenario);
+    let record = protocol::run(&scenario, args.engine, &mut |p| report(&bar, p));
+    bar.finish_and_clear();
+    let record = record?;
+    let summary = summary::Summary::new(&scenario, &record);
+    if let Some(dir) = &args.out {
+        write_atomic(
+            &dir.join("crossings.csv"),
+            summary::crossings_csv(&record.crossings).as_bytes(),
+        )?;
+        write_atomic(
+            &dir.join("flow.csv"),
+            summary::flow_csv(&record.crossings).as_bytes(),
+        )?;
+        write_atomic(
+            &dir.join("summary.json"),
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        print!("{}", summary.to_text());
+    }
+    Ok(())
+}

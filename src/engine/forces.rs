@@ -1,0 +1,140 @@
+//! The shared force pass: given the candidate pairs an engine found, applies the contact law to
+//! each and the belt law to every disk, accumulating forces and torques into [`Bodies`].
+//!
+//! A candidate pair carries its shear history; the history is reset to zero whenever the pair is
+//! found apart, so a contact that ends forgets it and a new one starts from zero.
+
+use super::{Bodies, SimError};
+use crate::geometry::Wall;
+use crate::physics::{contact, units, BeltLaw, ContactLaw, Vec2};
+
+/// A candidate disk–disk contact (indices into [`Bodies`]) with its shear displacement [d].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskPair {
+    pub i: u32,
+    pub j: u32,
+    pub zeta: f64,
+}
+
+/// A candidate disk–wall contact with its shear displacement [d].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallPair {
+    pub i: u32,
+    pub wall: u32,
+    pub zeta: f64,
+}
+
+/// The largest overlap seen in a force pass, and where.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OverlapWatch {
+    pub max: f64,
+    pub i: u32,
+    /// The partner: a disk index, or a wall index when `with_wall`.
+    pub partner: u32,
+    pub with_wall: bool,
+    /// Contacts with positive overlap.
+    pub contacts: usize,
+}
+
+impl OverlapWatch {
+    #[inline(always)]
+    fn see(&mut self, overlap: f64, i: u32, partner: u32, with_wall: bool) {
+        self.contacts += 1;
+        if overlap > self.max {
+            *self = OverlapWatch {
+                max: overlap,
+                i,
+                partner,
+                with_wall,
+                contacts: self.contacts,
+            };
+        }
+    }
+
+    /// An error if the largest overlap exceeds `bound`.
+    pub fn check(&self, bound: f64, bodies: &Bodies, step: u64, time: f64) -> Result<(), SimError> {
+        if self.max > bound {
+            let partner = if self.with_wall {
+                format!("wall {}", self.partner)
+            } else {
+                format!("disk {}", bodies.id[self.partner as usize])
+            };
+            return Err(SimError::Overlap {
+                step,
+                time,
+                id: bodies.id[self.i as usize],
+                partner,
+                overlap: self.max,
+                bound,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Sets every force and torque to zero.
+pub fn clear(b: &mut Bodies) {
+    b.force.iter_mut().for_each(|f| *f = Vec2::zeros());
+    b.torque.iter_mut().for_each(|t| *t = 0.0);
+}
+
+/// Adds the contact forces of the disk–disk candidates.
+pub fn disk_disk(
+    law: &ContactLaw,
+    dt: f64,
+    b: &mut Bodies,
+    pairs: &mut [DiskPair],
+    watch: &mut OverlapWatch,
+) {
+    let r = units::RADIUS;
+    for p in pairs.iter_mut() {
+        let (i, j) = (p.i as usize, p.j as usize);
+        match contact::disk_disk(
+            b.pos[i], b.pos[j], b.vel[i], b.vel[j], b.omega[i], b.omega[j], r, r,
+        ) {
+            None => p.zeta = 0.0,
+            Some(k) => {
+                watch.see(k.overlap, p.i, p.j, false);
+                let f = law.force(&k, &mut p.zeta, dt);
+                let fi = f.on_i(&k);
+                let t = f.torque(r);
+                b.force[i] += fi;
+                b.force[j] -= fi;
+                b.torque[i] += t;
+                b.torque[j] += t;
+            }
+        }
+    }
+}
+
+/// Adds the contact forces of the disk–wall candidates.
+pub fn disk_wall(
+    law: &ContactLaw,
+    dt: f64,
+    b: &mut Bodies,
+    walls: &[Wall],
+    pairs: &mut [WallPair],
+    watch: &mut OverlapWatch,
+) {
+    let r = units::RADIUS;
+    for p in pairs.iter_mut() {
+        let i = p.i as usize;
+        let closest = walls[p.wall as usize].closest_point(b.pos[i]);
+        match contact::disk_wall(b.pos[i], b.vel[i], b.omega[i], r, closest) {
+            None => p.zeta = 0.0,
+            Some(k) => {
+                watch.see(k.overlap, p.i, p.wall, true);
+                let f = law.force(&k, &mut p.zeta, dt);
+                b.force[i] += f.on_i(&k);
+                b.torque[i] += f.torque(r);
+            }
+        }
+    }
+}
+
+/// Adds the belt force to every disk.
+pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
+    for ((f, v), zeta) in b.force.iter_mut().zip(&b.vel).zip(b.belt_zeta.iter_mut()) {
+        *f += law.force(*v - belt_velocity, zeta, dt);
+    }
+}

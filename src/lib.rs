@@ -1,0 +1,13 @@
+//! beltsim-rapier: disks dragged by a conveyor belt through an aperture in a barrier.
+//!
+//! Reduced units throughout: disk diameter d, disk mass m, gravity g (see [`physics::units`]).
+
+pub mod cli;
+pub mod engine;
+pub mod geometry;
+pub mod output;
+pub mod physics;
+pub mod placement;
+pub mod protocol;
+pub mod scenario;
+pub mod sensor;

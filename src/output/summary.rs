@@ -1,0 +1,163 @@
+//! The summary of one run (what `--json` prints and `summary.json` holds) and its CSV records.
+
+use crate::protocol::{RunRecord, StopReason};
+use crate::scenario::Scenario;
+use crate::sensor::Crossing;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// The units of every quantity in the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct Units {
+    pub length: &'static str,
+    pub time: &'static str,
+    pub velocity: &'static str,
+    pub flow_rate: &'static str,
+}
+
+const UNITS: Units = Units {
+    length: "d",
+    time: "sqrt(d/g)",
+    velocity: "sqrt(d g)",
+    flow_rate: "disks per sqrt(d/g)",
+};
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub engine: &'static str,
+    pub flow_rate: f64,
+    pub flow_rate_err: f64,
+    pub p_belt_velocity: f64,
+    pub p_slower: f64,
+    pub p_at: f64,
+    pub p_faster: f64,
+    /// All crossings recorded.
+    pub exits: usize,
+    /// Crossings inside the steady window.
+    pub window_exits: usize,
+    pub steady_window: [f64; 2],
+    pub pile_window: [u32; 2],
+    pub stop: StopReason,
+    pub settle_time: f64,
+    pub discharge_time: f64,
+    pub steps: u64,
+    pub wall_seconds: f64,
+    pub particle_steps_per_second: f64,
+    pub disks: u32,
+    pub belt_velocity: f64,
+    pub belt_friction: f64,
+    pub aperture: f64,
+    pub seed: u64,
+    pub units: Units,
+    pub scenario: Scenario,
+}
+
+impl Summary {
+    pub fn new(s: &Scenario, r: &RunRecord) -> Self {
+        let m = &r.measurement;
+        Summary {
+            engine: r.engine.name(),
+            flow_rate: m.flow_rate,
+            flow_rate_err: m.flow_rate_err,
+            p_belt_velocity: m.p_belt_velocity,
+            p_slower: m.p_slower,
+            p_at: m.p_at,
+            p_faster: m.p_faster,
+            exits: r.crossings.len(),
+            window_exits: m.window_exits,
+            steady_window: m.steady_window,
+            pile_window: m.pile_window,
+            stop: r.stop,
+            settle_time: r.settle_time,
+            discharge_time: r.discharge_time,
+            steps: r.steps,
+            wall_seconds: r.wall_seconds,
+            particle_steps_per_second: r.particle_steps as f64 / r.wall_seconds.max(1e-9),
+            disks: s.disks.count,
+            belt_velocity: s.belt.velocity,
+            belt_friction: s.belt.friction,
+            aperture: s.barrier.aperture,
+            seed: s.seed,
+            units: UNITS,
+            scenario: s.clone(),
+        }
+    }
+
+    /// A readable summary, every number with its unit.
+    pub fn to_text(&self) -> String {
+        let mut o = String::new();
+        let _ = writeln!(o, "engine            {}", self.engine);
+        let _ = writeln!(
+            o,
+            "system            N = {} disks, A = {} d, mu = {}, v = {} sqrt(d g), seed {}",
+            self.disks, self.aperture, self.belt_friction, self.belt_velocity, self.seed
+        );
+        let _ = writeln!(
+            o,
+            "flow rate Q       {:.4} ± {:.4} disks per sqrt(d/g)",
+            self.flow_rate, self.flow_rate_err
+        );
+        let _ = writeln!(
+            o,
+            "P (reached v)     {:.3}   (slower {:.3}, at {:.3}, faster {:.3})",
+            self.p_belt_velocity, self.p_slower, self.p_at, self.p_faster
+        );
+        let _ = writeln!(
+            o,
+            "steady window     t = {:.2} .. {:.2} sqrt(d/g), {} crossings, pile {} -> {} disks",
+            self.steady_window[0],
+            self.steady_window[1],
+            self.window_exits,
+            self.pile_window[0],
+            self.pile_window[1]
+        );
+        let _ = writeln!(
+            o,
+            "exits             {} (stopped: {:?})",
+            self.exits, self.stop
+        );
+        let _ = writeln!(
+            o,
+            "settling          {:.2} sqrt(d/g); discharge {:.2} sqrt(d/g)",
+            self.settle_time, self.discharge_time
+        );
+        let _ = writeln!(
+            o,
+            "cost              {} steps in {:.2} s wall, {:.3e} particle-steps/s",
+            self.steps, self.wall_seconds, self.particle_steps_per_second
+        );
+        o
+    }
+}
+
+/// `crossings.csv`: one row per crossing.
+pub fn crossings_csv(crossings: &[Crossing]) -> String {
+    let mut o = String::from("t,id,x,vx,vy,at_belt_velocity,class,pile\n");
+    for c in crossings {
+        let _ = writeln!(
+            o,
+            "{},{},{},{},{},{},{},{}",
+            c.t,
+            c.id,
+            c.x,
+            c.vx,
+            c.vy,
+            c.class.reached_belt_velocity() as u8,
+            serde_json::to_value(c.class)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            c.pile
+        );
+    }
+    o
+}
+
+/// `flow.csv`: cumulative exits against time.
+pub fn flow_csv(crossings: &[Crossing]) -> String {
+    let mut o = String::from("t,exits\n");
+    for (k, c) in crossings.iter().enumerate() {
+        let _ = writeln!(o, "{},{}", c.t, k + 1);
+    }
+    o
+}

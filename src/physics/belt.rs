@@ -1,0 +1,66 @@
+//! The belt friction (paper Section 3): every disk is always on the belt with normal load m g;
+//! the belt acts through a 2-D shear spring–dashpot with per-disk history, capped at mu m g.
+//! This is a per-step force (a LAMMPS "fix"), not a contact: it is applied to every disk.
+
+use super::{units, Vec2};
+
+/// The belt law's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeltLaw {
+    /// Shear stiffness k_s of the disk–belt contact [m g / d].
+    pub kt: f64,
+    /// Shear damping gamma_s of the disk–belt contact [m sqrt(g/d)].
+    pub gamma_t: f64,
+    /// Belt–disk dynamic friction coefficient mu.
+    pub friction: f64,
+}
+
+impl BeltLaw {
+    /// The largest belt force on a disk, mu m g [m g].
+    #[inline(always)]
+    pub fn cap(&self) -> f64 {
+        self.friction * units::MASS * units::GRAVITY
+    }
+
+    /// Advances the disk's belt shear displacement `zeta` by `u dt` (u = disk velocity minus
+    /// belt velocity) and returns the belt force. Over the cap the force is mu m g along the
+    /// spring–dashpot force and zeta is rescaled to match it: without that, a long slide would
+    /// wind zeta up and throw the disk past the belt speed.
+    #[inline(always)]
+    pub fn force(&self, u: Vec2, zeta: &mut Vec2, dt: f64) -> Vec2 {
+        *zeta += u * dt;
+        let f = -*zeta * self.kt - u * self.gamma_t;
+        let cap = self.cap();
+        let f2 = f.norm_squared();
+        if f2 > cap * cap {
+            let capped = f * (cap / f2.sqrt());
+            *zeta = -(capped + u * self.gamma_t) / self.kt;
+            capped
+        } else {
+            f
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sliding_disk_feels_exactly_mu_m_g_against_the_slip() {
+        let belt = BeltLaw {
+            kt: 2e5 / 3.0,
+            gamma_t: 200.0,
+            friction: 0.3,
+        };
+        let mut zeta = Vec2::zeros();
+        let mut f = Vec2::zeros();
+        for _ in 0..1000 {
+            f = belt.force(Vec2::new(0.0, 2.0), &mut zeta, 1e-4);
+        }
+        assert!((f.norm() - 0.3).abs() < 1e-12);
+        assert!(f.y < 0.0 && f.x.abs() < 1e-15);
+        // No wind-up: the spring part never exceeds the cap plus what damping cancels.
+        assert!((belt.kt * zeta.norm() - (200.0 * 2.0 - 0.3)).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,261 @@
+//! The disk–disk and disk–wall contact law of the paper (Eqs. 4–5), composed like LAMMPS's
+//! granular models: a normal spring, a normal damping sub-model and a tangential sub-model.
+//!
+//! Conventions: `n` is the unit normal pointing from the partner j towards disk i, `s = perp(n)`.
+//! The force on i is `fn * n + ft * s`; the force on j is its opposite. The tangential force acts
+//! at the contact point, so each disk of radius r gets the torque `-r * ft` (same sign for both).
+
+use super::{perp, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// How the normal damping force behaves at the end of a contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalDamping {
+    /// The paper's law: F_n = k_n xi + gamma_n dxi/dt may turn attractive as the disks separate.
+    Linear,
+    /// F_n is clipped at zero (LAMMPS's `limit_damping`).
+    LimitDamping,
+}
+
+/// How the tangential force is capped by the Coulomb limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialModel {
+    /// Cundall–Strack with history; when |F_s| > mu_p |F_n| the force is capped in the direction
+    /// of F_s and the shear displacement rescaled to match it (LAMMPS `gran/hooke/history`).
+    Rescale,
+    /// The paper's Eq. (5) literally: F_t = -min(mu_p |F_n|, |F_s|) sign(zeta), no rescaling.
+    PaperSign,
+}
+
+/// The parameters of one contact law (shared by disk–disk and disk–wall contacts).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Normal stiffness k_n [m g / d].
+    pub kn: f64,
+    /// Normal damping gamma_n [m sqrt(g/d)].
+    pub gamma_n: f64,
+    /// Tangential stiffness k_s [m g / d].
+    pub kt: f64,
+    /// Tangential damping gamma_s [m sqrt(g/d)].
+    pub gamma_t: f64,
+    /// Interparticle friction coefficient mu_p (static = dynamic).
+    pub friction: f64,
+    pub damping: NormalDamping,
+    pub tangential: TangentialModel,
+}
+
+/// The relative geometry and motion of one contact, seen from disk i.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactKinematics {
+    /// Overlap xi [d]; the contact exists only while it is positive.
+    pub overlap: f64,
+    /// Unit normal from the partner towards disk i.
+    pub normal: Vec2,
+    /// d xi / dt: positive while the surfaces approach [sqrt(d g)].
+    pub approach_rate: f64,
+    /// Relative tangential velocity of the contact points along s = perp(n) [sqrt(d g)].
+    pub vt: f64,
+}
+
+/// The force on disk i, in the contact frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce {
+    /// Along n (positive pushes the disks apart) [m g].
+    pub normal: f64,
+    /// Along s = perp(n) [m g].
+    pub tangential: f64,
+}
+
+impl ContactForce {
+    /// The force on disk i as a vector.
+    #[inline(always)]
+    pub fn on_i(&self, k: &ContactKinematics) -> Vec2 {
+        k.normal * self.normal + perp(k.normal) * self.tangential
+    }
+
+    /// The torque the tangential force gives a disk of radius `r` on either side of the contact.
+    #[inline(always)]
+    pub fn torque(&self, r: f64) -> f64 {
+        -r * self.tangential
+    }
+}
+
+/// Kinematics of a contact between disk i and disk j, or `None` if they do not overlap.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn disk_disk(
+    xi: Vec2,
+    xj: Vec2,
+    vi: Vec2,
+    vj: Vec2,
+    wi: f64,
+    wj: f64,
+    ri: f64,
+    rj: f64,
+) -> Option<ContactKinematics> {
+    let r = xi - xj;
+    let dist2 = r.norm_squared();
+    let reach = ri + rj;
+    if dist2 >= reach * reach {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let n = r / dist;
+    let dv = vi - vj;
+    Some(ContactKinematics {
+        overlap: reach - dist,
+        normal: n,
+        approach_rate: -dv.dot(&n),
+        vt: dv.dot(&perp(n)) - (ri * wi + rj * wj),
+    })
+}
+
+/// Kinematics of a contact between a disk and a wall at rest (an infinite-mass, infinite-radius
+/// disk), given the point of the wall closest to the disk centre; `None` without overlap.
+#[inline(always)]
+pub fn disk_wall(x: Vec2, v: Vec2, w: f64, r: f64, closest: Vec2) -> Option<ContactKinematics> {
+    let d = x - closest;
+    let dist2 = d.norm_squared();
+    if dist2 >= r * r || dist2 == 0.0 {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let n = d / dist;
+    Some(ContactKinematics {
+        overlap: r - dist,
+        normal: n,
+        approach_rate: -v.dot(&n),
+        vt: v.dot(&perp(n)) - r * w,
+    })
+}
+
+impl ContactLaw {
+    /// Normal sub-model: linear spring plus linear dashpot, F_n = k_n xi + gamma_n dxi/dt.
+    #[inline(always)]
+    pub fn normal_force(&self, overlap: f64, approach_rate: f64) -> f64 {
+        let f = self.kn * overlap + self.gamma_n * approach_rate;
+        match self.damping {
+            NormalDamping::Linear => f,
+            NormalDamping::LimitDamping => f.max(0.0),
+        }
+    }
+
+    /// Tangential sub-model: advances the shear displacement `zeta` by `vt dt` and returns the
+    /// capped tangential force. `zeta` is the contact's history; the caller keeps it while the
+    /// contact lasts and forgets it when the contact ends.
+    #[inline(always)]
+    pub fn tangential_force(&self, normal: f64, vt: f64, zeta: &mut f64, dt: f64) -> f64 {
+        *zeta += vt * dt;
+        let fs = -self.kt * *zeta - self.gamma_t * vt;
+        let cap = self.friction * normal.abs();
+        match self.tangential {
+            TangentialModel::Rescale => {
+                if fs.abs() > cap {
+                    let ft = cap.copysign(fs);
+                    // Rescale zeta so that the spring and dashpot together give the capped force.
+                    *zeta = -(ft + self.gamma_t * vt) / self.kt;
+                    ft
+                } else {
+                    fs
+                }
+            }
+            TangentialModel::PaperSign => {
+                let magnitude = fs.abs().min(cap);
+                if *zeta == 0.0 {
+                    0.0
+                } else {
+                    -magnitude.copysign(*zeta)
+                }
+            }
+        }
+    }
+
+    /// The whole law for one contact: normal, then tangential with the normal force as its cap.
+    #[inline(always)]
+    pub fn force(&self, k: &ContactKinematics, zeta: &mut f64, dt: f64) -> ContactForce {
+        let normal = self.normal_force(k.overlap, k.approach_rate);
+        let tangential = self.tangential_force(normal, k.vt, zeta, dt);
+        ContactForce { normal, tangential }
+    }
+
+    /// The analytic head-on collision of two bodies of effective mass `m_eff` under the normal
+    /// law without damping clipping: (restitution coefficient, contact duration), or `None` if
+    /// the contact is overdamped.
+    pub fn head_on(&self, m_eff: f64) -> Option<(f64, f64)> {
+        let beta = self.gamma_n / (2.0 * m_eff);
+        let w2 = self.kn / m_eff - beta * beta;
+        if w2 <= 0.0 {
+            return None;
+        }
+        let w = w2.sqrt();
+        Some((
+            (-std::f64::consts::PI * beta / w).exp(),
+            std::f64::consts::PI / w,
+        ))
+    }
+
+    /// The shortest time scale of a contact, for the time-step check: the half-period of the
+    /// undamped disk–disk oscillation (it is shorter than the damped one).
+    pub fn contact_time_scale(&self, m_eff: f64) -> f64 {
+        std::f64::consts::PI * (m_eff / self.kn).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> ContactLaw {
+        ContactLaw {
+            kn: 1e5,
+            gamma_n: 300.0,
+            kt: 2e5 / 3.0,
+            gamma_t: 200.0,
+            friction: 0.5,
+            damping: NormalDamping::Linear,
+            tangential: TangentialModel::Rescale,
+        }
+    }
+
+    #[test]
+    fn analytic_head_on_matches_spec_values() {
+        let (e, tc) = paper().head_on(0.5).unwrap();
+        assert!((e - 0.0583).abs() < 5e-5, "e = {e}");
+        assert!((tc - 0.00947).abs() < 5e-6, "tc = {tc}");
+        let (e, tc) = paper().head_on(1.0).unwrap();
+        assert!((e - 0.184).abs() < 5e-4, "e = {e}");
+        assert!((tc - 0.01128).abs() < 5e-6, "tc = {tc}");
+    }
+
+    #[test]
+    fn coulomb_cap_rescales_history() {
+        let law = paper();
+        let mut zeta = 0.0;
+        // A fast slide: the spring-dashpot force exceeds the cap at once.
+        let ft = law.tangential_force(10.0, 1.0, &mut zeta, 1e-4);
+        assert!((ft.abs() - 5.0).abs() < 1e-12 && ft < 0.0);
+        // The rescaled zeta reproduces the capped force exactly.
+        assert!((-law.kt * zeta - law.gamma_t * 1.0 - ft).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rolling_torque_opposes_slip() {
+        // Disk i slides along +s over a wall below it; the friction torque must spin it so that
+        // the contact point slows down (omega > 0 reduces vt = v.s - r w).
+        let law = paper();
+        let k = disk_wall(
+            Vec2::new(0.0, 0.499),
+            Vec2::new(-1.0, 0.0),
+            0.0,
+            0.5,
+            Vec2::zeros(),
+        )
+        .unwrap();
+        assert!(k.vt > 0.0);
+        let mut zeta = 0.0;
+        let f = law.force(&k, &mut zeta, 1e-4);
+        assert!(f.tangential < 0.0 && f.torque(0.5) > 0.0);
+    }
+}

@@ -1,0 +1,20 @@
+//! The force laws of the model, written once and called by every engine.
+//!
+//! Everything here is a pure function of the state it is given: the engines differ only in how
+//! they find neighbours and integrate, never in the physics.
+
+pub mod belt;
+pub mod contact;
+pub mod units;
+
+pub use belt::BeltLaw;
+pub use contact::{ContactForce, ContactKinematics, ContactLaw, NormalDamping, TangentialModel};
+
+/// The vector type of the whole crate: 2-D, f64 (f32 cannot resolve v·dt = 1e-6 at |x| = 25).
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// The unit vector a quarter turn counter-clockwise from `n`: the contact tangent s.
+#[inline(always)]
+pub fn perp(n: Vec2) -> Vec2 {
+    Vec2::new(-n.y, n.x)
+}

@@ -1,0 +1,241 @@
+//! One run of the paper's protocol, for any engine: place, settle against the closed barrier,
+//! open the aperture, step and record until a stop condition, measure.
+
+use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError};
+use crate::placement::{self, PlacementError};
+use crate::scenario::{FeedMode, Scenario};
+use crate::sensor::{self, Crossing, FlowMeasurement, Sensor, WindowError};
+use rand::SeedableRng;
+use serde::Serialize;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Placement(#[from] PlacementError),
+    #[error("while settling: {0}")]
+    SettleBlowUp(SimError),
+    #[error("during the discharge: {0}")]
+    BlowUp(SimError),
+    #[error(
+        "the pack did not settle within settle.max_time = {max_time} sqrt(d/g): kinetic energy per disk is {ke:.3e} m g d, \
+         above settle.kinetic_energy = {threshold:.3e}; raise settle.max_time or settle.kinetic_energy"
+    )]
+    NotSettled {
+        max_time: f64,
+        ke: f64,
+        threshold: f64,
+    },
+    #[error(transparent)]
+    Window(#[from] WindowError),
+}
+
+/// Why the discharge stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// `run.max_exits` crossings were recorded.
+    MaxExits,
+    /// `run.max_time` was reached.
+    MaxTime,
+    /// Fewer than `measure.min_pile` disks remain: the steady window is closed.
+    PileExhausted,
+}
+
+/// What a run reports while it goes.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub settling: bool,
+    /// Settling time, or discharge time once open [sqrt(d/g)].
+    pub time: f64,
+    pub exits: usize,
+    /// Disks inside the frame.
+    pub pile: u32,
+    pub steps: u64,
+    pub particle_steps_per_second: f64,
+}
+
+/// The whole record of one run.
+#[derive(Clone, Debug)]
+pub struct RunRecord {
+    pub engine: EngineKind,
+    pub measurement: FlowMeasurement,
+    pub crossings: Vec<Crossing>,
+    pub stop: StopReason,
+    pub settle_time: f64,
+    pub discharge_time: f64,
+    pub steps: u64,
+    pub particle_steps: u64,
+    pub wall_seconds: f64,
+}
+
+/// The parameters of the engine for this scenario, with the belt at `belt_speed`.
+pub fn engine_params(s: &Scenario, belt_speed: f64) -> EngineParams {
+    EngineParams {
+        contact: s.contact_law(),
+        belt: s.belt_law(),
+        belt_velocity: s.geometry().belt_direction * belt_speed,
+        dt: s.time.dt,
+        skin: s.neighbor.skin,
+        max_overlap: s.run.max_overlap,
+    }
+}
+
+/// How often the protocol looks at the whole system (settling check, progress) [sqrt(d/g)].
+const CHECK_INTERVAL: f64 = 0.1;
+
+/// Settles the pack: the belt runs at `settle.velocity` against the closed barrier for at least
+/// the time a free disk needs to cross the frame (v_s/(mu g) to reach belt speed, then H/v_s),
+/// then until the kinetic energy per disk is below `settle.kinetic_energy`. Returns the engine
+/// and the settling time.
+pub fn settle(
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<(Box<dyn Engine>, f64, u64), RunError> {
+    let g = s.geometry();
+    let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
+    let mut engine = engine::build(kind, engine_params(s, s.settle.velocity), &g.closed, &disks);
+    let dt = s.time.dt;
+    let v_s = s.settle.velocity;
+    let crossing_time =
+        v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s;
+    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let start = Instant::now();
+    let mut particle_steps = 0u64;
+    loop {
+        for _ in 0..every {
+            engine.step().map_err(RunError::SettleBlowUp)?;
+        }
+        particle_steps += every * engine.bodies().len() as u64;
+        let t = engine.steps() as f64 * dt;
+        let ke = engine.bodies().kinetic_energy_per_disk();
+        progress(Progress {
+            settling: true,
+            time: t,
+            exits: 0,
+            pile: engine.bodies().len() as u32,
+            steps: engine.steps(),
+            particle_steps_per_second: particle_steps as f64
+                / start.elapsed().as_secs_f64().max(1e-9),
+        });
+        if t >= crossing_time && ke < s.settle.kinetic_energy {
+            return Ok((engine, t, particle_steps));
+        }
+        if t >= s.settle.max_time {
+            return Err(RunError::NotSettled {
+                max_time: s.settle.max_time,
+                ke,
+                threshold: s.settle.kinetic_energy,
+            });
+        }
+    }
+}
+
+/// Runs one whole discharge of the scenario on the given engine.
+pub fn run(
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<RunRecord, RunError> {
+    let start = Instant::now();
+    let (mut engine, settle_time, mut particle_steps) = settle(s, kind, progress)?;
+    let g = s.geometry();
+    let dt = s.time.dt;
+    engine.set_belt_velocity(g.belt_direction * s.belt.velocity);
+    engine.set_walls(&g.open);
+    let open_step = engine.steps();
+    let mut sensor = Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut next_id = s.disks.count;
+    let mut waiting = 0usize; // continuous feed: disks removed but not yet put back
+    let mut gone: Vec<u32> = Vec::new();
+    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let mut last_report = Instant::now();
+    let stop = loop {
+        engine.step().map_err(RunError::BlowUp)?;
+        let n = engine.bodies().len() as u64;
+        particle_steps += n;
+        let t = (engine.steps() - open_step) as f64 * dt;
+        let pile = sensor.observe(t, engine.bodies(), &g);
+        let step_in_run = engine.steps() - open_step;
+        if step_in_run % every == 0 || pile < s.measure.min_pile {
+            gone.clear();
+            let b = engine.bodies();
+            gone.extend(
+                (0..b.len())
+                    .filter(|&i| g.is_removed(b.pos[i]))
+                    .map(|i| b.id[i]),
+            );
+            if !gone.is_empty() {
+                engine.remove(&gone);
+                if s.run.mode == FeedMode::Continuous {
+                    waiting += gone.len();
+                }
+            }
+            if waiting > 0 {
+                let back = crate::geometry::Rect {
+                    min: nalgebra::Vector2::new(g.placement.min.x, g.placement.max.y - 2.0),
+                    max: g.placement.max,
+                };
+                while waiting > 0 {
+                    match placement::free_spot(back, &g.open, &engine.bodies().pos, &mut rng) {
+                        Some(pos) => {
+                            engine.insert(NewDisk {
+                                id: next_id,
+                                pos,
+                                vel: nalgebra::Vector2::zeros(),
+                                omega: 0.0,
+                            });
+                            next_id += 1;
+                            waiting -= 1;
+                        }
+                        None => break,
+                    }
+                }
+            }
+            if last_report.elapsed().as_secs_f64() > 0.2 {
+                last_report = Instant::now();
+                progress(Progress {
+                    settling: false,
+                    time: t,
+                    exits: sensor.crossings.len(),
+                    pile,
+                    steps: engine.steps(),
+                    particle_steps_per_second: particle_steps as f64
+                        / start.elapsed().as_secs_f64().max(1e-9),
+                });
+            }
+        }
+        if s.run
+            .max_exits
+            .is_some_and(|m| sensor.crossings.len() >= m as usize)
+        {
+            break StopReason::MaxExits;
+        }
+        if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
+            break StopReason::PileExhausted;
+        }
+        if t >= s.run.max_time {
+            break StopReason::MaxTime;
+        }
+    };
+    let discharge_time = (engine.steps() - open_step) as f64 * dt;
+    let measurement = sensor::measure(
+        &sensor.crossings,
+        s.measure.transient_exits as usize,
+        s.measure.min_pile,
+        s.measure.batches as usize,
+    )?;
+    Ok(RunRecord {
+        engine: kind,
+        measurement,
+        crossings: sensor.crossings,
+        stop,
+        settle_time,
+        discharge_time,
+        steps: engine.steps(),
+        particle_steps,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,441 @@
+//! The scenario: every parameter of one run, read from JSON, overridden by `--set`, validated.
+//!
+//! The embedded default is the paper's system (`configs/paper.json` is the same file). A config
+//! file need only name the keys it changes; unknown keys are refused with their dotted path.
+
+use crate::physics::{units, BeltLaw, ContactLaw, NormalDamping, TangentialModel};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// The paper's system, as embedded in the binary.
+pub const PAPER_JSON: &str = include_str!("../configs/paper.json");
+
+/// A config error: always names the key, the value and what is allowed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ConfigError {
+    #[error("config: cannot read {path}: {reason}")]
+    Read { path: String, reason: String },
+    #[error("config: malformed JSON in {source_name}: {reason}")]
+    Malformed { source_name: String, reason: String },
+    #[error("config key `{key}`: {reason}")]
+    Invalid { key: String, reason: String },
+    #[error("config key `{key}` = {value}: out of range, allowed {allowed}")]
+    OutOfRange {
+        key: String,
+        value: String,
+        allowed: String,
+    },
+    #[error("--set `{arg}`: expected KEY=VALUE with a dotted key such as belt.velocity=2")]
+    SetSyntax { arg: String },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Seed of the random placement.
+    pub seed: u64,
+    pub disks: Disks,
+    pub belt: Belt,
+    pub barrier: Barrier,
+    pub frame: Frame,
+    pub contact: Contact,
+    pub time: Time,
+    pub settle: Settle,
+    pub run: Run,
+    pub measure: Measure,
+    pub neighbor: Neighbor,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Disks {
+    /// Number of disks N.
+    pub count: u32,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Belt {
+    /// Belt speed v during the discharge [sqrt(d g)].
+    pub velocity: f64,
+    /// Belt–disk dynamic friction coefficient mu.
+    pub friction: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Barrier {
+    /// Aperture width A [d].
+    pub aperture: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    /// Inner width L between the side walls [d].
+    pub width: f64,
+    /// Distance from barrier to back wall [d]; null: chosen so that the disks fill the frame at
+    /// `placement_fraction`.
+    pub height: Option<f64>,
+    /// Area fraction of the random initial placement when `height` is null.
+    pub placement_fraction: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// Normal stiffness k_n [m g / d].
+    pub kn: f64,
+    /// Normal damping gamma_n [m sqrt(g/d)].
+    pub gamma_n: f64,
+    /// Tangential stiffness k_s [m g / d].
+    pub kt: f64,
+    /// Tangential damping gamma_s [m sqrt(g/d)].
+    pub gamma_t: f64,
+    /// Interparticle (and disk–wall) friction coefficient mu_p.
+    pub friction: f64,
+    /// `linear` (paper) or `limit_damping` (F_n clipped at 0).
+    pub damping: NormalDamping,
+    /// `rescale` (LAMMPS convention, default) or `paper_sign` (Eq. 5 literally).
+    pub tangential: TangentialModel,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Time step [sqrt(d/g)].
+    pub dt: f64,
+    /// Run even if dt resolves a contact in fewer than 20 steps.
+    pub force_dt: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settle {
+    /// Belt speed while the pack forms against the closed barrier [sqrt(d g)].
+    pub velocity: f64,
+    /// The pack is settled when the kinetic energy per disk falls below this [m g d].
+    pub kinetic_energy: f64,
+    /// Give up (with an error) if not settled after this long [sqrt(d/g)].
+    pub max_time: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedMode {
+    /// The paper's finite discharge: disks that leave are gone.
+    Discharge,
+    /// A disk that leaves is put back at the back of the frame, so N stays constant.
+    Continuous,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run {
+    /// Stop the discharge after this long [sqrt(d/g)].
+    pub max_time: f64,
+    /// Stop after this many crossings; null: no limit.
+    pub max_exits: Option<u32>,
+    /// `discharge` (paper) or `continuous` (re-insert leaving disks at the back).
+    pub mode: FeedMode,
+    /// Disks are removed once their centre is this far beyond the exit plane [d].
+    pub exit_distance: f64,
+    /// Stop with an error if any overlap exceeds this [d].
+    pub max_overlap: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measure {
+    /// Crossings before the steady window opens (the start-up transient).
+    pub transient_exits: u32,
+    /// The steady window closes when fewer disks than this remain in the frame.
+    pub min_pile: u32,
+    /// Number of equal-time batches for the error of Q (batch means).
+    pub batches: u32,
+    /// A disk has reached the belt velocity when its speed along the belt is >= (1 - eps) v.
+    pub belt_velocity_tolerance: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Neighbor {
+    /// Verlet-list skin of the reference engine, and prediction distance of rapier's [d].
+    pub skin: f64,
+}
+
+/// Deep-merges `patch` into `base`: objects key by key, anything else replaced.
+fn merge(base: &mut Value, patch: Value) {
+    match (base, patch) {
+        (Value::Object(b), Value::Object(p)) => {
+            for (k, v) in p {
+                match b.get_mut(&k) {
+                    Some(slot) => merge(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+/// Sets the dotted `key` of `root` to `value` (parsed as JSON, else taken as a string).
+fn set_dotted(root: &mut Value, arg: &str) -> Result<(), ConfigError> {
+    let (key, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| ConfigError::SetSyntax { arg: arg.into() })?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(str::is_empty) {
+        return Err(ConfigError::SetSyntax { arg: arg.into() });
+    }
+    let value =
+        serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().into()));
+    let mut node = root;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let obj = node.as_object_mut().ok_or_else(|| ConfigError::Invalid {
+            key: parts[..i].join("."),
+            reason: "is not a section, so it has no sub-keys".into(),
+        })?;
+        if !obj.contains_key(*part) {
+            return Err(ConfigError::Invalid {
+                key: key.into(),
+                reason: "unknown key (see README.md for the list of keys)".into(),
+            });
+        }
+        if i + 1 == parts.len() {
+            obj.insert((*part).into(), value);
+            return Ok(());
+        }
+        node = obj.get_mut(*part).unwrap();
+    }
+    unreachable!("split always yields at least one part")
+}
+
+fn out_of_range(key: &str, value: impl ToString, allowed: &str) -> ConfigError {
+    ConfigError::OutOfRange {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Checks `lo < value < hi` (or <= where `inclusive`), finite.
+fn check(key: &str, value: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), ConfigError> {
+    let ok = value.is_finite()
+        && if inclusive {
+            value >= lo && value <= hi
+        } else {
+            value > lo && value < hi
+        };
+    if ok {
+        Ok(())
+    } else {
+        let (l, r) = if inclusive { ('[', ']') } else { ('(', ')') };
+        Err(out_of_range(key, value, &format!("{l}{lo}, {hi}{r}")))
+    }
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario::from_json_str(PAPER_JSON, "embedded default", &[])
+            .expect("embedded default is valid")
+    }
+}
+
+impl Scenario {
+    /// Reads a scenario: the embedded default, then `text` merged over it, then each `--set`.
+    pub fn from_json_str(
+        text: &str,
+        source_name: &str,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
+        let mut root: Value = serde_json::from_str(PAPER_JSON).expect("embedded default parses");
+        let patch: Value = serde_json::from_str(text).map_err(|e| ConfigError::Malformed {
+            source_name: source_name.into(),
+            reason: e.to_string(),
+        })?;
+        if !patch.is_object() {
+            return Err(ConfigError::Malformed {
+                source_name: source_name.into(),
+                reason: "the top level must be a JSON object".into(),
+            });
+        }
+        merge(&mut root, patch);
+        for s in sets {
+            set_dotted(&mut root, s)?;
+        }
+        let scenario: Scenario = serde_path_to_error::deserialize(root).map_err(|e| {
+            let path = e.path().to_string();
+            ConfigError::Invalid {
+                key: if path == "." {
+                    "(top level)".into()
+                } else {
+                    path
+                },
+                reason: e.into_inner().to_string(),
+            }
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Reads a scenario from a file (or the embedded default when `path` is None).
+    pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Self, ConfigError> {
+        match path {
+            None => Self::from_json_str("{}", "embedded default", sets),
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| ConfigError::Read {
+                    path: p.display().to_string(),
+                    reason: e.to_string(),
+                })?;
+                Self::from_json_str(&text, &p.display().to_string(), sets)
+            }
+        }
+    }
+
+    /// Range-checks every value; each error names the key, the value and the allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.disks.count == 0 {
+            return Err(out_of_range("disks.count", 0, "[1, 4294967295]"));
+        }
+        check("belt.velocity", self.belt.velocity, 0.0, 1e3, false)?;
+        check("belt.friction", self.belt.friction, 0.0, 100.0, false)?;
+        check("frame.width", self.frame.width, units::DIAMETER, 1e6, false)?;
+        let w = self.frame.width;
+        if !(self.barrier.aperture.is_finite()
+            && self.barrier.aperture >= units::DIAMETER
+            && self.barrier.aperture < w)
+        {
+            return Err(out_of_range(
+                "barrier.aperture",
+                self.barrier.aperture,
+                &format!("[1 (one disk diameter), frame.width = {w}) d"),
+            ));
+        }
+        if let Some(h) = self.frame.height {
+            check("frame.height", h, units::DIAMETER, 1e7, false)?;
+        }
+        check(
+            "frame.placement_fraction",
+            self.frame.placement_fraction,
+            0.0,
+            0.5,
+            false,
+        )?;
+        check("contact.kn", self.contact.kn, 0.0, 1e12, false)?;
+        check("contact.gamma_n", self.contact.gamma_n, 0.0, 1e9, true)?;
+        check("contact.kt", self.contact.kt, 0.0, 1e12, false)?;
+        check("contact.gamma_t", self.contact.gamma_t, 0.0, 1e9, true)?;
+        check("contact.friction", self.contact.friction, 0.0, 100.0, true)?;
+        check("time.dt", self.time.dt, 0.0, 1.0, false)?;
+        let steps_per_contact =
+            self.contact_law().contact_time_scale(0.5 * units::MASS) / self.time.dt;
+        if steps_per_contact < 20.0 && !self.time.force_dt {
+            return Err(out_of_range(
+                "time.dt",
+                self.time.dt,
+                &format!(
+                    "at most {:.3e} sqrt(d/g): a disk–disk contact lasts {:.3e} and must span >= 20 steps \
+                     (this dt gives {steps_per_contact:.1}); set time.force_dt=true to run anyway",
+                    self.contact_law().contact_time_scale(0.5) / 20.0,
+                    self.contact_law().contact_time_scale(0.5)
+                ),
+            ));
+        }
+        check("settle.velocity", self.settle.velocity, 0.0, 1e3, false)?;
+        check(
+            "settle.kinetic_energy",
+            self.settle.kinetic_energy,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check("settle.max_time", self.settle.max_time, 0.0, 1e9, false)?;
+        check("run.max_time", self.run.max_time, 0.0, 1e9, false)?;
+        if self.run.max_exits == Some(0) {
+            return Err(out_of_range(
+                "run.max_exits",
+                0,
+                "[1, 4294967295] or null (no limit)",
+            ));
+        }
+        check(
+            "run.exit_distance",
+            self.run.exit_distance,
+            units::RADIUS,
+            1e6,
+            true,
+        )?;
+        check(
+            "run.max_overlap",
+            self.run.max_overlap,
+            0.0,
+            units::RADIUS,
+            false,
+        )?;
+        if self.measure.batches < 2 {
+            return Err(out_of_range(
+                "measure.batches",
+                self.measure.batches,
+                "[2, 4294967295]",
+            ));
+        }
+        check(
+            "measure.belt_velocity_tolerance",
+            self.measure.belt_velocity_tolerance,
+            0.0,
+            1.0,
+            false,
+        )?;
+        check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)?;
+        Ok(())
+    }
+
+    /// The contact law of this scenario.
+    pub fn contact_law(&self) -> ContactLaw {
+        let c = &self.contact;
+        ContactLaw {
+            kn: c.kn,
+            gamma_n: c.gamma_n,
+            kt: c.kt,
+            gamma_t: c.gamma_t,
+            friction: c.friction,
+            damping: c.damping,
+            tangential: c.tangential,
+        }
+    }
+
+    /// The belt law of this scenario: the disk–belt shear contact has the contact's tangential
+    /// stiffness and damping (paper Section 3: "the tangential force in Eq. (5)").
+    pub fn belt_law(&self) -> BeltLaw {
+        BeltLaw {
+            kt: self.contact.kt,
+            gamma_t: self.contact.gamma_t,
+            friction: self.belt.friction,
+        }
+    }
+
+    /// The frame height: given, or chosen so the placement has the asked area fraction.
+    pub fn frame_height(&self) -> f64 {
+        self.frame.height.unwrap_or_else(|| {
+            let disk_area = std::f64::consts::FRAC_PI_4 * units::DIAMETER * units::DIAMETER;
+            let width = self.frame.width - units::DIAMETER;
+            (self.disks.count as f64 * disk_area / (self.frame.placement_fraction * width))
+                .max(units::DIAMETER)
+                + units::DIAMETER
+        })
+    }
+
+    /// The geometry of this scenario.
+    pub fn geometry(&self) -> crate::geometry::Geometry {
+        crate::geometry::flat::build(
+            self.frame.width,
+            self.barrier.aperture,
+            self.frame_height(),
+            self.run.exit_distance,
+        )
+    }
+}

@@ -1,0 +1,255 @@
+//! The flow sensor (a "compute", in LAMMPS's terms): watches the exit planes, records every
+//! crossing of a disk centre, and turns the record into the steady flow rate Q and the fraction P.
+
+use crate::engine::Bodies;
+use crate::geometry::Geometry;
+use serde::Serialize;
+
+/// How a crossing disk's speed along the belt compares with the belt speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedClass {
+    /// Still accelerating: speed along the belt below (1 - eps) v.
+    Slower,
+    /// At the belt velocity, within eps v.
+    At,
+    /// Pushed out faster than (1 + eps) v.
+    Faster,
+}
+
+impl SpeedClass {
+    pub fn of(along: f64, belt_speed: f64, eps: f64) -> Self {
+        if along < (1.0 - eps) * belt_speed {
+            SpeedClass::Slower
+        } else if along > (1.0 + eps) * belt_speed {
+            SpeedClass::Faster
+        } else {
+            SpeedClass::At
+        }
+    }
+
+    /// The paper's "reached the belt velocity": at it, or past it.
+    pub fn reached_belt_velocity(self) -> bool {
+        self != SpeedClass::Slower
+    }
+}
+
+/// One disk centre crossing an exit plane.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Crossing {
+    /// Time since the aperture opened [sqrt(d/g)].
+    pub t: f64,
+    pub id: u32,
+    /// Index of the exit plane crossed.
+    pub exit: usize,
+    /// Position of the centre [d].
+    pub x: f64,
+    pub y: f64,
+    /// Velocity [sqrt(d g)].
+    pub vx: f64,
+    pub vy: f64,
+    pub class: SpeedClass,
+    /// Disks still inside the frame just after this crossing.
+    pub pile: u32,
+}
+
+/// Records crossings as the run goes.
+pub struct Sensor {
+    belt_speed: f64,
+    eps: f64,
+    /// Per disk id: has it crossed already (each disk counts once).
+    crossed: Vec<bool>,
+    pub crossings: Vec<Crossing>,
+}
+
+impl Sensor {
+    pub fn new(belt_speed: f64, eps: f64) -> Self {
+        Sensor {
+            belt_speed,
+            eps,
+            crossed: Vec::new(),
+            crossings: Vec::new(),
+        }
+    }
+
+    /// Looks at the disks after a step at discharge time `t`; records new crossings and returns
+    /// the number of disks still inside the frame.
+    pub fn observe(&mut self, t: f64, bodies: &Bodies, geometry: &Geometry) -> u32 {
+        let first_new = self.crossings.len();
+        let mut inside = 0u32;
+        for i in 0..bodies.len() {
+            let id = bodies.id[i] as usize;
+            if id >= self.crossed.len() {
+                self.crossed.resize(id + 1, false);
+            }
+            if self.crossed[id] {
+                continue;
+            }
+            let p = bodies.pos[i];
+            match geometry.exits.iter().position(|e| e.side(p) <= 0.0) {
+                None => inside += 1,
+                Some(exit) => {
+                    self.crossed[id] = true;
+                    let v = bodies.vel[i];
+                    let along = v.dot(&geometry.belt_direction);
+                    self.crossings.push(Crossing {
+                        t,
+                        id: id as u32,
+                        exit,
+                        x: p.x,
+                        y: p.y,
+                        vx: v.x,
+                        vy: v.y,
+                        class: SpeedClass::of(along, self.belt_speed, self.eps),
+                        pile: 0,
+                    });
+                }
+            }
+        }
+        for c in &mut self.crossings[first_new..] {
+            c.pile = inside;
+        }
+        inside
+    }
+}
+
+/// What the sensor measured over the steady window.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlowMeasurement {
+    /// Steady flow rate Q [disks / sqrt(d/g)].
+    pub flow_rate: f64,
+    /// Standard error of Q from batch means [disks / sqrt(d/g)].
+    pub flow_rate_err: f64,
+    /// The steady window [t0, t1] [sqrt(d/g)].
+    pub steady_window: [f64; 2],
+    /// Crossings counted inside the window.
+    pub window_exits: usize,
+    /// Disks in the frame at the start and end of the window (the pile depth).
+    pub pile_window: [u32; 2],
+    /// Fraction of window crossings that reached the belt velocity (at or faster).
+    pub p_belt_velocity: f64,
+    pub p_slower: f64,
+    pub p_at: f64,
+    pub p_faster: f64,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error(
+    "too few crossings for a steady window: {total} crossings, {in_window} after the first measure.transient_exits = {transient} \
+     with at least measure.min_pile = {min_pile} disks left; need {needed}. Raise run.max_time or run.max_exits, or lower measure.transient_exits"
+)]
+pub struct WindowError {
+    pub total: usize,
+    pub in_window: usize,
+    pub transient: usize,
+    pub min_pile: u32,
+    pub needed: usize,
+}
+
+/// The steady window opens at crossing number `transient` (the start-up transient is dropped)
+/// and closes at the last crossing after which at least `min_pile` disks remain (a shallower
+/// pile flows differently). Q = crossings in the window / its duration; its error is the
+/// standard error of the mean over `batches` equal-time batches.
+pub fn measure(
+    crossings: &[Crossing],
+    transient: usize,
+    min_pile: u32,
+    batches: usize,
+) -> Result<FlowMeasurement, WindowError> {
+    let end = crossings.iter().rposition(|c| c.pile >= min_pile);
+    let needed = 2 * batches;
+    let in_window = match end {
+        Some(e) if e > transient => e - transient,
+        _ => 0,
+    };
+    if in_window < needed {
+        return Err(WindowError {
+            total: crossings.len(),
+            in_window,
+            transient,
+            min_pile,
+            needed,
+        });
+    }
+    let (first, last) = (&crossings[transient], &crossings[end.unwrap()]);
+    let (t0, t1) = (first.t, last.t);
+    let span = t1 - t0;
+    if span <= 0.0 {
+        return Err(WindowError {
+            total: crossings.len(),
+            in_window: 0,
+            transient,
+            min_pile,
+            needed,
+        });
+    }
+    let window = &crossings[transient + 1..=end.unwrap()];
+    let flow_rate = window.len() as f64 / span;
+    let width = span / batches as f64;
+    let mut counts = vec![0usize; batches];
+    for c in window {
+        let b = (((c.t - t0) / width).ceil() as usize).clamp(1, batches) - 1;
+        counts[b] += 1;
+    }
+    let rates: Vec<f64> = counts.iter().map(|&n| n as f64 / width).collect();
+    let mean = rates.iter().sum::<f64>() / batches as f64;
+    let var = rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (batches as f64 - 1.0);
+    let n = window.len() as f64;
+    let frac = |k: SpeedClass| window.iter().filter(|c| c.class == k).count() as f64 / n;
+    let (p_slower, p_at, p_faster) = (
+        frac(SpeedClass::Slower),
+        frac(SpeedClass::At),
+        frac(SpeedClass::Faster),
+    );
+    Ok(FlowMeasurement {
+        flow_rate,
+        flow_rate_err: (var / batches as f64).sqrt(),
+        steady_window: [t0, t1],
+        window_exits: window.len(),
+        pile_window: [first.pile, last.pile],
+        p_belt_velocity: p_at + p_faster,
+        p_slower,
+        p_at,
+        p_faster,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn steady(rate: f64, n: usize) -> Vec<Crossing> {
+        (0..n)
+            .map(|k| Crossing {
+                t: k as f64 / rate,
+                id: k as u32,
+                exit: 0,
+                x: 0.0,
+                y: 0.0,
+                vx: 0.0,
+                vy: -1.0,
+                class: if k % 5 == 0 {
+                    SpeedClass::Slower
+                } else {
+                    SpeedClass::At
+                },
+                pile: (1000 - k) as u32,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn uniform_flow_gives_its_rate_with_no_scatter() {
+        let m = measure(&steady(4.0, 500), 50, 600, 10).unwrap();
+        assert!((m.flow_rate - 4.0).abs() < 1e-9);
+        assert!(m.flow_rate_err < 0.05 * 4.0);
+        // The window closes once fewer than 600 disks remain: crossing 400 leaves exactly 600.
+        assert_eq!(m.pile_window, [950, 600]);
+        assert!((m.p_slower - 0.2).abs() < 0.01 && (m.p_belt_velocity - 0.8).abs() < 0.01);
+    }
+
+    #[test]
+    fn too_short_a_record_is_an_error_not_a_number() {
+        assert!(measure(&steady(4.0, 40), 50, 0, 10).is_err());
+    }
+}
