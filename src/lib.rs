@@ -11,3 +11,4 @@ pub mod placement;
 pub mod protocol;
 pub mod scenario;
 pub mod sensor;
+pub mod validation;

@@ -1,0 +1,3 @@
+//! Checks of the engines against analytic results and against each other.
+
+pub mod analytic;

@@ -1,0 +1,148 @@
+//! Every bad input gets one clear error line naming the key and value, a non-zero exit, no panic
+//! and no output left looking complete.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn refused(args: &[&str], must_name: &[&str]) {
+    let (ok, stdout, stderr) = run(args);
+    assert!(!ok, "{args:?} was accepted");
+    assert!(stdout.is_empty(), "{args:?} printed a result: {stdout}");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("{args:?}: no error line in {stderr}"));
+    for word in must_name {
+        assert!(
+            line.contains(word),
+            "{args:?}: error line {line:?} does not name {word:?}"
+        );
+    }
+}
+
+fn temp_file(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("beltsim-bad-input-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn unknown_key_in_a_config_file() {
+    let f = temp_file(
+        "unknown.json",
+        r#"{"disks": {"count": 100, "colour": "red"}}"#,
+    );
+    refused(&["run", &f], &["disks", "colour"]);
+}
+
+#[test]
+fn unknown_key_in_set() {
+    refused(&["run", "--set", "belt.speed=2"], &["belt.speed"]);
+}
+
+#[test]
+fn malformed_json() {
+    let f = temp_file("malformed.json", r#"{"disks": {"count": 100,}"#);
+    refused(&["run", &f], &["malformed", "line 1"]);
+}
+
+#[test]
+fn malformed_set() {
+    refused(
+        &["run", "--set", "belt.velocity"],
+        &["belt.velocity", "KEY=VALUE"],
+    );
+}
+
+#[test]
+fn negative_count() {
+    refused(&["run", "--set", "disks.count=-5"], &["disks.count", "-5"]);
+}
+
+#[test]
+fn wrong_type() {
+    refused(
+        &["run", "--set", "belt.velocity=fast"],
+        &["belt.velocity", "fast"],
+    );
+}
+
+#[test]
+fn aperture_wider_than_frame() {
+    refused(
+        &["run", "--set", "barrier.aperture=30"],
+        &["barrier.aperture", "30", "25"],
+    );
+}
+
+#[test]
+fn negative_velocity() {
+    refused(
+        &["run", "--set", "belt.velocity=-1"],
+        &["belt.velocity", "-1"],
+    );
+}
+
+#[test]
+fn dt_too_large_for_the_contact() {
+    // The disk–disk contact lasts about pi sqrt(m_eff / k_n) = 7.0e-3: dt = 1e-3 gives 7 steps.
+    refused(
+        &["run", "--set", "time.dt=0.001"],
+        &["time.dt", "0.001", "force_dt"],
+    );
+}
+
+#[test]
+fn disks_that_do_not_fit() {
+    refused(
+        &[
+            "run",
+            "--set",
+            "disks.count=2000",
+            "--set",
+            "frame.height=20",
+        ],
+        &["disks.count = 2000", "frame"],
+    );
+}
+
+#[test]
+fn blow_up_stops_with_step_time_and_disk() {
+    // A soft contact (k_n = 1) lets the pack pushed by the belt overlap far beyond the bound.
+    let dir = std::env::temp_dir().join(format!("beltsim-blowup-{}", std::process::id()));
+    let (ok, stdout, stderr) = run(&[
+        "run",
+        "--set",
+        "contact.kn=1",
+        "--set",
+        "contact.kt=0.67",
+        "--set",
+        "disks.count=200",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!ok && stdout.is_empty());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap();
+    for word in ["step", "t =", "disk", "run.max_overlap"] {
+        assert!(line.contains(word), "{line:?} does not say {word:?}");
+    }
+    assert!(
+        !dir.join("summary.json").exists(),
+        "a failed run left a summary behind"
+    );
+}

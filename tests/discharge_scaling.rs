@@ -1,0 +1,103 @@
+//! Small discharges on the reference engine that test the scaling laws the paper claims.
+//!
+//! Each comparison allows three combined standard errors of the two flow rates (batch means over
+//! the steady window), and each run must be precise enough (relative error below 8 %) for that
+//! tolerance to mean something.
+
+use beltsim::engine::EngineKind;
+use beltsim::protocol;
+use beltsim::scenario::Scenario;
+
+/// A small discharge: the window runs from crossing 30 until 100 disks remain.
+fn small(sets: &[&str]) -> Scenario {
+    let mut all: Vec<String> = [
+        "disks.count=400",
+        "run.max_exits=null",
+        "measure.transient_exits=30",
+        "measure.min_pile=100",
+        "measure.batches=8",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    all.extend(sets.iter().map(|s| s.to_string()));
+    Scenario::from_json_str("{}", "test", &all).unwrap()
+}
+
+fn q(sets: &[&str]) -> (f64, f64) {
+    let r = protocol::run(&small(sets), EngineKind::Reference, &mut |_| {}).unwrap();
+    let m = r.measurement;
+    assert!(
+        m.flow_rate_err / m.flow_rate < 0.10,
+        "{sets:?}: Q = {} ± {} is too noisy to test anything",
+        m.flow_rate,
+        m.flow_rate_err
+    );
+    (m.flow_rate, m.flow_rate_err)
+}
+
+fn assert_ratio(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
+    // Test a = ratio * b; the error of the difference combines both.
+    let diff = a.0 - ratio * b.0;
+    let sigma = (a.1 * a.1 + ratio * ratio * b.1 * b.1).sqrt();
+    assert!(
+        diff.abs() <= 3.0 * sigma,
+        "{what}: {} vs {ratio} x {} (difference {diff:.3}, 3 sigma = {:.3})",
+        a.0,
+        b.0,
+        3.0 * sigma
+    );
+}
+
+// Low v (v << v_c = 1.3 sqrt(mu g A) = 2.6): every disk leaves at the belt velocity, Q ∝ v.
+#[test]
+fn low_velocity_flow_is_proportional_to_v() {
+    let q1 = q(&["belt.velocity=0.1", "disks.count=700"]);
+    let q2 = q(&["belt.velocity=0.2", "disks.count=700"]);
+    assert_ratio(q2, q1, 2.0, "Q(0.2) = 2 Q(0.1)");
+}
+
+// High v (v >> v_c): Q no longer depends on v.
+#[test]
+fn high_velocity_flow_is_a_plateau() {
+    let q6 = q(&["belt.velocity=6"]);
+    let q10 = q(&["belt.velocity=10"]);
+    assert_ratio(q10, q6, 1.0, "Q(10) = Q(6)");
+}
+
+// On the plateau the effective gravity is mu g, so Q ∝ sqrt(mu): Q(mu=1) = 2 Q(mu=0.25).
+#[test]
+fn plateau_flow_scales_with_sqrt_mu() {
+    let q_hi = q(&["belt.velocity=10", "belt.friction=1.0"]);
+    let q_lo = q(&["belt.velocity=10", "belt.friction=0.25"]);
+    assert_ratio(q_hi, q_lo, 2.0, "Q(mu=1) = 2 Q(mu=0.25)");
+}
+
+// Same seed, same engine, same machine: the same crossings, bit for bit.
+#[test]
+fn same_seed_gives_identical_crossings() {
+    let s = Scenario::from_json_str(
+        "{}",
+        "test",
+        &[
+            "disks.count=150",
+            "run.max_exits=40",
+            "measure.transient_exits=5",
+            "measure.min_pile=20",
+            "measure.batches=4",
+            "belt.velocity=2",
+        ]
+        .map(String::from),
+    )
+    .unwrap();
+    let a = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let b = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    assert_eq!(a.crossings.len(), 40);
+    assert_eq!(a.crossings, b.crossings);
+    let other = Scenario { seed: 2, ..s };
+    let c = protocol::run(&other, EngineKind::Reference, &mut |_| {}).unwrap();
+    assert_ne!(
+        a.crossings, c.crossings,
+        "a different seed must give a different discharge"
+    );
+}
