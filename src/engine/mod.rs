@@ -6,6 +6,7 @@
 
 pub mod bodies;
 pub mod forces;
+pub mod rapier;
 pub mod reference;
 
 use crate::geometry::Wall;
@@ -19,12 +20,15 @@ use serde::{Deserialize, Serialize};
 pub enum EngineKind {
     /// Hand-written DEM: Verlet list over a cell grid, velocity Verlet.
     Reference,
+    /// Rapier's broad phase and integrator (symplectic Euler), the shared force laws.
+    Rapier,
 }
 
 impl EngineKind {
     pub fn name(self) -> &'static str {
         match self {
             EngineKind::Reference => "reference",
+            EngineKind::Rapier => "rapier",
         }
     }
 }
@@ -101,6 +105,8 @@ pub trait Engine {
     fn set_walls(&mut self, walls: &[Wall]);
     /// Number of disk–disk and disk–wall contacts with positive overlap at the last force pass.
     fn contact_count(&self) -> usize;
+    /// Turns on per-stage timers, where the engine has them (they cost clock reads per step).
+    fn enable_timing(&mut self) {}
     /// Cumulative time per stage, where the engine measures it.
     fn stage_seconds(&self) -> Option<StageSeconds> {
         None
@@ -116,5 +122,6 @@ pub fn build(
 ) -> Box<dyn Engine> {
     match kind {
         EngineKind::Reference => Box::new(reference::ReferenceEngine::new(params, walls, disks)),
+        EngineKind::Rapier => Box::new(rapier::RapierEngine::new(params, walls, disks)),
     }
 }
