@@ -2,6 +2,7 @@
 //!
 //! Reduced units throughout: disk diameter d, disk mass m, gravity g (see [`physics::units`]).
 
+pub mod benchmark;
 pub mod cli;
 pub mod engine;
 pub mod geometry;
@@ -11,4 +12,5 @@ pub mod placement;
 pub mod protocol;
 pub mod scenario;
 pub mod sensor;
+pub mod sweep;
 pub mod validation;

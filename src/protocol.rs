@@ -1,7 +1,8 @@
 //! One run of the paper's protocol, for any engine: place, settle against the closed barrier,
 //! open the aperture, step and record until a stop condition, measure.
 
-use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError};
+use crate::engine::{self, EngineKind, EngineParams, NewDisk, SimError};
+use crate::physics::Vec2;
 use crate::placement::{self, PlacementError};
 use crate::scenario::{FeedMode, Scenario};
 use crate::sensor::{self, Crossing, FlowMeasurement, Sensor, WindowError};
@@ -64,6 +65,8 @@ pub struct RunRecord {
     pub stop: StopReason,
     pub settle_time: f64,
     pub discharge_time: f64,
+    /// Steps, disk-steps and wall time this record covers: the discharge, plus the settling when
+    /// it came from [`run`].
     pub steps: u64,
     pub particle_steps: u64,
     pub wall_seconds: f64,
@@ -84,15 +87,72 @@ pub fn engine_params(s: &Scenario, belt_speed: f64) -> EngineParams {
 /// How often the protocol looks at the whole system (settling check, progress) [sqrt(d/g)].
 const CHECK_INTERVAL: f64 = 0.1;
 
+/// A settled pack: the disks at rest against the closed barrier, ready to be opened.
+///
+/// Every discharge starts from a pack through [`discharge`], whether the pack was just settled or
+/// read from a cache, so a cached and an uncached run are the same run: the discharge engine is
+/// built afresh from positions, velocities and spins, with fresh shear histories.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct Pack {
+    pub disks: Vec<PackedDisk>,
+    /// Settling time [sqrt(d/g)].
+    pub settle_time: f64,
+    pub settle_steps: u64,
+    /// Disk-steps spent settling.
+    pub particle_steps: u64,
+}
+
+/// One disk of a pack (f64 values round-trip exactly through JSON).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct PackedDisk {
+    pub id: u32,
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub omega: f64,
+}
+
+impl Pack {
+    pub fn new_disks(&self) -> Vec<NewDisk> {
+        self.disks
+            .iter()
+            .map(|d| NewDisk {
+                id: d.id,
+                pos: Vec2::new(d.x, d.y),
+                vel: Vec2::new(d.vx, d.vy),
+                omega: d.omega,
+            })
+            .collect()
+    }
+}
+
+/// What a pack depends on: the scenario without the keys that only matter once the aperture
+/// opens (belt velocity, aperture, run and measurement settings), and the engine.
+pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
+    let mut v = serde_json::to_value(s).expect("a scenario serializes");
+    v["belt"]["velocity"] = serde_json::Value::Null;
+    v["barrier"]["aperture"] = serde_json::Value::Null;
+    v["run"] = serde_json::Value::Null;
+    v["measure"] = serde_json::Value::Null;
+    v["engine"] = serde_json::Value::String(kind.name().into());
+    // FNV-1a of the canonical JSON: a short, stable file name.
+    let text = v.to_string();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{}-n{}-s{}-{h:016x}", kind.name(), s.disks.count, s.seed)
+}
+
 /// Settles the pack: the belt runs at `settle.velocity` against the closed barrier for at least
 /// the time a free disk needs to cross the frame (v_s/(mu g) to reach belt speed, then H/v_s),
-/// then until the kinetic energy per disk is below `settle.kinetic_energy`. Returns the engine
-/// and the settling time.
+/// then until the kinetic energy per disk is below `settle.kinetic_energy`.
 pub fn settle(
     s: &Scenario,
     kind: EngineKind,
     progress: &mut dyn FnMut(Progress),
-) -> Result<(Box<dyn Engine>, f64, u64), RunError> {
+) -> Result<Pack, RunError> {
     let g = s.geometry();
     let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
     let mut engine = engine::build(kind, engine_params(s, s.settle.velocity), &g.closed, &disks);
@@ -120,7 +180,23 @@ pub fn settle(
                 / start.elapsed().as_secs_f64().max(1e-9),
         });
         if t >= crossing_time && ke < s.settle.kinetic_energy {
-            return Ok((engine, t, particle_steps));
+            let b = engine.bodies();
+            let disks = (0..b.len())
+                .map(|i| PackedDisk {
+                    id: b.id[i],
+                    x: b.pos[i].x,
+                    y: b.pos[i].y,
+                    vx: b.vel[i].x,
+                    vy: b.vel[i].y,
+                    omega: b.omega[i],
+                })
+                .collect();
+            return Ok(Pack {
+                disks,
+                settle_time: t,
+                settle_steps: engine.steps(),
+                particle_steps,
+            });
         }
         if t >= s.settle.max_time {
             return Err(RunError::NotSettled {
@@ -132,18 +208,40 @@ pub fn settle(
     }
 }
 
-/// Runs one whole discharge of the scenario on the given engine.
+/// Settles and discharges: one whole run of the scenario on the given engine.
 pub fn run(
     s: &Scenario,
     kind: EngineKind,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunRecord, RunError> {
     let start = Instant::now();
-    let (mut engine, settle_time, mut particle_steps) = settle(s, kind, progress)?;
+    let pack = settle(s, kind, progress)?;
+    let mut r = discharge(s, kind, &pack, progress)?;
+    r.wall_seconds = start.elapsed().as_secs_f64();
+    r.steps += pack.settle_steps;
+    r.particle_steps += pack.particle_steps;
+    Ok(r)
+}
+
+/// Opens the aperture of a settled pack and runs the discharge on the given engine. The steps,
+/// particle-steps and wall time it reports are the discharge's alone ([`run`] adds the settling).
+pub fn discharge(
+    s: &Scenario,
+    kind: EngineKind,
+    pack: &Pack,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<RunRecord, RunError> {
+    let start = Instant::now();
     let g = s.geometry();
     let dt = s.time.dt;
-    engine.set_belt_velocity(g.belt_direction * s.belt.velocity);
-    engine.set_walls(&g.open);
+    let mut engine = engine::build(
+        kind,
+        engine_params(s, s.belt.velocity),
+        &g.open,
+        &pack.new_disks(),
+    );
+    let settle_time = pack.settle_time;
+    let mut particle_steps = 0u64;
     let open_step = engine.steps();
     let mut sensor = Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
@@ -175,7 +273,7 @@ pub fn run(
             }
             if waiting > 0 {
                 let back = crate::geometry::Rect {
-                    min: nalgebra::Vector2::new(g.placement.min.x, g.placement.max.y - 2.0),
+                    min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
                     max: g.placement.max,
                 };
                 while waiting > 0 {
@@ -184,7 +282,7 @@ pub fn run(
                             engine.insert(NewDisk {
                                 id: next_id,
                                 pos,
-                                vel: nalgebra::Vector2::zeros(),
+                                vel: Vec2::zeros(),
                                 omega: 0.0,
                             });
                             next_id += 1;

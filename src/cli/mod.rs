@@ -1,6 +1,9 @@
 //! The command line: parsing and dispatch; each subcommand lives in its own file.
 
+pub mod bench;
 pub mod run;
+pub mod sweep;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -23,12 +26,21 @@ pub struct Cli {
 pub enum Command {
     /// Run one discharge and measure the flow rate Q and the fraction P at belt velocity.
     Run(run::RunArgs),
+    /// Run a grid of points in parallel; resumable and shardable (Slurm job arrays).
+    Sweep(sweep::SweepArgs),
+    /// Run every analytic case and a statistical discharge cross-check on both engines.
+    Validate(validate::ValidateArgs),
+    /// Particle-steps per second of an engine on a settled, packed, discharging system.
+    Bench(bench::BenchArgs),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::execute(args),
+        Command::Sweep(args) => sweep::execute(args),
+        Command::Validate(args) => validate::execute(args),
+        Command::Bench(args) => bench::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,3 +1,4 @@
 //! Checks of the engines against analytic results and against each other.
 
 pub mod analytic;
+pub mod engines;

@@ -44,11 +44,6 @@ impl ReferenceEngine {
         e
     }
 
-    /// Turns on the per-stage timers (they cost two clock reads per stage per step).
-    pub fn enable_timing(&mut self) {
-        self.timing = Some(StageSeconds::default());
-    }
-
     /// Verlet-list rebuilds so far.
     pub fn neighbor_builds(&self) -> u64 {
         self.list.builds
@@ -162,6 +157,10 @@ impl Engine for ReferenceEngine {
 
     fn contact_count(&self) -> usize {
         self.contacts
+    }
+
+    fn enable_timing(&mut self) {
+        self.timing = Some(StageSeconds::default());
     }
 
     fn stage_seconds(&self) -> Option<StageSeconds> {

@@ -1,0 +1,84 @@
+//! `beltsim-rapier bench`: particle-steps per second of an engine on a settled, packed system.
+
+use crate::benchmark;
+use crate::engine::EngineKind;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Engine(s) to time; give it twice (or `--engine all`) to compare them in one run.
+    #[arg(long, value_enum, default_values = ["rapier"])]
+    pub engine: Vec<BenchEngine>,
+    /// Number of disks N.
+    #[arg(long, default_value_t = 2000)]
+    pub disks: u32,
+    /// Steps S to time (dt = 1e-4 sqrt(d/g)).
+    #[arg(long, default_value_t = 2000)]
+    pub steps: u64,
+    /// Print one JSON object per engine on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchEngine {
+    Reference,
+    Rapier,
+    All,
+}
+
+pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
+    let mut kinds: Vec<EngineKind> = Vec::new();
+    for e in &args.engine {
+        let add: &[EngineKind] = match e {
+            BenchEngine::Reference => &[EngineKind::Reference],
+            BenchEngine::Rapier => &[EngineKind::Rapier],
+            BenchEngine::All => &[EngineKind::Reference, EngineKind::Rapier],
+        };
+        for k in add {
+            if !kinds.contains(k) {
+                kinds.push(*k);
+            }
+        }
+    }
+    if args.disks < 10 {
+        anyhow::bail!(
+            "--disks = {}: out of range, allowed [10, 4294967295]",
+            args.disks
+        );
+    }
+    if args.steps == 0 {
+        anyhow::bail!("--steps = 0: out of range, allowed [1, ...]");
+    }
+    let s = benchmark::scenario(args.disks);
+    eprintln!(
+        "settling {} disks (frame {} d wide, A = {} d, mu = {}) ...",
+        args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
+    );
+    let pack = benchmark::settled_pack(&s)?;
+    for kind in kinds {
+        let r = benchmark::time_engine(kind, &s, &pack, args.steps, false)?;
+        // The stage split comes from a separate, shorter run, so that the timers do not tax
+        // the headline figure.
+        let split = benchmark::time_engine(kind, &s, &pack, (args.steps / 4).max(1), true)?;
+        if args.json {
+            let mut v = serde_json::to_value(&r)?;
+            v["stages"] = serde_json::to_value(split.stages)?;
+            println!("{v}");
+        } else {
+            println!(
+                "{:<9} N = {:>6} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
+                r.engine, r.disks, r.steps, r.seconds, r.particle_steps_per_second, r.contacts
+            );
+            if let Some(st) = split.stages {
+                let total = st.neighbors + st.forces + st.integration;
+                println!(
+                    "          split: contact detection {:.0} %, forces {:.0} %, integration {:.0} %",
+                    100.0 * st.neighbors / total,
+                    100.0 * st.forces / total,
+                    100.0 * st.integration / total
+                );
+            }
+        }
+    }
+    Ok(())
+}

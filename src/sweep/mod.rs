@@ -1,0 +1,184 @@
+//! Sweeps: a base scenario and lists of values for any config keys, run as a grid of points.
+//!
+//! A sweep file:
+//! ```json
+//! { "name": "fig2a", "base": "../paper.json", "engine": "reference",
+//!   "set": { "disks.count": 1000 },
+//!   "grid": { "barrier.aperture": [6, 8], "belt.velocity": [0.1, 1, 6] } }
+//! ```
+//! `base` (optional) is a scenario file relative to the sweep file, `set` fixed overrides, and
+//! `grid` the lists; points are their Cartesian product, the first key outermost.
+
+pub mod packs;
+pub mod results;
+
+use crate::engine::EngineKind;
+use crate::scenario::{ConfigError, Scenario};
+use serde::Deserialize;
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("sweep {path}: {reason}")]
+    File { path: String, reason: String },
+    #[error("sweep {path}: point {index} ({point}): {source}")]
+    Point { path: String, index: usize, point: String, source: ConfigError },
+    #[error("--shard `{0}`: expected I/N with 0 <= I < N, e.g. --shard 0/4")]
+    Shard(String),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    name: Option<String>,
+    base: Option<PathBuf>,
+    engine: Option<EngineKind>,
+    #[serde(default)]
+    set: Map<String, Value>,
+    grid: Map<String, Value>,
+}
+
+/// One point of a sweep: its index in the grid, the grid values, the full scenario.
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub index: usize,
+    /// The grid keys and this point's values, in grid order.
+    pub values: Map<String, Value>,
+    pub scenario: Scenario,
+}
+
+impl Point {
+    pub fn label(&self) -> String {
+        self.values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// A sweep, read and expanded; every point already validated.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub name: String,
+    pub path: PathBuf,
+    pub engine: Option<EngineKind>,
+    /// A digest of everything that defines the results, so a results file from another sweep
+    /// is recognised.
+    pub id: String,
+    pub points: Vec<Point>,
+}
+
+fn as_set(key: &str, v: &Value) -> String {
+    format!("{key}={v}")
+}
+
+/// FNV-1a, 64 bits: a short, stable digest (not for security).
+pub fn digest(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+impl Sweep {
+    pub fn load(path: &Path) -> Result<Sweep, SweepError> {
+        let p = path.display().to_string();
+        let err = |reason: String| SweepError::File { path: p.clone(), reason };
+        let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        let file: SweepFile =
+            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text)).map_err(|e| {
+                let at = e.path().to_string();
+                err(format!("key `{at}`: {}", e.into_inner()))
+            })?;
+        let base_text = match &file.base {
+            None => "{}".to_string(),
+            Some(b) => {
+                let full = path.parent().unwrap_or(Path::new(".")).join(b);
+                std::fs::read_to_string(&full).map_err(|e| err(format!("base `{}`: cannot read: {e}", full.display())))?
+            }
+        };
+        if file.grid.is_empty() {
+            return Err(err("the grid is empty: give at least one key with a list of values".into()));
+        }
+        let mut axes: Vec<(String, Vec<Value>)> = Vec::new();
+        for (k, v) in &file.grid {
+            match v {
+                Value::Array(vals) if !vals.is_empty() => axes.push((k.clone(), vals.clone())),
+                _ => return Err(err(format!("grid key `{k}`: expected a non-empty list of values, got {v}"))),
+            }
+        }
+        let fixed: Vec<String> = file.set.iter().map(|(k, v)| as_set(k, v)).collect();
+        let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+        let mut points = Vec::with_capacity(total);
+        for index in 0..total {
+            // Mixed-radix digits of the index, the first axis most significant.
+            let mut rest = index;
+            let mut digits = vec![0; axes.len()];
+            for (a, (_, vals)) in axes.iter().enumerate().rev() {
+                digits[a] = rest % vals.len();
+                rest /= vals.len();
+            }
+            let mut values = Map::new();
+            let mut sets = fixed.clone();
+            for (a, (k, vals)) in axes.iter().enumerate() {
+                values.insert(k.clone(), vals[digits[a]].clone());
+                sets.push(as_set(k, &vals[digits[a]]));
+            }
+            let scenario = Scenario::from_json_str(&base_text, &p, &sets).map_err(|source| SweepError::Point {
+                path: p.clone(),
+                index,
+                point: values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", "),
+                source,
+            })?;
+            points.push(Point { index, values, scenario });
+        }
+        let canonical = serde_json::json!({
+            "engine": file.engine.map(|e| e.name()),
+            "points": points.iter().map(|pt| serde_json::to_value(&pt.scenario).unwrap()).collect::<Vec<_>>(),
+        });
+        let id = format!("{}-{}", file.name.clone().unwrap_or_else(|| "sweep".into()), digest(&canonical.to_string()));
+        Ok(Sweep {
+            name: file.name.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+            path: path.to_path_buf(),
+            engine: file.engine,
+            id,
+            points,
+        })
+    }
+}
+
+/// A shard I/N: the points whose index is I modulo N.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = SweepError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || SweepError::Shard(s.into());
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    pub fn contains(&self, point: usize) -> bool {
+        point % self.count == self.index
+    }
+
+    /// The results file name of this shard.
+    pub fn results_name(&self) -> String {
+        if self.count == 1 {
+            "results.jsonl".into()
+        } else {
+            format!("results.shard-{}-of-{}.jsonl", self.index, self.count)
+        }
+    }
+}

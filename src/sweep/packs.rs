@@ -1,0 +1,68 @@
+//! The cache of settled packs. A pack depends only on what [`protocol::pack_key`] keeps, not on
+//! the belt velocity or the aperture, so the points of a sweep share it: it is settled once, kept
+//! in memory for the workers, and written to `DIR/packs/` so that a resumed sweep reuses it too.
+
+use crate::engine::EngineKind;
+use crate::output::write_atomic;
+use crate::protocol::{self, Pack};
+use crate::scenario::Scenario;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
+
+type Slot = Arc<OnceLock<Result<Arc<Pack>, String>>>;
+
+pub struct PackCache {
+    dir: Option<PathBuf>,
+    slots: Mutex<HashMap<String, Slot>>,
+    /// (packs settled here, wall seconds spent settling them)
+    settled: Mutex<(usize, f64)>,
+}
+
+/// How a point got its pack.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    Settled,
+    Reused,
+}
+
+impl PackCache {
+    /// A cache that also keeps packs under `dir` (None: memory only).
+    pub fn new(dir: Option<PathBuf>) -> Self {
+        PackCache { dir, slots: Mutex::new(HashMap::new()), settled: Mutex::new((0, 0.0)) }
+    }
+
+    /// The pack of this scenario on this engine: from memory, from disk, or settled now (once,
+    /// however many workers ask at the same time).
+    pub fn get(&self, s: &Scenario, kind: EngineKind) -> Result<(Arc<Pack>, Source), String> {
+        let key = protocol::pack_key(s, kind);
+        let slot = self.slots.lock().unwrap().entry(key.clone()).or_default().clone();
+        let mut source = Source::Reused;
+        let result = slot.get_or_init(|| {
+            let file = self.dir.as_ref().map(|d| d.join(format!("{key}.json")));
+            if let Some(pack) = file.as_ref().and_then(|f| std::fs::read(f).ok()).and_then(|b| serde_json::from_slice::<Pack>(&b).ok()) {
+                return Ok(Arc::new(pack));
+            }
+            source = Source::Settled;
+            let start = std::time::Instant::now();
+            let pack = protocol::settle(s, kind, &mut |_| {}).map_err(|e| e.to_string())?;
+            {
+                let mut st = self.settled.lock().unwrap();
+                st.0 += 1;
+                st.1 += start.elapsed().as_secs_f64();
+            }
+            if let (Some(dir), Some(file)) = (&self.dir, &file) {
+                let _ = std::fs::create_dir_all(dir);
+                write_atomic(file, serde_json::to_string(&pack).expect("a pack serializes").as_bytes())
+                    .map_err(|e| format!("cannot write pack cache {}: {e}", file.display()))?;
+            }
+            Ok(Arc::new(pack))
+        });
+        result.clone().map(|p| (p, source))
+    }
+
+    /// Packs settled by this cache and the wall seconds they took.
+    pub fn settled(&self) -> (usize, f64) {
+        *self.settled.lock().unwrap()
+    }
+}

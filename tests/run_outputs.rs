@@ -1,0 +1,112 @@
+//! `run` end to end: the JSON summary, the files under --out, and the continuous feed.
+
+use beltsim::engine::EngineKind;
+use beltsim::protocol;
+use beltsim::scenario::Scenario;
+use std::process::Command;
+
+const SMALL: [&str; 10] = [
+    "--set",
+    "disks.count=150",
+    "--set",
+    "run.max_exits=60",
+    "--set",
+    "measure.transient_exits=10",
+    "--set",
+    "measure.min_pile=20",
+    "--set",
+    "belt.velocity=3",
+];
+
+#[test]
+fn json_summary_and_output_files_agree() {
+    let dir = std::env::temp_dir().join(format!("beltsim-run-out-{}", std::process::id()));
+    let mut args = vec![
+        "run",
+        "--engine",
+        "reference",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend(SMALL);
+    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1, "--json prints one object");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for key in [
+        "engine",
+        "flow_rate",
+        "flow_rate_err",
+        "p_belt_velocity",
+        "p_slower",
+        "p_at",
+        "p_faster",
+        "exits",
+        "steady_window",
+        "steps",
+        "wall_seconds",
+        "particle_steps_per_second",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["engine"], "reference");
+    assert_eq!(v["exits"], 60);
+    let p = v["p_slower"].as_f64().unwrap()
+        + v["p_at"].as_f64().unwrap()
+        + v["p_faster"].as_f64().unwrap();
+    assert!(
+        (p - 1.0).abs() < 1e-12,
+        "the three speed classes cover every crossing"
+    );
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(file["flow_rate"], v["flow_rate"]);
+    let crossings = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
+    assert!(crossings.starts_with("t,id,x,vx,vy,at_belt_velocity"));
+    assert_eq!(crossings.lines().count(), 61);
+    // Every crossing is inside the aperture (|x| <= A/2) and moving out (vy < 0).
+    for row in crossings.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        let (x, vy): (f64, f64) = (f[2].parse().unwrap(), f[4].parse().unwrap());
+        assert!(x.abs() <= 4.0 && vy < 0.0, "crossing {row}");
+    }
+    let flow = std::fs::read_to_string(dir.join("flow.csv")).unwrap();
+    assert_eq!(flow.lines().last().unwrap().split(',').nth(1), Some("60"));
+    let w = v["steady_window"].as_array().unwrap();
+    let q = v["window_exits"].as_f64().unwrap() / (w[1].as_f64().unwrap() - w[0].as_f64().unwrap());
+    assert!(
+        (q - v["flow_rate"].as_f64().unwrap()).abs() < 1e-9,
+        "Q is crossings in the window over its duration"
+    );
+}
+
+#[test]
+fn continuous_feed_keeps_the_pile_full() {
+    let sets: Vec<String> = [
+        "disks.count=150",
+        "run.mode=continuous",
+        "run.max_exits=200",
+        "measure.transient_exits=10",
+        "measure.min_pile=20",
+        "belt.velocity=3",
+    ]
+    .map(String::from)
+    .to_vec();
+    let s = Scenario::from_json_str("{}", "test", &sets).unwrap();
+    let r = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    // More disks left than were ever in the frame: they must have been put back.
+    assert_eq!(r.crossings.len(), 200);
+    // In flight between the barrier and the removal line, or waiting for room at the back:
+    // at most a few dozen; the pile stays near N.
+    let last = r.crossings.last().unwrap();
+    assert!(last.pile >= 110, "pile fell to {}", last.pile);
+}

@@ -1,0 +1,107 @@
+//! `sweep`: a killed sweep resumes without losing or duplicating a point; bad sweeps are refused.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("beltsim-sweep-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const TINY: &str = r#"{ "name": "tiny", "engine": "reference",
+  "set": { "disks.count": 120, "run.max_exits": 40, "measure.transient_exits": 5, "measure.min_pile": 20, "measure.batches": 4 },
+  "grid": { "belt.velocity": [1, 3], "barrier.aperture": [6, 9] } }"#;
+
+/// index -> flow rate, for every line of a results file (panics on a duplicate).
+fn read(path: &Path) -> BTreeMap<u64, f64> {
+    let mut out = BTreeMap::new();
+    for line in std::fs::read_to_string(path).unwrap().lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let prev = out.insert(v["index"].as_u64().unwrap(), v["summary"]["flow_rate"].as_f64().unwrap());
+        assert!(prev.is_none(), "point {} recorded twice", v["index"]);
+    }
+    out
+}
+
+fn sweep(dir: &Path, file: &Path) -> std::process::Output {
+    bin().args(["sweep", file.to_str().unwrap(), "--jobs", "2", "--out", dir.join("out").to_str().unwrap()]).output().unwrap()
+}
+
+#[test]
+fn killed_and_truncated_sweeps_resume_exactly() {
+    let dir = scratch("resume");
+    let file = dir.join("tiny.json");
+    std::fs::write(&file, TINY).unwrap();
+    let results = dir.join("out/results.jsonl");
+
+    // A complete sweep: the reference answer.
+    assert!(sweep(&dir, &file).status.success());
+    let complete = read(&results);
+    assert_eq!(complete.keys().copied().collect::<Vec<_>>(), vec![0, 1, 2, 3]);
+
+    // A writer killed in the middle of a line: keep two lines and half of the third.
+    let text = std::fs::read_to_string(&results).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(&results, format!("{}\n{}\n{}", lines[0], lines[1], &lines[2][..lines[2].len() / 2])).unwrap();
+    let out = sweep(&dir, &file);
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("last line (3) is incomplete"), "the repair is reported: {stderr}");
+    // Same points, once each, and the re-run points give the same numbers (same seed, engine).
+    assert_eq!(read(&results), complete);
+
+    // A process killed at an arbitrary moment, then started again.
+    std::fs::remove_dir_all(dir.join("out")).unwrap();
+    let mut child = bin()
+        .args(["sweep", file.to_str().unwrap(), "--jobs", "2", "--out", dir.join("out").to_str().unwrap()])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(sweep(&dir, &file).status.success());
+    assert_eq!(read(&results), complete);
+}
+
+fn refused(sweep_text: &str, must_name: &[&str]) {
+    let dir = scratch("bad");
+    let file = dir.join("bad.json");
+    std::fs::write(&file, sweep_text).unwrap();
+    let out = sweep(&dir, &file);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("no error line: {stderr}"));
+    for w in must_name {
+        assert!(line.contains(w), "{line:?} does not name {w:?}");
+    }
+}
+
+#[test]
+fn bad_sweeps_are_refused_with_the_key() {
+    refused(r#"{"grid": {}}"#, &["grid is empty"]);
+    refused(r#"{"grid": {"belt.velocity": []}}"#, &["belt.velocity", "non-empty list"]);
+    refused(r#"{"grid": {"belt.speed": [1, 2]}}"#, &["belt.speed"]);
+    refused(r#"{"grid": {"belt.velocity": [1, -2]}}"#, &["point 1", "belt.velocity", "-2"]);
+    refused(r#"{"grid": {"belt.velocity": [1]}, "colour": 1}"#, &["colour"]);
+}
+
+#[test]
+fn results_of_another_sweep_are_refused() {
+    let dir = scratch("other");
+    let file = dir.join("s.json");
+    std::fs::write(&file, TINY.replace("\"tiny\"", "\"first\"").replace("[1, 3]", "[3]").replace("[6, 9]", "[9]")).unwrap();
+    assert!(sweep(&dir, &file).status.success());
+    std::fs::write(&file, TINY.replace("\"tiny\"", "\"first\"").replace("[1, 3]", "[2]").replace("[6, 9]", "[9]")).unwrap();
+    let out = sweep(&dir, &file);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to sweep"));
+}
