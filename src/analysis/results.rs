@@ -1,0 +1,141 @@
+//! Reading sweep results: JSON lines, one finished point per line,
+//! `{"sweep": ..., "index": ..., "point": {...}, "summary": <Summary>}`.
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The fields of a run's [`crate::output::summary::Summary`] that the analysis uses (the others
+/// are ignored).
+#[derive(Clone, Debug, Deserialize)]
+pub struct RunResult {
+    pub aperture: f64,
+    pub belt_friction: f64,
+    pub belt_velocity: f64,
+    pub flow_rate: f64,
+    pub flow_rate_err: f64,
+    pub p_belt_velocity: f64,
+    #[serde(default)]
+    pub p_slower: f64,
+    #[serde(default)]
+    pub p_at: f64,
+    #[serde(default)]
+    pub p_faster: f64,
+    /// Crossings in the steady window (for the binomial error of P with one seed).
+    #[serde(default)]
+    pub window_exits: Option<u64>,
+    pub disks: u32,
+    pub seed: u64,
+    pub engine: String,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+struct Line {
+    #[allow(dead_code)]
+    sweep: String,
+    #[allow(dead_code)]
+    index: u64,
+    #[allow(dead_code)]
+    point: serde_json::Value,
+    summary: RunResult,
+}
+
+/// One result line with where it came from.
+#[derive(Clone, Debug)]
+pub struct Record {
+    pub file: PathBuf,
+    pub line: usize,
+    pub result: RunResult,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {file}: {source}")]
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}: {what}")]
+    Line {
+        file: PathBuf,
+        line: usize,
+        what: String,
+    },
+}
+
+/// Parses one results file's text; `file` only names it in errors.
+pub fn parse_results(file: &Path, text: &str) -> Result<Vec<Record>, ReadError> {
+    let mut out = Vec::new();
+    for (k, raw) in text.lines().enumerate() {
+        let line = k + 1;
+        let err = |what: String| ReadError::Line {
+            file: file.to_path_buf(),
+            line,
+            what,
+        };
+        if raw.trim().is_empty() {
+            return Err(err("blank line (expected one JSON object per line)".into()));
+        }
+        let parsed: Line =
+            serde_json::from_str(raw).map_err(|e| err(format!("not a results line ({e})")))?;
+        let r = &parsed.summary;
+        for (name, x) in [
+            ("aperture", r.aperture),
+            ("belt_friction", r.belt_friction),
+            ("belt_velocity", r.belt_velocity),
+            ("flow_rate", r.flow_rate),
+            ("flow_rate_err", r.flow_rate_err),
+            ("p_belt_velocity", r.p_belt_velocity),
+        ] {
+            if !x.is_finite() {
+                return Err(err(format!("summary.{name} is not a finite number")));
+            }
+        }
+        if r.belt_velocity <= 0.0 || r.aperture <= 0.0 || r.belt_friction <= 0.0 {
+            return Err(err(
+                "summary.belt_velocity, aperture and belt_friction must be positive".into(),
+            ));
+        }
+        out.push(Record {
+            file: file.to_path_buf(),
+            line,
+            result: parsed.summary,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads every results file, in order.
+pub fn read_results(files: &[PathBuf]) -> Result<Vec<Record>, ReadError> {
+    let mut out = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|source| ReadError::Io {
+            file: f.clone(),
+            source,
+        })?;
+        out.extend(parse_results(f, &text)?);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"{"sweep":"s","index":0,"point":{"belt.velocity":0.5},"summary":{"engine":"reference","flow_rate":2.0,"flow_rate_err":0.1,"p_belt_velocity":0.8,"p_slower":0.2,"p_at":0.7,"p_faster":0.1,"window_exits":550,"disks":1000,"belt_velocity":0.5,"belt_friction":0.5,"aperture":8.0,"seed":1,"extra":{"ignored":true}}}"#;
+
+    #[test]
+    fn parses_a_line_and_names_bad_lines() {
+        let r = parse_results(Path::new("a.jsonl"), GOOD).unwrap();
+        assert_eq!(r.len(), 1);
+        assert_eq!(r[0].result.flow_rate, 2.0);
+        let text = format!("{GOOD}\n\n{GOOD}\n");
+        let e = parse_results(Path::new("a.jsonl"), &text).unwrap_err();
+        assert!(e.to_string().starts_with("a.jsonl:2: blank line"), "{e}");
+        let text = format!("{GOOD}\n{GOOD}\n{{\"sweep\":\"s\",\"ind");
+        let e = parse_results(Path::new("b.jsonl"), &text).unwrap_err();
+        assert!(
+            e.to_string().starts_with("b.jsonl:3: not a results line"),
+            "{e}"
+        );
+    }
+}

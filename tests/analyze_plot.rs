@@ -1,0 +1,251 @@
+//! `analyze` and `plot` on a synthetic sweep shaped like the paper's laws: Q = (A - 3) v at low v,
+//! saturating at C sqrt(mu) (A - k)^(3/2) (C = 0.866, k = 3.23), P = 0.8 falling linearly from
+//! 0.3 v_c to 0 at v_c = 1.3 sqrt(mu A). Two seeds per point, Q = model (1 ± 1 %): the mean is
+//! the model, so the fits must return the model's constants (to 1e-4; the LM and the
+//! interpolation are exact on such data).
+
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+const VS: [f64; 15] = [
+    0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0,
+];
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("beltsim-analyze-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn line(index: usize, a: f64, mu: f64, v: f64, seed: u64) -> String {
+    let vc = 1.3 * (mu * a).sqrt();
+    let qsat = 0.866 * mu.sqrt() * (a - 3.23f64).powf(1.5);
+    let sign = if seed == 1 { 1.0 } else { -1.0 };
+    let q = ((a - 3.0) * v).min(qsat) * (1.0 + 0.01 * sign);
+    let p = (0.8 * (vc - v) / (0.7 * vc)).clamp(0.0, 0.8);
+    let summary = json!({
+        "engine": "reference", "flow_rate": q, "flow_rate_err": 0.01 * q,
+        "p_belt_velocity": p, "p_slower": 1.0 - p, "p_at": p, "p_faster": 0.0,
+        "exits": 600, "window_exits": 550, "steady_window": [10.0, 100.0], "pile_window": [950, 400],
+        "stop": "max_exits", "settle_time": 40.0, "discharge_time": 100.0, "steps": 1000000,
+        "wall_seconds": 30.0, "particle_steps_per_second": 3.0e7, "disks": 1000,
+        "belt_velocity": v, "belt_friction": mu, "aperture": a, "seed": seed,
+        "units": {"length": "d"}, "scenario": {"seed": seed}
+    });
+    json!({"sweep": "synthetic", "index": index,
+           "point": {"belt.velocity": v, "barrier.aperture": a, "belt.friction": mu, "seed": seed},
+           "summary": summary})
+    .to_string()
+}
+
+/// Two shards: a sweep over A at mu = 0.5 and one over mu at A = 8 (sharing A = 8, mu = 0.5).
+fn write_results(dir: &Path) -> Vec<PathBuf> {
+    let sweeps: [Vec<(f64, f64)>; 2] = [
+        [6.0, 7.0, 8.0, 9.0, 10.0]
+            .iter()
+            .map(|&a| (a, 0.5))
+            .collect(),
+        [0.1, 0.3, 0.5, 1.0].iter().map(|&mu| (8.0, mu)).collect(),
+    ];
+    let mut files = Vec::new();
+    for (k, cases) in sweeps.iter().enumerate() {
+        let mut text = String::new();
+        let mut i = 0;
+        for &(a, mu) in cases {
+            for &v in &VS {
+                for seed in [1, 2] {
+                    text.push_str(&line(i, a, mu, v, seed));
+                    text.push('\n');
+                    i += 1;
+                }
+            }
+        }
+        let f = dir.join(format!("results-{k}.jsonl"));
+        std::fs::write(&f, text).unwrap();
+        files.push(f);
+    }
+    files
+}
+
+fn get<'a>(v: &'a Value, path: &str) -> &'a Value {
+    path.split('.').fold(v, |v, k| &v[k])
+}
+
+fn num(v: &Value, path: &str) -> f64 {
+    get(v, path)
+        .as_f64()
+        .unwrap_or_else(|| panic!("{path} is not a number: {}", get(v, path)))
+}
+
+fn close(v: &Value, path: &str, want: f64, tol: f64) {
+    let got = num(v, path);
+    assert!(
+        (got - want).abs() <= tol,
+        "{path} = {got}, want {want} ± {tol}"
+    );
+}
+
+#[test]
+fn analyze_recovers_the_model_and_plot_draws_every_figure() {
+    let dir = tmpdir("ok");
+    let files = write_results(&dir);
+    let out = dir.join("out");
+    let run = Command::new(BIN)
+        .arg("analyze")
+        .args(&files)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("Beverloo C") && stdout.contains("0.866"),
+        "{stdout}"
+    );
+    // the shared point A = 8, mu = 0.5 is in both shards: counted once, with a warning
+    assert!(stderr.contains("counted once"), "{stderr}");
+
+    let fits: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
+    assert_eq!(fits["groups"].as_array().unwrap().len(), 8);
+    let f = &fits["fits"];
+    assert_eq!(get(f, "beverloo.status"), "ok");
+    close(f, "beverloo.c.ours.value", 0.866, 1e-4);
+    close(f, "beverloo.k.ours.value", 3.23, 1e-4);
+    close(f, "beverloo.c.paper", 0.866, 0.0);
+    close(f, "free_exponents.a.ours.value", 0.5, 1e-4);
+    close(f, "free_exponents.b.ours.value", 1.5, 1e-4);
+    close(f, "free_exponents.k.value", 3.23, 1e-3);
+    close(f, "critical_velocity.c_c.ours.value", 1.3, 1e-4);
+    close(f, "critical_power_law.alpha.ours.value", 0.5, 1e-3);
+    close(f, "critical_power_law.beta.ours.value", 0.5, 1e-3);
+    close(f, "p_low.mean", 0.8, 1e-9);
+    close(f, "slope_spread_over_mu.aperture", 8.0, 0.0);
+    close(f, "slope_spread_over_mu.spread_percent", 0.0, 1e-6);
+    close(f, "slope_vs_aperture.c.ours.value", 1.0, 1e-6);
+    close(f, "slope_vs_aperture.k_low.ours.value", 3.0, 1e-6);
+    // per group: A = 8, mu = 0.5 has slope 5, Q_sat, v_c = 1.3 sqrt(4) = 2.6
+    let g = fits["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["aperture"] == 8.0 && g["friction"] == 0.5)
+        .unwrap();
+    close(g, "slope.value.value", 5.0, 1e-9);
+    close(
+        g,
+        "q_sat.value.value",
+        0.866 * 0.5f64.sqrt() * 4.77f64.powf(1.5),
+        1e-9,
+    );
+    close(g, "v_c.value", 2.6, 1e-9);
+    close(g, "p_low.value.value", 0.8, 1e-12);
+    let text = std::fs::read_to_string(out.join("fits.json")).unwrap();
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+
+    let run = Command::new(BIN)
+        .arg("plot")
+        .args(&files)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(stdout.contains("8 of 8 figures written"), "{stdout}");
+    for name in [
+        "fig2a", "fig2b", "fig3a", "fig3b", "fig4a", "fig4b", "fig5a", "fig5b",
+    ] {
+        let png = std::fs::read(out.join(format!("{name}.png"))).unwrap();
+        assert!(png.len() > 20_000, "{name}.png is {} bytes", png.len());
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.len() > 10_000 && svg.contains("<svg"), "{name}.svg");
+        // text is there: the axis labels with their units
+        assert!(
+            svg.contains("belt velocity") || svg.contains("aperture A") || svg.contains("friction")
+        );
+    }
+    // no temporary files left behind
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn missing_data_skip_figures_and_fits_without_failing() {
+    let dir = tmpdir("one");
+    // one group: A = 8, mu = 0.5 only
+    let text: String = VS
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| line(i, 8.0, 0.5, v, 1) + "\n")
+        .collect();
+    let f = dir.join("r.jsonl");
+    std::fs::write(&f, text).unwrap();
+    let run = Command::new(BIN).arg("analyze").arg(&f).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{stdout}");
+    assert!(stdout.contains("not fitted"), "{stdout}");
+    // --out defaults to the results' directory
+    let fits: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).unwrap()).unwrap();
+    assert_eq!(get(&fits, "fits.beverloo.status"), "not_available");
+    assert_eq!(get(&fits, "fits.critical_velocity.status"), "ok");
+    let run = Command::new(BIN).arg("plot").arg(&f).output().unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("skipped fig3a") && stdout.contains("skipped fig5b"),
+        "{stdout}"
+    );
+    assert!(dir.join("fig2a.png").exists() && dir.join("fig4b.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_malformed_line_is_an_error_naming_file_and_line() {
+    let dir = tmpdir("bad");
+    let good = line(0, 8.0, 0.5, 1.0, 1);
+    for (name, text, want) in [
+        (
+            "truncated.jsonl",
+            format!("{good}\n{good}\n{}\n", &good[..40]),
+            ":3: not a results line",
+        ),
+        (
+            "blank.jsonl",
+            format!("{good}\n\n{good}\n"),
+            ":2: blank line",
+        ),
+        (
+            "garbage.jsonl",
+            "hello\n".to_string(),
+            ":1: not a results line",
+        ),
+    ] {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        for cmd in ["analyze", "plot"] {
+            let run = Command::new(BIN).arg(cmd).arg(&f).output().unwrap();
+            let stderr = String::from_utf8_lossy(&run.stderr);
+            assert!(!run.status.success(), "{cmd} {name} succeeded");
+            let expect = format!("{}{want}", f.display());
+            assert!(stderr.contains(&expect), "{cmd} {name}: {stderr}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
