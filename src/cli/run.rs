@@ -16,7 +16,7 @@ pub struct RunArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
     /// The DEM engine.
-    #[arg(long, value_enum, default_value = "reference")]
+    #[arg(long, value_enum, default_value = "rapier")]
     pub engine: EngineKind,
     /// Write summary.json, crossings.csv and flow.csv into this directory.
     #[arg(long)]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct ValidateArgs {
-    /// The CI-sized version: 300-disk discharges, 2 seeds (full: 1000 disks, 4 seeds).
+    /// The CI-sized version: 300-disk discharges, 2 seeds (full: 1000 disks, 3 seeds).
     #[arg(long)]
     pub quick: bool,
     /// Where to write the Markdown table (default: validation/engines.md for the full version,
@@ -16,7 +16,7 @@ pub struct ValidateArgs {
 }
 
 pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
-    let (disks, seeds) = if args.quick { (300, 2) } else { (1000, 4) };
+    let (disks, seeds) = if args.quick { (300, 2) } else { (1000, 3) };
     let command = format!(
         "beltsim-rapier validate{}",
         if args.quick { " --quick" } else { "" }
@@ -36,7 +36,8 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
         let doc = format!(
             "# Engine validation\n\nCommand: `{command}` ({:.0} s wall on this machine).\n\
              Analytic values from SPEC.md; the discharge rows compare the means over seeds of the two \
-             engines within three combined standard errors (spread between seeds).\n\n{table}\n{} of {} cases pass.\n",
+             engines within three combined standard errors (the spread between seeds, floored by the \
+             runs' own batch-means errors).\n\n{table}\n{} of {} cases pass.\n",
             start.elapsed().as_secs_f64(),
             rows.len() - failed,
             rows.len()

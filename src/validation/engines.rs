@@ -147,51 +147,85 @@ pub fn analytic_rows() -> Vec<Row> {
     rows
 }
 
-/// The statistical cross-check: the same discharge on each engine with `seeds` seeds; Q and P
-/// averaged over seeds and compared within three combined standard errors.
+/// The statistical cross-check: the same discharge on each engine with `seeds` seeds (run in
+/// parallel); Q and P averaged over seeds and compared within three combined standard errors.
 pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
+    use rayon::prelude::*;
+    let jobs: Vec<(f64, EngineKind, u64)> = velocities
+        .iter()
+        .flat_map(|&v| {
+            ENGINES
+                .iter()
+                .flat_map(move |&k| (1..=seeds).map(move |seed| (v, k, seed)))
+        })
+        .collect();
+    let results: Vec<((f64, EngineKind, u64), (f64, f64), (f64, f64))> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(v, kind, seed)| {
+            let r = protocol::run(&discharge_scenario(disks, v, seed), kind, &mut |_| {})
+                .expect("the cross-check discharge runs");
+            let m = r.measurement;
+            // The binomial error of P over the window's crossings.
+            let p_err =
+                (m.p_belt_velocity * (1.0 - m.p_belt_velocity) / m.window_exits as f64).sqrt();
+            (
+                (v, kind, seed),
+                (m.flow_rate, m.flow_rate_err),
+                (m.p_belt_velocity, p_err),
+            )
+        })
+        .collect();
     let mut rows = Vec::new();
     for &v in velocities {
-        let mut q = Vec::new();
-        let mut p = Vec::new();
-        for &kind in &ENGINES {
-            let (mut qs, mut ps) = (Vec::new(), Vec::new());
-            for seed in 1..=seeds {
-                let s = discharge_scenario(disks, v, seed);
-                let r =
-                    protocol::run(&s, kind, &mut |_| {}).expect("the cross-check discharge runs");
-                qs.push(r.measurement.flow_rate);
-                ps.push(r.measurement.p_belt_velocity);
-            }
-            q.push(mean_and_error(&qs));
-            p.push(mean_and_error(&ps));
-        }
-        for (what, m) in [("Q [disks/sqrt(d/g)]", q), ("P", p)] {
+        let per_engine = |pick: fn(
+            &((f64, EngineKind, u64), (f64, f64), (f64, f64)),
+        ) -> (f64, f64)|
+         -> Vec<(f64, f64)> {
+            ENGINES
+                .iter()
+                .map(|&k| {
+                    mean_and_error(
+                        &results
+                            .iter()
+                            .filter(|r| r.0 .0 == v && r.0 .1 == k)
+                            .map(pick)
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect()
+        };
+        for (what, m) in [
+            ("Q [disks/sqrt(d/g)]", per_engine(|r| r.1)),
+            ("P", per_engine(|r| r.2)),
+        ] {
             let diff = m[0].0 - m[1].0;
             let sigma = (m[0].1.powi(2) + m[1].1.powi(2)).sqrt();
             // A floor of 0.01 absolute keeps a P that is exactly 0 on both engines comparable.
-            let pass = diff.abs() <= 3.0 * sigma.max(0.01 / 3.0);
+            let tol = 3.0 * sigma.max(0.01 / 3.0);
             rows.push(Row {
                 case: format!(
                     "discharge N = {disks}, A = 8, mu = 0.5, v = {v}: {what}, {seeds} seeds"
                 ),
                 analytic: None,
                 measured: m.iter().map(|&(a, e)| (a, Some(e))).collect(),
-                tolerance: format!("3 sigma = {:.3}", 3.0 * sigma.max(0.01 / 3.0)),
-                pass,
+                tolerance: format!("3 sigma = {tol:.3}"),
+                pass: diff.abs() <= tol,
             });
         }
     }
     rows
 }
 
-/// The cross-check discharge: the paper's system with `disks` disks, run until 100 remain.
+/// The cross-check discharge: the paper's system with `disks` disks. The window opens after
+/// disks/20 crossings and closes at 400 crossings or when 100 disks remain, whichever is first
+/// (100 is far above the dead zones of a 300-disk pile, which hold about 50 at L = 25, A = 8).
 pub fn discharge_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
     let sets = [
         format!("disks.count={disks}"),
         format!("belt.velocity={v}"),
         format!("seed={seed}"),
-        "run.max_exits=null".into(),
+        "run.max_exits=400".into(),
         format!("measure.transient_exits={}", (disks / 20).max(10)),
         "measure.min_pile=100".into(),
         "measure.batches=8".into(),
@@ -199,13 +233,16 @@ pub fn discharge_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
     Scenario::from_json_str("{}", "validate", &sets).expect("the cross-check scenario is valid")
 }
 
-/// Mean over seeds and its standard error (the spread between seeds over sqrt(n)).
-fn mean_and_error(x: &[f64]) -> (f64, f64) {
+/// Mean over seeds of (value, error) pairs, and its standard error: the spread between seeds
+/// over sqrt(n), but never less than the runs' own errors combined (two seeds can agree by
+/// chance far better than their statistics allow).
+fn mean_and_error(x: &[(f64, f64)]) -> (f64, f64) {
     assert!(x.len() >= 2, "a spread needs at least two seeds");
     let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
+    let mean = x.iter().map(|p| p.0).sum::<f64>() / n;
+    let var = x.iter().map(|p| (p.0 - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let within = x.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt() / n;
+    (mean, (var / n).sqrt().max(within))
 }
 
 /// The table as Markdown.

@@ -1,0 +1,349 @@
+//! Both engines against the physics: the analytic results of SPEC.md (run through the same
+//! cases as `validate`), persistence of the shear history, no missed contacts, determinism and
+//! blow-up detection. Every test runs on every engine.
+
+use beltsim::engine::{self, Bodies, EngineKind, EngineParams, NewDisk};
+use beltsim::geometry::{Segment, Wall};
+use beltsim::physics::{units, ContactLaw, Vec2};
+use beltsim::protocol::engine_params;
+use beltsim::scenario::Scenario;
+use beltsim::validation::analytic;
+use beltsim::validation::engines::ENGINES;
+
+fn law() -> ContactLaw {
+    engine_params(&Scenario::default(), 0.0).contact
+}
+
+fn within(measured: f64, expected: f64, rel: f64, what: &str) {
+    assert!(
+        ((measured - expected) / expected).abs() <= rel,
+        "{what}: measured {measured}, analytic {expected}, allowed relative error {rel}"
+    );
+}
+
+// SPEC.md: e = 0.0583, t_c = 0.00947 (disk–disk); e = 0.184, t_c = 0.01128 (disk–wall). At
+// dt = 1e-5 the integrator must be within 1 %; at the paper's dt = 1e-4 the half-step damping
+// is visibly off (an established code gives 0.0554, 5 % low), so 6 % is allowed there.
+#[test]
+fn disk_disk_restitution_and_contact_time() {
+    for kind in ENGINES {
+        eprintln!("engine {}", kind.name());
+        let (e, tc) = law().head_on(0.5).unwrap();
+        within(e, 0.0583, 1e-3, "analytic disk-disk restitution");
+        let fine = analytic::head_on_disk_disk(kind, 1e-5);
+        within(fine.restitution, e, 0.01, "disk-disk e at dt=1e-5");
+        within(fine.contact_time, tc, 0.01, "disk-disk t_c at dt=1e-5");
+        let paper = analytic::head_on_disk_disk(kind, 1e-4);
+        within(paper.restitution, e, 0.06, "disk-disk e at dt=1e-4");
+        within(paper.contact_time, tc, 0.06, "disk-disk t_c at dt=1e-4");
+    }
+}
+
+#[test]
+fn disk_wall_restitution_and_contact_time() {
+    for kind in ENGINES {
+        eprintln!("engine {}", kind.name());
+        let (e, tc) = law().head_on(1.0).unwrap();
+        within(e, 0.184, 2e-3, "analytic disk-wall restitution");
+        let fine = analytic::head_on_disk_wall(kind, 1e-5);
+        within(fine.restitution, e, 0.01, "disk-wall e at dt=1e-5");
+        within(fine.contact_time, tc, 0.01, "disk-wall t_c at dt=1e-5");
+        let paper = analytic::head_on_disk_wall(kind, 1e-4);
+        within(paper.restitution, e, 0.06, "disk-wall e at dt=1e-4");
+        within(paper.contact_time, tc, 0.06, "disk-wall t_c at dt=1e-4");
+    }
+}
+
+// Eq. (1): a disk at rest reaches the belt speed after v/(mu g), having travelled v^2/(2 mu g);
+// then it rides with the belt (static friction regime).
+#[test]
+fn disk_on_belt_reaches_belt_speed_after_v_over_mu_g() {
+    for kind in ENGINES {
+        eprintln!("engine {}", kind.name());
+        for (v, mu) in [(1.0, 0.5), (2.0, 0.2)] {
+            let r = analytic::belt_start(kind, v, mu, 1e-4);
+            within(r.reach_time, v / mu, 0.01, "time to belt speed");
+            within(
+                r.distance,
+                v * v / (2.0 * mu),
+                0.01,
+                "distance to belt speed",
+            );
+            assert!(
+                r.max_slip_after < 1e-6,
+                "slip after reaching the belt speed: {}",
+                r.max_slip_after
+            );
+        }
+    }
+}
+
+// A spinning disk pressed onto a wall by the belt (F_n = mu m g): while it slides, the friction
+// is exactly the Coulomb cap mu_p F_n (never above), so it accelerates at mu_p F_n / m; it rolls
+// from v_x = omega0 r / 3 on, and keeps that speed: the rescaled history stores no spring that
+// would snap back once sliding stops.
+#[test]
+fn coulomb_cap_holds_for_a_spinning_disk_on_a_wall() {
+    for kind in ENGINES {
+        eprintln!("engine {}", kind.name());
+        let omega0 = 6.0;
+        let r = analytic::spinning_disk_on_wall(kind, omega0, 1e-4);
+        let mu_p = law().friction;
+        assert!(
+            r.max_friction_ratio <= 1.0 + 1e-6,
+            "|F_t| / (mu_p F_n) reached {}",
+            r.max_friction_ratio
+        );
+        // The normal load fluctuates with the spring's oscillation about mu m g; 2 % covers it.
+        within(
+            r.max_friction_ratio,
+            1.0,
+            0.02,
+            "friction at the cap while sliding",
+        );
+        within(
+            r.sliding_acceleration,
+            mu_p * r.normal_load,
+            0.02,
+            "sliding acceleration",
+        );
+        within(
+            r.rolling_speed,
+            omega0 * 0.5 / 3.0,
+            0.01,
+            "speed when rolling starts",
+        );
+        within(
+            r.rolling_speed_later,
+            r.rolling_speed,
+            1e-3,
+            "rolling speed 2 time units later",
+        );
+    }
+}
+
+fn disk(id: u32, pos: (f64, f64), vel: (f64, f64)) -> NewDisk {
+    NewDisk {
+        id,
+        pos: Vec2::new(pos.0, pos.1),
+        vel: Vec2::new(vel.0, vel.1),
+        omega: 0.0,
+    }
+}
+
+/// Paper parameters, belt at rest and (almost) frictionless: a free flight stays free.
+fn free_params(dt: f64) -> EngineParams {
+    let mut p = engine_params(&Scenario::default(), 0.0);
+    p.dt = dt;
+    p.belt.friction = 1e-12;
+    p
+}
+
+/// A belt pulling a disk into a wall and along it: the disk rolls on the wall without
+/// slipping, which only the persistent tangential spring can hold (with the history forgotten
+/// every step, the static friction would be a dashpot and the contact would creep).
+fn the_wall_shear_history_persists_and_the_disk_rolls_without_slipping_on(kind: EngineKind) {
+    let mut p = engine_params(&Scenario::default(), 0.0);
+    p.belt_velocity = Vec2::new(0.3, -1.0);
+    let dt = p.dt;
+    let wall = Wall::Segment(Segment::new((-50.0, 0.0), (50.0, 0.0)));
+    let mut e = engine::build(
+        kind,
+        p.clone(),
+        &[wall],
+        &[disk(0, (0.0, units::RADIUS), (0.0, 0.0))],
+    );
+    // The belt's pull into the wall and along it, and the static friction rolling needs.
+    let pull = p.belt.friction * units::MASS * units::GRAVITY / p.belt_velocity.norm();
+    let normal = pull * 1.0;
+    let along = pull * 0.3;
+    let rolling_friction = along * (units::INERTIA / (units::RADIUS * units::RADIUS))
+        / (units::MASS + units::INERTIA / (units::RADIUS * units::RADIUS));
+    assert!(
+        rolling_friction < p.contact.friction * normal,
+        "the test needs static contact"
+    );
+    for _ in 0..(0.2 / dt) as u64 {
+        e.step().unwrap();
+    }
+    let (x0, steps) = (e.bodies().pos[0].x, (1.0 / dt) as u64);
+    let mut slip = 0.0;
+    for _ in 0..steps {
+        e.step().unwrap();
+        let b = e.bodies();
+        slip += (b.vel[0].x + b.omega[0] * units::RADIUS) * dt;
+    }
+    let rolled = e.bodies().pos[0].x - x0;
+    // Without history the contact point would creep at (static friction) / gamma_s.
+    let creep = rolling_friction / p.contact.gamma_t * 1.0;
+    eprintln!("rolled {rolled}, slip {slip}, creep without history {creep}");
+    assert!(rolled > 0.01, "the disk rolled {rolled}");
+    assert!(
+        slip.abs() < 0.01 * creep,
+        "slip {slip} over the window; a forgotten history would give {creep}"
+    );
+}
+
+/// Every pair that overlaps is found: the contact count of each force pass equals a brute
+/// force count over the configuration the pass started from, while the pack is pushed
+/// against the barrier, the aperture opens, disks leave and are put back.
+fn no_contact_is_ever_missed_on(kind: EngineKind) {
+    let s = Scenario::default();
+    let g = s.geometry();
+    let p = engine_params(&s, 2.0);
+    let half = 0.5 * s.frame.width - units::RADIUS - 0.02;
+    let mut disks = Vec::new();
+    let (dx, dy) = (1.03, 1.03 * 0.75f64.sqrt());
+    let mut row = 0;
+    while disks.len() < 200 {
+        let y = 0.6 + row as f64 * dy;
+        let mut x = -half + if row % 2 == 1 { 0.5 * dx } else { 0.0 };
+        while x <= half && disks.len() < 200 {
+            disks.push(disk(disks.len() as u32, (x, y), (0.0, 0.0)));
+            x += dx;
+        }
+        row += 1;
+    }
+    let mut e = engine::build(kind, p, &g.closed, &disks);
+    let mut walls = g.closed.clone();
+    let brute = |b: &Bodies, walls: &[Wall]| -> usize {
+        let mut n = 0;
+        for i in 0..b.len() {
+            for j in i + 1..b.len() {
+                if (b.pos[i] - b.pos[j]).norm_squared() < units::DIAMETER * units::DIAMETER {
+                    n += 1;
+                }
+            }
+            for w in walls {
+                let d2 = (b.pos[i] - w.closest_point(b.pos[i])).norm_squared();
+                if d2 < units::RADIUS * units::RADIUS && d2 != 0.0 {
+                    n += 1;
+                }
+            }
+        }
+        n
+    };
+    let mut next_id = disks.len() as u32;
+    let mut max_contacts = 0;
+    for k in 0..70_000u64 {
+        if k == 10_000 {
+            e.set_walls(&g.open);
+            walls = g.open.clone();
+        }
+        if k % 250 == 0 {
+            let b = e.bodies();
+            let gone: Vec<u32> = (0..b.len())
+                .filter(|&i| g.is_removed(b.pos[i]))
+                .map(|i| b.id[i])
+                .collect();
+            if !gone.is_empty() {
+                e.remove(&gone);
+                let b = e.bodies();
+                let free = (0..20)
+                    .map(|k| Vec2::new(-10.0 + 1.1 * k as f64, 20.0))
+                    .find(|x| b.pos.iter().all(|p| (p - x).norm() > 1.05));
+                if let Some(x) = free {
+                    e.insert(disk(next_id, (x.x, x.y), (0.0, 0.0)));
+                    next_id += 1;
+                }
+            }
+        }
+        // The configuration a step's force pass sees: velocity Verlet (reference) computes the
+        // forces at the positions it has just drifted to, rapier's symplectic Euler at those the
+        // step starts from.
+        let before = brute(e.bodies(), &walls);
+        e.step().unwrap();
+        let expected = match kind {
+            EngineKind::Reference => brute(e.bodies(), &walls),
+            EngineKind::Rapier => before,
+        };
+        assert_eq!(
+            e.contact_count(),
+            expected,
+            "{} engine, step {k}",
+            kind.name()
+        );
+        max_contacts = max_contacts.max(expected);
+    }
+    let b = e.bodies();
+    let ymin = b.pos.iter().map(|p| p.y).fold(f64::MAX, f64::min);
+    eprintln!(
+        "max contacts {max_contacts}, inserted {}, remaining {}, lowest y {ymin}",
+        next_id - disks.len() as u32,
+        b.len()
+    );
+    assert!(
+        max_contacts > 200,
+        "the pack was in contact ({max_contacts})"
+    );
+    assert!(
+        next_id > disks.len() as u32,
+        "disks left through the aperture"
+    );
+}
+
+fn two_identical_runs_are_identical_on(kind: EngineKind) {
+    let s = Scenario::default();
+    let g = s.geometry();
+    let run = || {
+        let disks = beltsim::placement::place(150, g.placement, &g.closed, 3).unwrap();
+        let mut e = engine::build(kind, engine_params(&s, 3.0), &g.closed, &disks);
+        for _ in 0..5000 {
+            e.step().unwrap();
+        }
+        e.set_walls(&g.open);
+        for _ in 0..5000 {
+            e.step().unwrap();
+        }
+        e.bodies().clone()
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.pos, b.pos);
+    assert_eq!(a.vel, b.vel);
+    assert_eq!(a.omega, b.omega);
+}
+
+fn a_blow_up_is_reported_on(kind: EngineKind) {
+    // Two disks started deep inside each other: the overlap bound stops the run.
+    let p = free_params(1e-4);
+    let disks = [
+        disk(0, (0.0, 3.0), (0.0, 0.0)),
+        disk(1, (0.5, 3.0), (0.0, 0.0)),
+    ];
+    let mut e = engine::build(kind, p, &[], &disks);
+    match e.step() {
+        Err(beltsim::engine::SimError::Overlap { .. }) => {}
+        other => panic!("expected an overlap error, got {other:?}"),
+    }
+}
+
+/// Throughput on a packed pile of 2000 disks pushed against the closed barrier (run with
+/// `cargo test --release --test rapier_engine -- --ignored --nocapture`).
+
+#[test]
+fn the_wall_shear_history_persists_and_the_disk_rolls_without_slipping() {
+    for kind in ENGINES {
+        the_wall_shear_history_persists_and_the_disk_rolls_without_slipping_on(kind);
+    }
+}
+
+#[test]
+fn no_contact_is_ever_missed() {
+    for kind in ENGINES {
+        no_contact_is_ever_missed_on(kind);
+    }
+}
+
+#[test]
+fn two_identical_runs_are_identical() {
+    for kind in ENGINES {
+        two_identical_runs_are_identical_on(kind);
+    }
+}
+
+#[test]
+fn a_blow_up_is_reported() {
+    for kind in ENGINES {
+        a_blow_up_is_reported_on(kind);
+    }
+}
