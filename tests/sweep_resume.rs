@@ -24,14 +24,27 @@ fn read(path: &Path) -> BTreeMap<u64, f64> {
     let mut out = BTreeMap::new();
     for line in std::fs::read_to_string(path).unwrap().lines() {
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
-        let prev = out.insert(v["index"].as_u64().unwrap(), v["summary"]["flow_rate"].as_f64().unwrap());
+        let prev = out.insert(
+            v["index"].as_u64().unwrap(),
+            v["summary"]["flow_rate"].as_f64().unwrap(),
+        );
         assert!(prev.is_none(), "point {} recorded twice", v["index"]);
     }
     out
 }
 
 fn sweep(dir: &Path, file: &Path) -> std::process::Output {
-    bin().args(["sweep", file.to_str().unwrap(), "--jobs", "2", "--out", dir.join("out").to_str().unwrap()]).output().unwrap()
+    bin()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -44,23 +57,45 @@ fn killed_and_truncated_sweeps_resume_exactly() {
     // A complete sweep: the reference answer.
     assert!(sweep(&dir, &file).status.success());
     let complete = read(&results);
-    assert_eq!(complete.keys().copied().collect::<Vec<_>>(), vec![0, 1, 2, 3]);
+    assert_eq!(
+        complete.keys().copied().collect::<Vec<_>>(),
+        vec![0, 1, 2, 3]
+    );
 
     // A writer killed in the middle of a line: keep two lines and half of the third.
     let text = std::fs::read_to_string(&results).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    std::fs::write(&results, format!("{}\n{}\n{}", lines[0], lines[1], &lines[2][..lines[2].len() / 2])).unwrap();
+    std::fs::write(
+        &results,
+        format!(
+            "{}\n{}\n{}",
+            lines[0],
+            lines[1],
+            &lines[2][..lines[2].len() / 2]
+        ),
+    )
+    .unwrap();
     let out = sweep(&dir, &file);
     assert!(out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("last line (3) is incomplete"), "the repair is reported: {stderr}");
+    assert!(
+        stderr.contains("last line (3) is incomplete"),
+        "the repair is reported: {stderr}"
+    );
     // Same points, once each, and the re-run points give the same numbers (same seed, engine).
     assert_eq!(read(&results), complete);
 
     // A process killed at an arbitrary moment, then started again.
     std::fs::remove_dir_all(dir.join("out")).unwrap();
     let mut child = bin()
-        .args(["sweep", file.to_str().unwrap(), "--jobs", "2", "--out", dir.join("out").to_str().unwrap()])
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
@@ -79,7 +114,10 @@ fn refused(sweep_text: &str, must_name: &[&str]) {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
-    let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("no error line: {stderr}"));
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error line: {stderr}"));
     for w in must_name {
         assert!(line.contains(w), "{line:?} does not name {w:?}");
     }
@@ -88,19 +126,40 @@ fn refused(sweep_text: &str, must_name: &[&str]) {
 #[test]
 fn bad_sweeps_are_refused_with_the_key() {
     refused(r#"{"grid": {}}"#, &["grid is empty"]);
-    refused(r#"{"grid": {"belt.velocity": []}}"#, &["belt.velocity", "non-empty list"]);
+    refused(
+        r#"{"grid": {"belt.velocity": []}}"#,
+        &["belt.velocity", "non-empty list"],
+    );
     refused(r#"{"grid": {"belt.speed": [1, 2]}}"#, &["belt.speed"]);
-    refused(r#"{"grid": {"belt.velocity": [1, -2]}}"#, &["point 1", "belt.velocity", "-2"]);
-    refused(r#"{"grid": {"belt.velocity": [1]}, "colour": 1}"#, &["colour"]);
+    refused(
+        r#"{"grid": {"belt.velocity": [1, -2]}}"#,
+        &["point 1", "belt.velocity", "-2"],
+    );
+    refused(
+        r#"{"grid": {"belt.velocity": [1]}, "colour": 1}"#,
+        &["colour"],
+    );
 }
 
 #[test]
 fn results_of_another_sweep_are_refused() {
     let dir = scratch("other");
     let file = dir.join("s.json");
-    std::fs::write(&file, TINY.replace("\"tiny\"", "\"first\"").replace("[1, 3]", "[3]").replace("[6, 9]", "[9]")).unwrap();
+    std::fs::write(
+        &file,
+        TINY.replace("\"tiny\"", "\"first\"")
+            .replace("[1, 3]", "[3]")
+            .replace("[6, 9]", "[9]"),
+    )
+    .unwrap();
     assert!(sweep(&dir, &file).status.success());
-    std::fs::write(&file, TINY.replace("\"tiny\"", "\"first\"").replace("[1, 3]", "[2]").replace("[6, 9]", "[9]")).unwrap();
+    std::fs::write(
+        &file,
+        TINY.replace("\"tiny\"", "\"first\"")
+            .replace("[1, 3]", "[2]")
+            .replace("[6, 9]", "[9]"),
+    )
+    .unwrap();
     let out = sweep(&dir, &file);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to sweep"));

@@ -41,7 +41,12 @@ fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
-fn emit_slurm(sweep: &Sweep, args: &SweepArgs, out: &Path, engine: EngineKind) -> anyhow::Result<()> {
+fn emit_slurm(
+    sweep: &Sweep,
+    args: &SweepArgs,
+    out: &Path,
+    engine: EngineKind,
+) -> anyhow::Result<()> {
     if args.array == 0 {
         anyhow::bail!("--array = 0: out of range, allowed [1, number of points]");
     }
@@ -70,15 +75,23 @@ fn emit_slurm(sweep: &Sweep, args: &SweepArgs, out: &Path, engine: EngineKind) -
     );
     let path = out.join("sweep.slurm");
     crate::output::write_atomic(&path, script.as_bytes())?;
-    println!("wrote {} ({tasks} array tasks); submit with: sbatch {}", path.display(), path.display());
+    println!(
+        "wrote {} ({tasks} array tasks); submit with: sbatch {}",
+        path.display(),
+        path.display()
+    );
     Ok(())
 }
 
 pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     let sweep = Sweep::load(&args.sweep)?;
     let engine = args.engine.or(sweep.engine).unwrap_or(EngineKind::Rapier);
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("sweeps").join(&sweep.name));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create --out directory {}", out.display()))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("sweeps").join(&sweep.name));
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create --out directory {}", out.display()))?;
     if args.emit_slurm {
         return emit_slurm(&sweep, &args, &out, engine);
     }
@@ -88,8 +101,16 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     if let Some(msg) = &resume.repaired {
         eprintln!("warning: {msg}");
     }
-    let mine: Vec<&Point> = sweep.points.iter().filter(|p| shard.contains(p.index)).collect();
-    let todo: Vec<&Point> = mine.iter().copied().filter(|p| !resume.done.contains(&p.index)).collect();
+    let mine: Vec<&Point> = sweep
+        .points
+        .iter()
+        .filter(|p| shard.contains(p.index))
+        .collect();
+    let todo: Vec<&Point> = mine
+        .iter()
+        .copied()
+        .filter(|p| !resume.done.contains(&p.index))
+        .collect();
     eprintln!(
         "sweep `{}` ({}): {} points in this shard, {} already done, {} to run on the {} engine",
         sweep.name,
@@ -99,7 +120,11 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         todo.len(),
         engine.name()
     );
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
     if jobs == 0 {
         anyhow::bail!("--jobs = 0: out of range, allowed [1, ...]");
     }
@@ -111,8 +136,10 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     let running = AtomicUsize::new(0);
     let bar = ProgressBar::new(mine.len() as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} points  {msg}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} points  {msg}  ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_position((mine.len() - todo.len()) as u64);
     pool.install(|| {
@@ -126,10 +153,18 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
                         reused.fetch_add(1, Ordering::SeqCst);
                     }
                     if let Err(e) = appender.lock().unwrap().append(&line) {
-                        failures.lock().unwrap().push(format!("point {} ({}): {e}", point.index, point.label()));
+                        failures.lock().unwrap().push(format!(
+                            "point {} ({}): {e}",
+                            point.index,
+                            point.label()
+                        ));
                     }
                 }
-                Err(e) => failures.lock().unwrap().push(format!("point {} ({}): {e}", point.index, point.label())),
+                Err(e) => failures.lock().unwrap().push(format!(
+                    "point {} ({}): {e}",
+                    point.index,
+                    point.label()
+                )),
             }
             let left = running.fetch_sub(1, Ordering::SeqCst) - 1;
             bar.set_message(format!("{left} running"));
@@ -139,7 +174,11 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let (settled, settle_seconds) = cache.settled();
     let reused = reused.load(Ordering::SeqCst);
-    let per_pack = if settled > 0 { settle_seconds / settled as f64 } else { 0.0 };
+    let per_pack = if settled > 0 {
+        settle_seconds / settled as f64
+    } else {
+        0.0
+    };
     eprintln!(
         "packs: {settled} settled here in {settle_seconds:.1} s; {reused} points reused a cached pack, saving about {:.0} s of settling",
         reused as f64 * per_pack
@@ -149,14 +188,27 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         for f in &failures {
             eprintln!("failed: {f}");
         }
-        anyhow::bail!("{} of {} points failed (not recorded; a rerun retries them)", failures.len(), todo.len());
+        anyhow::bail!(
+            "{} of {} points failed (not recorded; a rerun retries them)",
+            failures.len(),
+            todo.len()
+        );
     }
-    println!("{} points done; results in {}", mine.len(), results_path.display());
+    println!(
+        "{} points done; results in {}",
+        mine.len(),
+        results_path.display()
+    );
     Ok(())
 }
 
 /// Runs one point: its pack from the cache, then the discharge; returns the results line.
-fn run_point(sweep: &Sweep, point: &Point, engine: EngineKind, cache: &PackCache) -> anyhow::Result<(serde_json::Value, Source)> {
+fn run_point(
+    sweep: &Sweep,
+    point: &Point,
+    engine: EngineKind,
+    cache: &PackCache,
+) -> anyhow::Result<(serde_json::Value, Source)> {
     let s = &point.scenario;
     let (pack, source) = cache.get(s, engine).map_err(anyhow::Error::msg)?;
     let record = protocol::discharge(s, engine, &pack, &mut |_| {})?;

@@ -23,7 +23,12 @@ pub enum SweepError {
     #[error("sweep {path}: {reason}")]
     File { path: String, reason: String },
     #[error("sweep {path}: point {index} ({point}): {source}")]
-    Point { path: String, index: usize, point: String, source: ConfigError },
+    Point {
+        path: String,
+        index: usize,
+        point: String,
+        source: ConfigError,
+    },
     #[error("--shard `{0}`: expected I/N with 0 <= I < N, e.g. --shard 0/4")]
     Shard(String),
 }
@@ -50,7 +55,11 @@ pub struct Point {
 
 impl Point {
     pub fn label(&self) -> String {
-        self.values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
+        self.values
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -82,28 +91,39 @@ pub fn digest(text: &str) -> String {
 impl Sweep {
     pub fn load(path: &Path) -> Result<Sweep, SweepError> {
         let p = path.display().to_string();
-        let err = |reason: String| SweepError::File { path: p.clone(), reason };
+        let err = |reason: String| SweepError::File {
+            path: p.clone(),
+            reason,
+        };
         let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
         let file: SweepFile =
-            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text)).map_err(|e| {
-                let at = e.path().to_string();
-                err(format!("key `{at}`: {}", e.into_inner()))
-            })?;
+            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(&text))
+                .map_err(|e| {
+                    let at = e.path().to_string();
+                    err(format!("key `{at}`: {}", e.into_inner()))
+                })?;
         let base_text = match &file.base {
             None => "{}".to_string(),
             Some(b) => {
                 let full = path.parent().unwrap_or(Path::new(".")).join(b);
-                std::fs::read_to_string(&full).map_err(|e| err(format!("base `{}`: cannot read: {e}", full.display())))?
+                std::fs::read_to_string(&full)
+                    .map_err(|e| err(format!("base `{}`: cannot read: {e}", full.display())))?
             }
         };
         if file.grid.is_empty() {
-            return Err(err("the grid is empty: give at least one key with a list of values".into()));
+            return Err(err(
+                "the grid is empty: give at least one key with a list of values".into(),
+            ));
         }
         let mut axes: Vec<(String, Vec<Value>)> = Vec::new();
         for (k, v) in &file.grid {
             match v {
                 Value::Array(vals) if !vals.is_empty() => axes.push((k.clone(), vals.clone())),
-                _ => return Err(err(format!("grid key `{k}`: expected a non-empty list of values, got {v}"))),
+                _ => {
+                    return Err(err(format!(
+                        "grid key `{k}`: expected a non-empty list of values, got {v}"
+                    )))
+                }
             }
         }
         let fixed: Vec<String> = file.set.iter().map(|(k, v)| as_set(k, v)).collect();
@@ -123,21 +143,39 @@ impl Sweep {
                 values.insert(k.clone(), vals[digits[a]].clone());
                 sets.push(as_set(k, &vals[digits[a]]));
             }
-            let scenario = Scenario::from_json_str(&base_text, &p, &sets).map_err(|source| SweepError::Point {
-                path: p.clone(),
-                index,
-                point: values.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", "),
-                source,
+            let scenario = Scenario::from_json_str(&base_text, &p, &sets).map_err(|source| {
+                SweepError::Point {
+                    path: p.clone(),
+                    index,
+                    point: values
+                        .iter()
+                        .map(|(k, v)| format!("{k}={v}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    source,
+                }
             })?;
-            points.push(Point { index, values, scenario });
+            points.push(Point {
+                index,
+                values,
+                scenario,
+            });
         }
         let canonical = serde_json::json!({
             "engine": file.engine.map(|e| e.name()),
             "points": points.iter().map(|pt| serde_json::to_value(&pt.scenario).unwrap()).collect::<Vec<_>>(),
         });
-        let id = format!("{}-{}", file.name.clone().unwrap_or_else(|| "sweep".into()), digest(&canonical.to_string()));
+        let id = format!(
+            "{}-{}",
+            file.name.clone().unwrap_or_else(|| "sweep".into()),
+            digest(&canonical.to_string())
+        );
         Ok(Sweep {
-            name: file.name.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+            name: file.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            }),
             path: path.to_path_buf(),
             engine: file.engine,
             id,
@@ -158,7 +196,10 @@ impl std::str::FromStr for Shard {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let bad = || SweepError::Shard(s.into());
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        let (index, count): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        let (index, count): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
         if count == 0 || index >= count {
             return Err(bad());
         }

@@ -29,18 +29,32 @@ pub enum Source {
 impl PackCache {
     /// A cache that also keeps packs under `dir` (None: memory only).
     pub fn new(dir: Option<PathBuf>) -> Self {
-        PackCache { dir, slots: Mutex::new(HashMap::new()), settled: Mutex::new((0, 0.0)) }
+        PackCache {
+            dir,
+            slots: Mutex::new(HashMap::new()),
+            settled: Mutex::new((0, 0.0)),
+        }
     }
 
     /// The pack of this scenario on this engine: from memory, from disk, or settled now (once,
     /// however many workers ask at the same time).
     pub fn get(&self, s: &Scenario, kind: EngineKind) -> Result<(Arc<Pack>, Source), String> {
         let key = protocol::pack_key(s, kind);
-        let slot = self.slots.lock().unwrap().entry(key.clone()).or_default().clone();
+        let slot = self
+            .slots
+            .lock()
+            .unwrap()
+            .entry(key.clone())
+            .or_default()
+            .clone();
         let mut source = Source::Reused;
         let result = slot.get_or_init(|| {
             let file = self.dir.as_ref().map(|d| d.join(format!("{key}.json")));
-            if let Some(pack) = file.as_ref().and_then(|f| std::fs::read(f).ok()).and_then(|b| serde_json::from_slice::<Pack>(&b).ok()) {
+            if let Some(pack) = file
+                .as_ref()
+                .and_then(|f| std::fs::read(f).ok())
+                .and_then(|b| serde_json::from_slice::<Pack>(&b).ok())
+            {
                 return Ok(Arc::new(pack));
             }
             source = Source::Settled;
@@ -53,8 +67,13 @@ impl PackCache {
             }
             if let (Some(dir), Some(file)) = (&self.dir, &file) {
                 let _ = std::fs::create_dir_all(dir);
-                write_atomic(file, serde_json::to_string(&pack).expect("a pack serializes").as_bytes())
-                    .map_err(|e| format!("cannot write pack cache {}: {e}", file.display()))?;
+                write_atomic(
+                    file,
+                    serde_json::to_string(&pack)
+                        .expect("a pack serializes")
+                        .as_bytes(),
+                )
+                .map_err(|e| format!("cannot write pack cache {}: {e}", file.display()))?;
             }
             Ok(Arc::new(pack))
         });

@@ -15,7 +15,10 @@ pub enum ResultsError {
     #[error("results file {path}: {reason}")]
     Bad { path: String, reason: String },
     #[error("results file {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
 }
 
 /// What a resume found in an existing results file.
@@ -30,11 +33,19 @@ pub struct Resume {
 /// Reads `path` (if it exists) for sweep `sweep_id`, repairing a truncated last line.
 pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
     let p = path.display().to_string();
-    let bad = |reason: String| ResultsError::Bad { path: p.clone(), reason };
+    let bad = |reason: String| ResultsError::Bad {
+        path: p.clone(),
+        reason,
+    };
     let text = match std::fs::read(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Resume::default()),
-        Err(source) => return Err(ResultsError::Io { path: p.clone(), source }),
+        Err(source) => {
+            return Err(ResultsError::Io {
+                path: p.clone(),
+                source,
+            })
+        }
     };
     let mut out = Resume::default();
     let mut good_end = 0usize;
@@ -43,8 +54,16 @@ pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
     for (n, raw) in lines.iter().enumerate() {
         let is_last = n + 1 == lines.len();
         let complete = raw.ends_with(b"\n");
-        let parsed: Option<Value> = std::str::from_utf8(raw).ok().and_then(|s| serde_json::from_str(s.trim()).ok());
-        let entry = parsed.as_ref().and_then(|v| Some((v.get("sweep")?.as_str()?, v.get("index")?.as_u64()?, v.get("summary")?)));
+        let parsed: Option<Value> = std::str::from_utf8(raw)
+            .ok()
+            .and_then(|s| serde_json::from_str(s.trim()).ok());
+        let entry = parsed.as_ref().and_then(|v| {
+            Some((
+                v.get("sweep")?.as_str()?,
+                v.get("index")?.as_u64()?,
+                v.get("summary")?,
+            ))
+        });
         match entry {
             Some((id, index, _)) if complete => {
                 if id != sweep_id {
@@ -54,7 +73,10 @@ pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
                     )));
                 }
                 if !out.done.insert(index as usize) {
-                    return Err(bad(format!("line {}: point {index} is recorded twice", n + 1)));
+                    return Err(bad(format!(
+                        "line {}: point {index} is recorded twice",
+                        n + 1
+                    )));
                 }
             }
             _ if is_last => {
@@ -64,15 +86,33 @@ pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
                 ));
                 break;
             }
-            _ => return Err(bad(format!("line {} is not a complete results line; the file is damaged", n + 1))),
+            _ => {
+                return Err(bad(format!(
+                    "line {} is not a complete results line; the file is damaged",
+                    n + 1
+                )))
+            }
         }
         offset += raw.len();
         good_end = offset;
     }
     if out.repaired.is_some() {
-        let f = OpenOptions::new().write(true).open(path).map_err(|source| ResultsError::Io { path: p.clone(), source })?;
-        f.set_len(good_end as u64).map_err(|source| ResultsError::Io { path: p.clone(), source })?;
-        f.sync_all().map_err(|source| ResultsError::Io { path: p.clone(), source })?;
+        let f = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|source| ResultsError::Io {
+                path: p.clone(),
+                source,
+            })?;
+        f.set_len(good_end as u64)
+            .map_err(|source| ResultsError::Io {
+                path: p.clone(),
+                source,
+            })?;
+        f.sync_all().map_err(|source| ResultsError::Io {
+            path: p.clone(),
+            source,
+        })?;
     }
     Ok(out)
 }
@@ -89,16 +129,28 @@ impl Appender {
             .create(true)
             .append(true)
             .open(path)
-            .map_err(|source| ResultsError::Io { path: path.display().to_string(), source })?;
-        Ok(Appender { path: path.to_path_buf(), file })
+            .map_err(|source| ResultsError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+        Ok(Appender {
+            path: path.to_path_buf(),
+            file,
+        })
     }
 
     pub fn append(&mut self, line: &Value) -> Result<(), ResultsError> {
         let mut text = serde_json::to_string(line).expect("a results line serializes");
         text.push('\n');
-        let io = |source| ResultsError::Io { path: self.path.display().to_string(), source };
+        let io = |source| ResultsError::Io {
+            path: self.path.display().to_string(),
+            source,
+        };
         self.file.write_all(text.as_bytes()).map_err(io)?;
-        self.file.sync_data().map_err(|source| ResultsError::Io { path: self.path.display().to_string(), source })
+        self.file.sync_data().map_err(|source| ResultsError::Io {
+            path: self.path.display().to_string(),
+            source,
+        })
     }
 }
 
@@ -107,7 +159,10 @@ mod tests {
     use super::*;
 
     fn line(id: &str, index: usize) -> String {
-        format!("{}\n", serde_json::json!({"sweep": id, "index": index, "point": {}, "summary": {"flow_rate": 1.0}}))
+        format!(
+            "{}\n",
+            serde_json::json!({"sweep": id, "index": index, "point": {}, "summary": {"flow_rate": 1.0}})
+        )
     }
 
     #[test]
@@ -123,7 +178,10 @@ mod tests {
         assert!(r.repaired.unwrap().contains("line 3"));
         assert_eq!(std::fs::read_to_string(&p).unwrap(), full);
         // Another sweep's file, and a duplicated point, are refused.
-        assert!(resume(&p, "other").unwrap_err().to_string().contains("belongs to sweep `s`"));
+        assert!(resume(&p, "other")
+            .unwrap_err()
+            .to_string()
+            .contains("belongs to sweep `s`"));
         std::fs::write(&p, line("s", 1) + &line("s", 1)).unwrap();
         assert!(resume(&p, "s").unwrap_err().to_string().contains("twice"));
         // A damaged line in the middle is an error, not a silent drop.
