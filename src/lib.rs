@@ -2,6 +2,7 @@
 //!
 //! Reduced units throughout: disk diameter d, disk mass m, gravity g (see [`physics::units`]).
 
+pub mod analysis;
 pub mod benchmark;
 pub mod cli;
 pub mod engine;

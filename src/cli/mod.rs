@@ -1,6 +1,8 @@
 //! The command line: parsing and dispatch; each subcommand lives in its own file.
 
+pub mod analyze;
 pub mod bench;
+pub mod plot;
 pub mod run;
 pub mod sweep;
 pub mod validate;
@@ -32,6 +34,10 @@ pub enum Command {
     Validate(validate::ValidateArgs),
     /// Particle-steps per second of an engine on a settled, packed, discharging system.
     Bench(bench::BenchArgs),
+    /// Fit the paper's laws to sweep results: a table per (A, mu), global fits, fits.json.
+    Analyze(analyze::AnalyzeArgs),
+    /// Draw the paper's Figs. 2-5 from sweep results (PNG and SVG).
+    Plot(plot::PlotArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -41,6 +47,8 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::execute(args),
         Command::Validate(args) => validate::execute(args),
         Command::Bench(args) => bench::execute(args),
+        Command::Analyze(args) => analyze::execute(args),
+        Command::Plot(args) => plot::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
