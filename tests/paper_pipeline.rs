@@ -1,0 +1,180 @@
+//! The paper's pipeline at CI size: `sweep` → `analyze` → `plot` on a few hundred disks, asserting
+//! the qualitative physics the paper claims: Q ∝ v at low v, a plateau at high v that grows with
+//! A and with mu, P high at low v and zero at high v. Comparisons allow three combined standard
+//! errors of the runs involved.
+
+use serde_json::Value;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+
+const COMMON: &str = r#""disks.count": 300, "run.max_exits": null, "run.max_time": 300.0,
+    "measure.transient_exits": 15, "measure.min_pile": 100, "measure.batches": 6"#;
+
+fn sweep(dir: &Path, name: &str, grid: &str) -> PathBuf {
+    let file = dir.join(format!("{name}.json"));
+    std::fs::write(&file, format!(r#"{{ "name": "{name}", "engine": "reference", "set": {{ {COMMON} }}, "grid": {grid} }}"#)).unwrap();
+    let out = dir.join(name);
+    let run = Command::new(BIN)
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--jobs",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "sweep {name}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    out.join("results.jsonl")
+}
+
+/// (A, mu, v) -> (Q, err, P)
+fn read(path: &Path) -> HashMap<(u64, u64, u64), (f64, f64, f64)> {
+    let key = |x: f64| (x * 1000.0).round() as u64;
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let s = serde_json::from_str::<Value>(l).unwrap()["summary"].clone();
+            let f = |k: &str| s[k].as_f64().unwrap();
+            (
+                (
+                    key(f("aperture")),
+                    key(f("belt_friction")),
+                    key(f("belt_velocity")),
+                ),
+                (f("flow_rate"), f("flow_rate_err"), f("p_belt_velocity")),
+            )
+        })
+        .collect()
+}
+
+fn agree(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
+    let (d, s) = (
+        a.0 - ratio * b.0,
+        (a.1 * a.1 + ratio * ratio * b.1 * b.1).sqrt(),
+    );
+    assert!(
+        d.abs() <= 3.0 * s,
+        "{what}: {} vs {ratio} x {} (3 sigma = {:.3})",
+        a.0,
+        b.0,
+        3.0 * s
+    );
+}
+
+fn grows(hi: (f64, f64), lo: (f64, f64), what: &str) {
+    assert!(
+        hi.0 - lo.0 > 3.0 * (hi.1 * hi.1 + lo.1 * lo.1).sqrt(),
+        "{what}: {} is not above {}",
+        hi.0,
+        lo.0
+    );
+}
+
+#[test]
+fn sweep_analyze_plot_show_the_two_regimes() {
+    let dir = std::env::temp_dir().join(format!("beltsim-pipeline-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let by_a = sweep(
+        &dir,
+        "aperture",
+        r#"{ "barrier.aperture": [6, 10], "belt.velocity": [0.1, 0.2, 6, 10] }"#,
+    );
+    let by_mu = sweep(
+        &dir,
+        "friction",
+        r#"{ "barrier.aperture": [8], "belt.friction": [0.25, 1.0], "belt.velocity": [8] }"#,
+    );
+    let mut r = read(&by_a);
+    r.extend(read(&by_mu));
+    let q = |a: u64, mu: u64, v: u64| {
+        let x = r[&(a * 1000, mu, v)];
+        (x.0, x.1)
+    };
+    let p = |a: u64, mu: u64, v: u64| r[&(a * 1000, mu, v)].2;
+    for a in [6, 10] {
+        agree(
+            q(a, 500, 200),
+            q(a, 500, 100),
+            2.0,
+            &format!("A = {a}: Q(0.2) = 2 Q(0.1)"),
+        );
+        agree(
+            q(a, 500, 10_000),
+            q(a, 500, 6000),
+            1.0,
+            &format!("A = {a}: Q(10) = Q(6)"),
+        );
+        // The paper: about 80 % reach the belt velocity at low v; none do far above v_c.
+        assert!(p(a, 500, 100) > 0.6, "A = {a}: P(0.1) = {}", p(a, 500, 100));
+        assert_eq!(p(a, 500, 10_000), 0.0, "A = {a}: P(10)");
+    }
+    grows(
+        q(10, 500, 10_000),
+        q(6, 500, 10_000),
+        "plateau grows with A",
+    );
+    grows(q(8, 1000, 8000), q(8, 250, 8000), "plateau grows with mu");
+
+    let out = dir.join("analysis");
+    let files = [by_a.to_str().unwrap(), by_mu.to_str().unwrap()];
+    let run = Command::new(BIN)
+        .arg("analyze")
+        .args(files)
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "analyze: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let fits: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
+    let groups = fits["groups"].as_array().unwrap();
+    assert_eq!(
+        groups.len(),
+        4,
+        "(A, mu) = (6, .5), (10, .5), (8, .25), (8, 1)"
+    );
+    let qsat = |a: f64, mu: f64| {
+        let g = groups
+            .iter()
+            .find(|g| g["aperture"] == a && g["friction"] == mu)
+            .unwrap();
+        g["q_sat"]["value"]["value"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no plateau for A = {a}, mu = {mu}: {g}"))
+    };
+    assert!(qsat(10.0, 0.5) > qsat(6.0, 0.5) && qsat(8.0, 1.0) > qsat(8.0, 0.25));
+    let run = Command::new(BIN)
+        .arg("plot")
+        .args(files)
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "plot: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for fig in ["fig2a", "fig4a"] {
+        assert!(
+            std::fs::metadata(out.join(format!("{fig}.png")))
+                .unwrap()
+                .len()
+                > 20_000,
+            "{fig}.png"
+        );
+    }
+}
