@@ -71,11 +71,21 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
             );
             if let Some(st) = split.stages {
                 let total = st.neighbors + st.forces + st.integration;
+                let pct = |x: f64| 100.0 * x / total;
+                // The stages an engine can separate differ: rapier's step holds its own
+                // integration, so its "rest" is the traffic into and out of rapier's bodies.
+                let (first, last) = match kind {
+                    EngineKind::Reference => ("neighbour list", "integration"),
+                    EngineKind::Rapier => (
+                        "rapier step (detection, bookkeeping, integration)",
+                        "contact graph and state transfer",
+                    ),
+                };
                 println!(
-                    "          split: contact detection {:.0} %, forces {:.0} %, integration {:.0} %",
-                    100.0 * st.neighbors / total,
-                    100.0 * st.forces / total,
-                    100.0 * st.integration / total
+                    "          split: {first} {:.0} %, shared force pass {:.0} %, {last} {:.0} %",
+                    pct(st.neighbors),
+                    pct(st.forces),
+                    pct(st.integration)
                 );
             }
         }
