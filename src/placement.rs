@@ -105,7 +105,11 @@ pub fn place(
         }
         attempts += 1;
         let p = Vec2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y));
-        if grid.is_free(p) && walls.iter().all(|w| w.distance(p) >= inset) {
+        if grid.is_free(p)
+            && walls
+                .iter()
+                .all(|w| w.distance(p) >= inset && !w.contains(p))
+        {
             grid.insert(p);
             disks.push(NewDisk {
                 id: disks.len() as u32,
@@ -131,7 +135,9 @@ pub fn free_spot(
     (0..64).find_map(|_| {
         let p = Vec2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y));
         let free = occupied.iter().all(|q| (q - p).norm_squared() >= min2)
-            && walls.iter().all(|w| w.distance(p) >= inset);
+            && walls
+                .iter()
+                .all(|w| w.distance(p) >= inset && !w.contains(p));
         free.then_some(p)
     })
 }

@@ -132,7 +132,10 @@ impl Pack {
 pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
     let mut v = serde_json::to_value(s).expect("a scenario serializes");
     v["belt"]["velocity"] = serde_json::Value::Null;
-    v["barrier"]["aperture"] = serde_json::Value::Null;
+    if s.barrier.is_plain_flat() {
+        // The closed flat barrier does not depend on A; other barriers settle differently.
+        v["barrier"] = serde_json::json!({ "aperture": null });
+    }
     v["run"] = serde_json::Value::Null;
     v["measure"] = serde_json::Value::Null;
     v["engine"] = serde_json::Value::String(kind.name().into());

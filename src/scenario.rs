@@ -62,12 +62,7 @@ pub struct Belt {
     pub friction: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Barrier {
-    /// Aperture width A [d].
-    pub aperture: f64,
-}
+pub use crate::geometry::config::Barrier;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -391,7 +386,7 @@ impl Scenario {
             false,
         )?;
         check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)?;
-        Ok(())
+        self.validate_geometry()
     }
 
     /// The contact law of this scenario.
@@ -418,24 +413,68 @@ impl Scenario {
         }
     }
 
-    /// The frame height: given, or chosen so the placement has the asked area fraction.
+    /// The frame height: given, or chosen so the placement has the asked area fraction (above
+    /// the barrier's highest point, for barriers that are not flat).
     pub fn frame_height(&self) -> f64 {
         self.frame.height.unwrap_or_else(|| {
             let disk_area = std::f64::consts::FRAC_PI_4 * units::DIAMETER * units::DIAMETER;
             let width = self.frame.width - units::DIAMETER;
-            (self.disks.count as f64 * disk_area / (self.frame.placement_fraction * width))
+            let fill = (self.disks.count as f64 * disk_area
+                / (self.frame.placement_fraction * width))
                 .max(units::DIAMETER)
-                + units::DIAMETER
+                + units::DIAMETER;
+            let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
+            if floor > 0.0 {
+                fill + floor
+            } else {
+                fill
+            }
         })
+    }
+
+    /// The geometry of this scenario, with the origin of each wall.
+    pub fn geometry_plan(&self) -> crate::geometry::builders::Plan {
+        crate::geometry::builders::plan(
+            &self.barrier,
+            self.frame.width,
+            self.frame_height(),
+            self.run.exit_distance,
+        )
     }
 
     /// The geometry of this scenario.
     pub fn geometry(&self) -> crate::geometry::Geometry {
-        crate::geometry::flat::build(
-            self.frame.width,
-            self.barrier.aperture,
-            self.frame_height(),
-            self.run.exit_distance,
-        )
+        if self.barrier.is_plain_flat() {
+            return crate::geometry::flat::build(
+                self.frame.width,
+                self.barrier.aperture,
+                self.frame_height(),
+                self.run.exit_distance,
+            );
+        }
+        self.geometry_plan().geometry
+    }
+
+    /// Checks the barrier section and the geometry it builds.
+    fn validate_geometry(&self) -> Result<(), ConfigError> {
+        use crate::geometry::check;
+        let to_config = |e: check::GeometryError| ConfigError::Invalid {
+            key: e.key,
+            reason: e.reason,
+        };
+        check::check_barrier(&self.barrier, self.frame.width).map_err(to_config)?;
+        let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
+        let h = self.frame_height();
+        if h < floor + units::DIAMETER {
+            return Err(out_of_range(
+                "frame.height",
+                h,
+                &format!(
+                    "above {:.3} d: the barrier reaches {floor:.3} d, and the disks need room above it",
+                    floor + units::DIAMETER
+                ),
+            ));
+        }
+        check::check_plan(&self.geometry_plan()).map_err(to_config)
     }
 }

@@ -86,7 +86,7 @@ impl Sensor {
                 continue;
             }
             let p = bodies.pos[i];
-            match geometry.exits.iter().position(|e| e.side(p) <= 0.0) {
+            match geometry.crossed_exit(p) {
                 None => inside += 1,
                 Some(exit) => {
                     self.crossed[id] = true;
@@ -131,6 +131,39 @@ pub struct FlowMeasurement {
     pub p_slower: f64,
     pub p_at: f64,
     pub p_faster: f64,
+    /// Q of each outlet over the same window and batches, by exit index.
+    pub per_exit: Vec<ExitFlow>,
+}
+
+/// The flow through one outlet over the steady window.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExitFlow {
+    pub exit: usize,
+    pub flow_rate: f64,
+    pub flow_rate_err: f64,
+    pub window_exits: usize,
+}
+
+/// Q and its batch-means standard error for the crossings of `window` that `keep` selects.
+fn rate_and_error(
+    window: &[Crossing],
+    t0: f64,
+    span: f64,
+    batches: usize,
+    keep: impl Fn(&Crossing) -> bool,
+) -> (f64, f64, usize) {
+    let width = span / batches as f64;
+    let mut counts = vec![0usize; batches];
+    let mut total = 0;
+    for c in window.iter().filter(|c| keep(c)) {
+        let b = (((c.t - t0) / width).ceil() as usize).clamp(1, batches) - 1;
+        counts[b] += 1;
+        total += 1;
+    }
+    let rates: Vec<f64> = counts.iter().map(|&n| n as f64 / width).collect();
+    let mean = rates.iter().sum::<f64>() / batches as f64;
+    let var = rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (batches as f64 - 1.0);
+    (total as f64 / span, (var / batches as f64).sqrt(), total)
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -185,15 +218,19 @@ pub fn measure(
     }
     let window = &crossings[transient + 1..=end.unwrap()];
     let flow_rate = window.len() as f64 / span;
-    let width = span / batches as f64;
-    let mut counts = vec![0usize; batches];
-    for c in window {
-        let b = (((c.t - t0) / width).ceil() as usize).clamp(1, batches) - 1;
-        counts[b] += 1;
-    }
-    let rates: Vec<f64> = counts.iter().map(|&n| n as f64 / width).collect();
-    let mean = rates.iter().sum::<f64>() / batches as f64;
-    let var = rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (batches as f64 - 1.0);
+    let (_, flow_rate_err, _) = rate_and_error(window, t0, span, batches, |_| true);
+    let exits = crossings.iter().map(|c| c.exit + 1).max().unwrap_or(1);
+    let per_exit = (0..exits)
+        .map(|k| {
+            let (q, e, n) = rate_and_error(window, t0, span, batches, |c| c.exit == k);
+            ExitFlow {
+                exit: k,
+                flow_rate: q,
+                flow_rate_err: e,
+                window_exits: n,
+            }
+        })
+        .collect();
     let n = window.len() as f64;
     let frac = |k: SpeedClass| window.iter().filter(|c| c.class == k).count() as f64 / n;
     let (p_slower, p_at, p_faster) = (
@@ -203,7 +240,7 @@ pub fn measure(
     );
     Ok(FlowMeasurement {
         flow_rate,
-        flow_rate_err: (var / batches as f64).sqrt(),
+        flow_rate_err,
         steady_window: [t0, t1],
         window_exits: window.len(),
         pile_window: [first.pile, last.pile],
@@ -211,6 +248,7 @@ pub fn measure(
         p_slower,
         p_at,
         p_faster,
+        per_exit,
     })
 }
 
@@ -246,6 +284,25 @@ mod tests {
         // The window closes once fewer than 600 disks remain: crossing 400 leaves exactly 600.
         assert_eq!(m.pile_window, [950, 600]);
         assert!((m.p_slower - 0.2).abs() < 0.01 && (m.p_belt_velocity - 0.8).abs() < 0.01);
+    }
+
+    #[test]
+    fn flow_per_outlet_splits_the_crossings_by_their_exit() {
+        let mut c = steady(4.0, 500);
+        for (k, x) in c.iter_mut().enumerate() {
+            x.exit = usize::from(k % 4 == 0);
+        }
+        let m = measure(&c, 50, 600, 10).unwrap();
+        assert_eq!(m.per_exit.len(), 2);
+        let n: usize = m.per_exit.iter().map(|e| e.window_exits).sum();
+        assert_eq!(n, m.window_exits);
+        let q: f64 = m.per_exit.iter().map(|e| e.flow_rate).sum();
+        assert!((q - m.flow_rate).abs() < 1e-9 * m.flow_rate);
+        assert!(
+            (m.per_exit[1].flow_rate - 1.0).abs() < 0.05,
+            "{:?}",
+            m.per_exit
+        );
     }
 
     #[test]

@@ -46,6 +46,7 @@ mod tests {
             .iter()
             .map(|w| match w {
                 Wall::Segment(s) => s.length(),
+                _ => unreachable!("the flat builder makes segments only"),
             })
             .sum();
         assert!((barrier_len - 17.0).abs() < 1e-12);

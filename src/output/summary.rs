@@ -22,6 +22,14 @@ const UNITS: Units = Units {
     flow_rate: "disks per sqrt(d/g)",
 };
 
+/// The flow through one outlet over the steady window.
+#[derive(Clone, Debug, Serialize)]
+pub struct OutletFlow {
+    pub flow_rate: f64,
+    pub flow_rate_err: f64,
+    pub window_exits: usize,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     pub engine: &'static str,
@@ -37,6 +45,8 @@ pub struct Summary {
     pub window_exits: usize,
     pub steady_window: [f64; 2],
     pub pile_window: [u32; 2],
+    /// Q ± error of each outlet, by the outlet's name.
+    pub flow_per_outlet: std::collections::BTreeMap<String, OutletFlow>,
     pub stop: StopReason,
     pub settle_time: f64,
     pub discharge_time: f64,
@@ -67,6 +77,24 @@ impl Summary {
             window_exits: m.window_exits,
             steady_window: m.steady_window,
             pile_window: m.pile_window,
+            flow_per_outlet: {
+                let exits = s.geometry().exits;
+                exits
+                    .iter()
+                    .enumerate()
+                    .map(|(k, e)| {
+                        let f = m.per_exit.iter().find(|f| f.exit == k);
+                        (
+                            e.name.clone(),
+                            OutletFlow {
+                                flow_rate: f.map_or(0.0, |f| f.flow_rate),
+                                flow_rate_err: f.map_or(0.0, |f| f.flow_rate_err),
+                                window_exits: f.map_or(0, |f| f.window_exits),
+                            },
+                        )
+                    })
+                    .collect()
+            },
             stop: r.stop,
             settle_time: r.settle_time,
             discharge_time: r.discharge_time,
@@ -97,6 +125,15 @@ impl Summary {
             "flow rate Q       {:.4} ± {:.4} disks per sqrt(d/g)",
             self.flow_rate, self.flow_rate_err
         );
+        if self.flow_per_outlet.len() > 1 {
+            for (name, f) in &self.flow_per_outlet {
+                let _ = writeln!(
+                    o,
+                    "  outlet {name:<10} {:.4} ± {:.4} disks per sqrt(d/g)",
+                    f.flow_rate, f.flow_rate_err
+                );
+            }
+        }
         let _ = writeln!(
             o,
             "P (reached v)     {:.3}   (slower {:.3}, at {:.3}, faster {:.3})",

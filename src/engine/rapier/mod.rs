@@ -96,6 +96,36 @@ fn slot(h: ColliderHandle) -> usize {
     h.into_raw_parts().0 as usize
 }
 
+/// How far the polyline standing for an arc may stray from it, as a fraction of the prediction
+/// distance: the chords lie on the arc's concave side, so a disk touching the convex side is at
+/// most this much further from the polyline's bounding box than from the arc's, and rapier's
+/// candidate test (bounding boxes loosened by the prediction distance) still finds it.
+const ARC_SAGITTA: f64 = 0.01;
+
+/// The fixed collider of a wall: rapier only needs its bounding box to find the candidates; the
+/// force uses the exact wall through [`Wall::closest_point`].
+fn wall_collider(wall: &Wall, prediction: f64) -> ColliderBuilder {
+    match wall {
+        Wall::Segment(s) => ColliderBuilder::segment(to_r(s.a), to_r(s.b)),
+        Wall::Arc(a) => ColliderBuilder::polyline(
+            a.polyline(ARC_SAGITTA * prediction)
+                .into_iter()
+                .map(to_r)
+                .collect(),
+            None,
+        ),
+        Wall::Circle(c) => ColliderBuilder::ball(c.radius).translation(to_r(c.center)),
+        Wall::Polygon(g) => {
+            let pts: Vec<_> = g.points.iter().copied().map(to_r).collect();
+            ColliderBuilder::convex_polyline(pts.clone()).unwrap_or_else(|| {
+                let mut closed = pts;
+                closed.push(closed[0]);
+                ColliderBuilder::polyline(closed, None)
+            })
+        }
+    }
+}
+
 /// Everything rapier needs to step.
 struct World {
     pipeline: PhysicsPipeline,
@@ -329,13 +359,11 @@ impl RapierEngine {
         }
         self.walls = walls.to_vec();
         for (w, wall) in walls.iter().enumerate() {
-            let co = match wall {
-                Wall::Segment(s) => ColliderBuilder::segment(to_r(s.a), to_r(s.b)),
-            }
-            .friction(0.0)
-            .restitution(0.0)
-            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS)
-            .build();
+            let co = wall_collider(wall, self.ip.prediction_distance())
+                .friction(0.0)
+                .restitution(0.0)
+                .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS)
+                .build();
             let h = self.world.colliders.insert(co);
             self.set_owner(h, WALL | w as u32);
             self.wall_colliders.push(h);

@@ -1,0 +1,313 @@
+//! The builders of the barrier (`flat`, `funnel`, `slanted`, `double`, `obstacle`, `custom`) and
+//! the free-form primitives of `barrier.extra`, turned into the walls and outlets of a
+//! [`Geometry`]. Every wall keeps the config key and the name it came from, for error messages
+//! and drawings.
+
+use super::config::{Barrier, BarrierKind, Primitive};
+use super::{flat, Arc, Circle, ExitPlane, Geometry, Polygon, Rect, Segment, Wall};
+use crate::physics::Vec2;
+
+/// Where a wall came from: the config key that made it and a readable name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Origin {
+    pub key: String,
+    pub label: String,
+}
+
+/// A geometry with the origin of each of its open walls and outlets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub geometry: Geometry,
+    /// `origins[k]` made `geometry.open[k]`.
+    pub origins: Vec<Origin>,
+    /// `exit_keys[k]` made `geometry.exits[k]`.
+    pub exit_keys: Vec<String>,
+}
+
+fn v(p: [f64; 2]) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+fn seg(a: Vec2, b: Vec2) -> Wall {
+    Wall::Segment(Segment { a, b })
+}
+
+fn origin(key: &str, label: impl Into<String>) -> Origin {
+    Origin {
+        key: key.into(),
+        label: label.into(),
+    }
+}
+
+/// Height of the funnel walls' upper ends above the aperture [d].
+fn funnel_height(width: f64, aperture: f64, half_angle_deg: f64) -> f64 {
+    let t = half_angle_deg.to_radians();
+    if half_angle_deg >= 90.0 {
+        0.0
+    } else {
+        0.5 * (width - aperture) / t.tan()
+    }
+}
+
+/// The walls a free-form primitive makes.
+pub fn primitive_walls(p: &Primitive) -> Vec<Wall> {
+    match p {
+        Primitive::Segment { from, to, .. } => vec![seg(v(*from), v(*to))],
+        Primitive::Polyline { points, .. } => {
+            points.windows(2).map(|w| seg(v(w[0]), v(w[1]))).collect()
+        }
+        Primitive::Arc {
+            center,
+            radius,
+            start,
+            end,
+            ..
+        } => vec![Wall::Arc(Arc {
+            center: v(*center),
+            radius: *radius,
+            start: start.to_radians(),
+            sweep: arc_sweep(*start, *end).to_radians(),
+        })],
+        Primitive::Circle { center, radius, .. } => vec![Wall::Circle(Circle {
+            center: v(*center),
+            radius: *radius,
+        })],
+        Primitive::Polygon { points, .. } => {
+            let mut pts: Vec<Vec2> = points.iter().map(|p| v(*p)).collect();
+            if signed_area(&pts) < 0.0 {
+                pts.reverse();
+            }
+            vec![Wall::Polygon(Polygon { points: pts })]
+        }
+    }
+}
+
+/// Counter-clockwise sweep from `start` to `end` [degrees], in [0, 360] (0 only if equal).
+pub fn arc_sweep(start: f64, end: f64) -> f64 {
+    let d = end - start;
+    if d > 0.0 && d <= 360.0 {
+        d
+    } else {
+        d.rem_euclid(360.0)
+    }
+}
+
+/// The signed area of a polygon (positive counter-clockwise).
+pub fn signed_area(p: &[Vec2]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|k| super::cross(p[k], p[(k + 1) % n]))
+        .sum::<f64>()
+        * 0.5
+}
+
+/// The lowest y at which disks may be placed: above every barrier wall.
+pub fn floor(b: &Barrier, width: f64) -> f64 {
+    match b.kind {
+        BarrierKind::Funnel => funnel_height(width, b.aperture, b.half_angle),
+        BarrierKind::Slanted => 0.5 * width * b.angle.to_radians().tan().abs(),
+        BarrierKind::Custom => b
+            .extra
+            .iter()
+            .filter(|p| {
+                matches!(
+                    p,
+                    Primitive::Segment { .. } | Primitive::Polyline { .. } | Primitive::Arc { .. }
+                )
+            })
+            .flat_map(primitive_walls)
+            .flat_map(|w| w.outline(1e-3))
+            .map(|p| p.y)
+            .fold(0.0, f64::max),
+        _ => 0.0,
+    }
+}
+
+/// Builds the geometry of a barrier section in a frame of inner width `width` whose back wall is
+/// `height` above the barrier plane. The paper's flat barrier is [`flat::build`] unchanged.
+pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan {
+    let (l, a, h) = (0.5 * width, 0.5 * b.aperture, height);
+    let y0 = floor(b, width);
+    let placement = Rect {
+        min: Vec2::new(-l, y0),
+        max: Vec2::new(l, h),
+    };
+    let frame = |left_bottom: f64, right_bottom: f64| {
+        vec![
+            (
+                seg(Vec2::new(-l, left_bottom), Vec2::new(-l, h)),
+                origin("frame.width", "left side wall"),
+            ),
+            (
+                seg(Vec2::new(l, right_bottom), Vec2::new(l, h)),
+                origin("frame.width", "right side wall"),
+            ),
+            (
+                seg(Vec2::new(-l, h), Vec2::new(l, h)),
+                origin("frame.height", "back wall"),
+            ),
+        ]
+    };
+    let outlet = |name: &str, from: Vec2, to: Vec2, inward: Vec2| ExitPlane {
+        name: name.into(),
+        span: Segment { a: from, b: to },
+        inward,
+    };
+    let up = Vec2::new(0.0, 1.0);
+    // (open walls, closed walls when not "open + a segment across each outlet", outlets)
+    let (mut open, mut closed, mut exits): (Vec<(Wall, Origin)>, Option<Vec<Wall>>, _) =
+        match b.kind {
+            BarrierKind::Flat | BarrierKind::Obstacle => {
+                let g = flat::build(width, b.aperture, height, removal_distance);
+                let names = [
+                    origin("frame.width", "left side wall"),
+                    origin("frame.width", "right side wall"),
+                    origin("frame.height", "back wall"),
+                    origin("barrier.aperture", "barrier left of the aperture"),
+                    origin("barrier.aperture", "barrier right of the aperture"),
+                ];
+                let mut open: Vec<(Wall, Origin)> = g.open.into_iter().zip(names).collect();
+                let mut closed = g.closed;
+                if b.kind == BarrierKind::Obstacle {
+                    let c = Wall::Circle(Circle {
+                        center: Vec2::new(0.0, b.obstacle_distance),
+                        radius: 0.5 * b.obstacle_diameter,
+                    });
+                    closed.push(c.clone());
+                    open.push((
+                        c,
+                        origin(
+                            "barrier.obstacle_diameter",
+                            format!(
+                            "obstacle (circle of diameter {} d, centre {} d above the aperture)",
+                            b.obstacle_diameter, b.obstacle_distance
+                        ),
+                        ),
+                    ));
+                }
+                (open, Some(closed), g.exits)
+            }
+            BarrierKind::Funnel => {
+                let hf = y0;
+                let mut open = frame(hf, hf);
+                open.push((
+                    seg(Vec2::new(-l, hf), Vec2::new(-a, 0.0)),
+                    origin("barrier.half_angle", "left funnel wall"),
+                ));
+                open.push((
+                    seg(Vec2::new(a, 0.0), Vec2::new(l, hf)),
+                    origin("barrier.half_angle", "right funnel wall"),
+                ));
+                let e = outlet("aperture", Vec2::new(-a, 0.0), Vec2::new(a, 0.0), up);
+                (open, None, vec![e])
+            }
+            BarrierKind::Slanted => {
+                let t = b.angle.to_radians();
+                let dir = Vec2::new(t.cos(), t.sin());
+                let (yl, yr) = (-l * t.tan(), l * t.tan());
+                let mut open = frame(yl, yr);
+                open.push((
+                    seg(Vec2::new(-l, yl), -dir * a),
+                    origin("barrier.angle", "slanted barrier left of the aperture"),
+                ));
+                open.push((
+                    seg(dir * a, Vec2::new(l, yr)),
+                    origin("barrier.angle", "slanted barrier right of the aperture"),
+                ));
+                let e = outlet("aperture", -dir * a, dir * a, Vec2::new(-t.sin(), t.cos()));
+                (open, None, vec![e])
+            }
+            BarrierKind::Double => {
+                let g = 0.5 * b.gap;
+                let mut open = frame(0.0, 0.0);
+                let p = |x: f64| Vec2::new(x, 0.0);
+                open.push((
+                    seg(p(-l), p(-g - b.aperture)),
+                    origin("barrier.gap", "barrier left of the left aperture"),
+                ));
+                open.push((
+                    seg(p(-g), p(g)),
+                    origin("barrier.gap", "barrier between the apertures"),
+                ));
+                open.push((
+                    seg(p(g + b.aperture), p(l)),
+                    origin("barrier.gap", "barrier right of the right aperture"),
+                ));
+                let exits = vec![
+                    outlet("left", p(-g - b.aperture), p(-g), up),
+                    outlet("right", p(g), p(g + b.aperture), up),
+                ];
+                (open, None, exits)
+            }
+            BarrierKind::Custom => {
+                let bottom = b
+                    .extra
+                    .iter()
+                    .flat_map(primitive_walls)
+                    .flat_map(|w| w.outline(1e-3))
+                    .map(|p| p.y)
+                    .fold(0.0, f64::min);
+                (frame(bottom, bottom), None, Vec::new())
+            }
+        };
+    let mut exit_keys = vec![format!("barrier.kind = {}", b.kind.name()); exits.len()];
+    if b.kind == BarrierKind::Flat || b.kind == BarrierKind::Obstacle {
+        exit_keys.fill("barrier.aperture".into());
+    }
+    if b.kind == BarrierKind::Double {
+        exit_keys.fill("barrier.gap".into());
+    }
+    for (i, p) in b.extra.iter().enumerate() {
+        let key = format!("barrier.extra[{i}]");
+        let walls = primitive_walls(p);
+        let many = walls.len() > 1;
+        for (k, w) in walls.into_iter().enumerate() {
+            let label = if many {
+                format!("{} (segment {k})", p.label())
+            } else {
+                p.label()
+            };
+            if let Some(c) = closed.as_mut() {
+                c.push(w.clone());
+            }
+            open.push((w, origin(&key, label)));
+        }
+    }
+    if let Some(list) = &b.exits {
+        let centre = (placement.min + placement.max) * 0.5;
+        exits = list
+            .iter()
+            .map(|e| {
+                let (from, to) = (v(e.from), v(e.to));
+                let d = to - from;
+                let mut n = Vec2::new(-d.y, d.x) / d.norm().max(f64::MIN_POSITIVE);
+                if n.dot(&(centre - from)) < 0.0 {
+                    n = -n;
+                }
+                outlet(&e.name, from, to, n)
+            })
+            .collect();
+        exit_keys = (0..list.len())
+            .map(|k| format!("barrier.exits[{k}]"))
+            .collect();
+        closed = None;
+    }
+    let (walls, origins): (Vec<Wall>, Vec<Origin>) = open.into_iter().unzip();
+    let closed = closed.unwrap_or_else(|| {
+        let mut c = walls.clone();
+        c.extend(exits.iter().map(|e: &ExitPlane| Wall::Segment(e.span)));
+        c
+    });
+    Plan {
+        geometry: Geometry {
+            closed,
+            open: walls,
+            placement,
+            exits,
+            removal_distance,
+            belt_direction: Vec2::new(0.0, -1.0),
+        },
+        origins,
+        exit_keys,
+    }
+}

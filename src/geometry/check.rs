@@ -1,0 +1,410 @@
+//! Refuses geometries that cannot run: a primitive that is degenerate or crosses itself, a
+//! non-convex polygon, an obstacle that overlaps a wall, an outlet narrower than a disk, and a
+//! geometry with no way out. Each error names the config key and the primitive.
+
+use super::builders::{arc_sweep, Plan};
+use super::config::{Barrier, BarrierKind, Primitive};
+use super::{cross, Segment, Wall};
+use crate::physics::{units, Vec2};
+
+/// What is wrong, and where in the config.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryError {
+    pub key: String,
+    pub reason: String,
+}
+
+fn err<T>(key: impl Into<String>, reason: impl Into<String>) -> Result<T, GeometryError> {
+    Err(GeometryError {
+        key: key.into(),
+        reason: reason.into(),
+    })
+}
+
+/// True if the closed segments pq and rs share a point.
+pub fn segments_intersect(p: Vec2, q: Vec2, r: Vec2, s: Vec2) -> bool {
+    let d1 = cross(q - p, r - p);
+    let d2 = cross(q - p, s - p);
+    let d3 = cross(s - r, p - r);
+    let d4 = cross(s - r, q - r);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |a: Vec2, b: Vec2, c: Vec2| {
+        Segment { a, b }.closest_point(c).metric_distance(&c) <= 1e-12 * (1.0 + c.norm())
+    };
+    on(p, q, r) || on(p, q, s) || on(r, s, p) || on(r, s, q)
+}
+
+fn fmt_pt(p: Vec2) -> String {
+    format!("({:.3}, {:.3})", p.x, p.y)
+}
+
+/// The checks of one primitive on its own.
+fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
+    let label = p.label();
+    let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
+    let pts: Vec<Vec2> = match p {
+        Primitive::Segment { from, to, .. } => {
+            vec![Vec2::new(from[0], from[1]), Vec2::new(to[0], to[1])]
+        }
+        Primitive::Polyline { points, .. } | Primitive::Polygon { points, .. } => {
+            points.iter().map(|q| Vec2::new(q[0], q[1])).collect()
+        }
+        Primitive::Arc { center, .. } | Primitive::Circle { center, .. } => {
+            vec![Vec2::new(center[0], center[1])]
+        }
+    };
+    if !pts.iter().all(|q| finite(&[q.x, q.y])) {
+        return err(key, format!("{label}: a coordinate is not a finite number"));
+    }
+    match p {
+        Primitive::Segment { .. } => {
+            if (pts[1] - pts[0]).norm() == 0.0 {
+                return err(key, format!("{label} has zero length"));
+            }
+        }
+        Primitive::Polyline { .. } => {
+            if pts.len() < 2 {
+                return err(
+                    key,
+                    format!("{label} needs at least 2 points, has {}", pts.len()),
+                );
+            }
+            for k in 0..pts.len() - 1 {
+                if pts[k] == pts[k + 1] {
+                    return err(key, format!("{label}: points {k} and {} coincide", k + 1));
+                }
+            }
+            let n = pts.len() - 1;
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (a, b, c, d) = (pts[i], pts[i + 1], pts[j], pts[j + 1]);
+                    let hit = if j == i + 1 {
+                        // Neighbours share a point; they cross only if one folds back on the other.
+                        cross(b - a, d - c) == 0.0 && (b - a).dot(&(d - c)) < 0.0
+                    } else {
+                        segments_intersect(a, b, c, d)
+                    };
+                    if hit {
+                        return err(
+                            key,
+                            format!(
+                                "{label} crosses itself: segment {i} {}-{} meets segment {j} {}-{}",
+                                fmt_pt(a),
+                                fmt_pt(b),
+                                fmt_pt(c),
+                                fmt_pt(d)
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        Primitive::Arc {
+            radius, start, end, ..
+        } => {
+            if !(finite(&[*radius, *start, *end]) && *radius > 0.0) {
+                return err(key, format!("{label}: radius = {radius} must be a positive number (and start, end finite)"));
+            }
+            if arc_sweep(*start, *end) == 0.0 {
+                return err(
+                    key,
+                    format!("{label}: start = end = {start} degrees, an arc of no length"),
+                );
+            }
+        }
+        Primitive::Circle { radius, .. } => {
+            if !(radius.is_finite() && *radius > 0.0) {
+                return err(
+                    key,
+                    format!("{label}: radius = {radius} must be a positive number"),
+                );
+            }
+        }
+        Primitive::Polygon { .. } => {
+            let n = pts.len();
+            if n < 3 {
+                return err(key, format!("{label} needs at least 3 points, has {n}"));
+            }
+            // Convex: every turn has the same sense, and the edges go round once.
+            let mut sign = 0.0;
+            let mut turning = 0.0;
+            for k in 0..n {
+                let (a, b, c) = (pts[k], pts[(k + 1) % n], pts[(k + 2) % n]);
+                let (u, w) = (b - a, c - b);
+                if u.norm() == 0.0 {
+                    return err(
+                        key,
+                        format!("{label}: points {k} and {} coincide", (k + 1) % n),
+                    );
+                }
+                let t = cross(u, w);
+                if t == 0.0 {
+                    continue;
+                }
+                if sign == 0.0 {
+                    sign = t.signum();
+                } else if t.signum() != sign {
+                    return err(
+                        key,
+                        format!(
+                            "{label} is not convex: it turns the other way at point {}  {}",
+                            (k + 1) % n,
+                            fmt_pt(b)
+                        ),
+                    );
+                }
+                turning += t.atan2(u.dot(&w));
+            }
+            if sign == 0.0 || (turning.abs() - std::f64::consts::TAU).abs() > 1e-6 {
+                return err(
+                    key,
+                    format!(
+                        "{label} is not convex (it has no area, or winds round more than once)"
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The builder's parameters, for the chosen kind only.
+fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
+    let range = |key: &str, x: f64, lo: f64, hi: f64, what: &str| -> Result<(), GeometryError> {
+        if x.is_finite() && x > lo && x < hi {
+            Ok(())
+        } else {
+            err(key, format!("= {x}: out of range, allowed {what}"))
+        }
+    };
+    match b.kind {
+        BarrierKind::Funnel => range(
+            "barrier.half_angle",
+            b.half_angle,
+            0.0,
+            90.0 + 1e-9,
+            "(0, 90] degrees from the belt direction (90: flat)",
+        ),
+        BarrierKind::Slanted => range(
+            "barrier.angle",
+            b.angle,
+            -60.0,
+            60.0,
+            "(-60, 60) degrees from the x axis",
+        ),
+        BarrierKind::Double => {
+            range("barrier.gap", b.gap, 0.0, width, "(0, frame.width) d")?;
+            if 2.0 * b.aperture + b.gap >= width {
+                return err("barrier.gap", format!("= {}: two apertures of barrier.aperture = {} d and the gap need 2 A + gap < frame.width = {width} d", b.gap, b.aperture));
+            }
+            Ok(())
+        }
+        BarrierKind::Obstacle => {
+            range(
+                "barrier.obstacle_diameter",
+                b.obstacle_diameter,
+                0.0,
+                width,
+                "(0, frame.width) d",
+            )?;
+            range(
+                "barrier.obstacle_distance",
+                b.obstacle_distance,
+                0.0,
+                1e6,
+                "(0, 1e6) d",
+            )
+        }
+        BarrierKind::Custom => {
+            if b.exits.as_ref().is_none_or(|e| e.is_empty()) {
+                return err("barrier.exits", "no way out: barrier.kind = custom needs at least one outlet in barrier.exits ([{\"name\", \"from\", \"to\"}])");
+            }
+            Ok(())
+        }
+        BarrierKind::Flat => Ok(()),
+    }
+}
+
+/// Everything checkable before the geometry is built.
+pub fn check_barrier(b: &Barrier, width: f64) -> Result<(), GeometryError> {
+    check_builder(b, width)?;
+    for (i, p) in b.extra.iter().enumerate() {
+        check_primitive(&format!("barrier.extra[{i}]"), p)?;
+    }
+    if let Some(exits) = &b.exits {
+        for (k, e) in exits.iter().enumerate() {
+            let key = format!("barrier.exits[{k}]");
+            if !e.from.iter().chain(&e.to).all(|x| x.is_finite()) {
+                return err(
+                    key,
+                    format!("outlet \"{}\": a coordinate is not a finite number", e.name),
+                );
+            }
+            if exits[..k].iter().any(|o| o.name == e.name) {
+                return err(key, format!("outlet name \"{}\" is used twice", e.name));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// True if two walls share a point, or one solid wall holds a point of the other.
+fn walls_overlap(a: &Wall, b: &Wall) -> bool {
+    let (pa, pb) = (a.outline(1e-4), b.outline(1e-4));
+    if pa.iter().any(|p| b.contains(*p)) || pb.iter().any(|p| a.contains(*p)) {
+        return true;
+    }
+    pa.windows(2).any(|s| {
+        pb.windows(2)
+            .any(|t| segments_intersect(s[0], s[1], t[0], t[1]))
+    })
+}
+
+/// The checks of the built geometry: obstacles clear of the walls, outlets at least a disk wide
+/// and reachable from the pile.
+pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
+    let g = &plan.geometry;
+    let name = |k: usize| &plan.origins[k].label;
+    for (i, w) in g.open.iter().enumerate() {
+        if !matches!(w, Wall::Circle(_) | Wall::Polygon(_)) {
+            continue;
+        }
+        for (j, o) in g.open.iter().enumerate() {
+            if j != i && walls_overlap(w, o) {
+                return err(
+                    &plan.origins[i].key,
+                    format!("{} overlaps {} ({})", name(i), name(j), plan.origins[j].key),
+                );
+            }
+        }
+    }
+    if g.exits.is_empty() {
+        return err("barrier.exits", "no way out: the geometry has no outlet");
+    }
+    for (k, e) in g.exits.iter().enumerate() {
+        let width = e.span.length();
+        if width < units::DIAMETER {
+            return err(
+                &plan.exit_keys[k],
+                format!(
+                    "outlet \"{}\" is {width:.3} d wide, narrower than a disk (1 d)",
+                    e.name
+                ),
+            );
+        }
+    }
+    reachable(plan)
+}
+
+/// Flood-fills the places a disk centre can be (at least nearly a radius from every wall) from
+/// the top of the barrier region, and asks that each outlet be reached.
+fn reachable(plan: &Plan) -> Result<(), GeometryError> {
+    let g = &plan.geometry;
+    let h = 0.1; // grid spacing [d]
+    let clear = units::RADIUS - 0.05;
+    let mut lo = g.placement.min;
+    let mut hi = g.placement.max;
+    let mut top = g.placement.min.y;
+    let mut bottom = g.placement.min.y;
+    for (k, w) in g.open.iter().enumerate() {
+        for p in w.outline(1e-2) {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+            bottom = bottom.min(p.y);
+            if !plan.origins[k].key.starts_with("frame.") {
+                top = top.max(p.y);
+            }
+        }
+    }
+    for e in &g.exits {
+        for p in [e.span.a, e.span.b] {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+            top = top.max(p.y);
+            bottom = bottom.min(p.y);
+        }
+    }
+    let y_top = (top + 2.0).min(g.placement.max.y - units::DIAMETER);
+    let (x0, y0) = (lo.x - 2.0, bottom - 2.0);
+    let nx = ((hi.x + 2.0 - x0) / h).ceil() as usize + 1;
+    let ny = ((y_top - y0) / h).ceil().max(1.0) as usize + 1;
+    if nx * ny > 4_000_000 {
+        return Ok(()); // too large to check cheaply; the run will tell
+    }
+    let at = |ix: usize, iy: usize| Vec2::new(x0 + ix as f64 * h, y0 + iy as f64 * h);
+    let free: Vec<bool> = (0..nx * ny)
+        .map(|c| {
+            let p = at(c % nx, c / nx);
+            g.open
+                .iter()
+                .all(|w| !w.contains(p) && w.distance(p) >= clear)
+        })
+        .collect();
+    let mut seen = vec![false; nx * ny];
+    let mut stack: Vec<usize> = (0..nx)
+        .map(|ix| (ny - 1) * nx + ix)
+        .filter(|&c| {
+            let p = at(c % nx, c / nx);
+            free[c] && p.x > g.placement.min.x && p.x < g.placement.max.x
+        })
+        .collect();
+    for &c in &stack {
+        seen[c] = true;
+    }
+    while let Some(c) = stack.pop() {
+        let (ix, iy) = (c % nx, c / nx);
+        // A disk beyond an outlet has left: the fill does not come back in through another.
+        if g.exits.iter().any(|e| e.side(at(ix, iy)) < 0.0) {
+            continue;
+        }
+        let mut push = |n: usize| {
+            if free[n] && !seen[n] {
+                seen[n] = true;
+                stack.push(n);
+            }
+        };
+        if ix > 0 {
+            push(c - 1);
+        }
+        if ix + 1 < nx {
+            push(c + 1);
+        }
+        if iy > 0 {
+            push(c - nx);
+        }
+        if iy + 1 < ny {
+            push(c + nx);
+        }
+    }
+    for (k, e) in g.exits.iter().enumerate() {
+        let out = (0..nx * ny).any(|c| {
+            let p = at(c % nx, c / nx);
+            seen[c] && g.crossed_exit(p) == Some(k) && e.span_distance(p) < 1.0
+        });
+        if !out {
+            let mid = (e.span.a + e.span.b) * 0.5;
+            let (j, _) = g
+                .open
+                .iter()
+                .enumerate()
+                .map(|(j, w)| (j, w.distance(mid)))
+                .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            return err(
+                &plan.exit_keys[k],
+                format!(
+                    "no way out through outlet \"{}\" {}-{}: no disk can reach it from the pile (nearest wall: {}, {})",
+                    e.name,
+                    fmt_pt(e.span.a),
+                    fmt_pt(e.span.b),
+                    plan.origins[j].label,
+                    plan.origins[j].key
+                ),
+            );
+        }
+    }
+    Ok(())
+}
