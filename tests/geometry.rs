@@ -1,0 +1,347 @@
+//! Barrier geometries from the config: wall primitives against their analytic distances, the
+//! default config against the paper's flat builder, every builder valid, invalid geometries
+//! refused with the primitive named, contacts with every primitive found by both engines, and a
+//! short discharge of the funnel and obstacle geometries on both engines.
+
+use beltsim::engine::{self, EngineKind, NewDisk};
+use beltsim::geometry::{flat, Arc, Circle, Polygon, Wall};
+use beltsim::physics::{units, Vec2};
+use beltsim::protocol::{self, engine_params};
+use beltsim::scenario::Scenario;
+use beltsim::validation::engines::ENGINES;
+use std::f64::consts::PI;
+
+fn scenario(sets: &[&str]) -> Result<Scenario, String> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::from_json_str("{}", "test", &sets).map_err(|e| e.to_string())
+}
+
+fn refused(sets: &[&str]) -> String {
+    match scenario(sets) {
+        Ok(_) => panic!("{sets:?} was accepted"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn distance_to_an_arc_is_the_analytic_one() {
+    // Upper half of a circle of radius 2 about (1, -1).
+    let arc = Arc {
+        center: Vec2::new(1.0, -1.0),
+        radius: 2.0,
+        start: 0.0,
+        sweep: PI,
+    };
+    let w = Wall::Arc(arc);
+    for k in 0..50 {
+        let t = 0.02 + k as f64 * (PI - 0.04) / 49.0;
+        for r in [0.3, 1.5, 2.5, 7.0] {
+            let p = arc.center + Vec2::new(t.cos(), t.sin()) * r;
+            assert!(
+                (w.distance(p) - (r - 2.0).abs()).abs() < 1e-12,
+                "t {t} r {r}"
+            );
+        }
+    }
+    // Below the arc's ends the nearest point is an end.
+    for p in [Vec2::new(4.0, -3.0), Vec2::new(-2.0, -5.0)] {
+        let (a, b) = arc.ends();
+        let expected = (p - a).norm().min((p - b).norm());
+        assert!((w.distance(p) - expected).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn distance_to_a_circle_and_a_polygon_is_the_analytic_one() {
+    let c = Wall::Circle(Circle {
+        center: Vec2::new(0.0, 6.0),
+        radius: 2.0,
+    });
+    assert!((c.distance(Vec2::new(3.0, 10.0)) - 3.0).abs() < 1e-12);
+    assert!(c.contains(Vec2::new(0.5, 6.5)) && !c.contains(Vec2::new(3.0, 6.0)));
+    let square = Wall::Polygon(Polygon {
+        points: vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 2.0),
+            Vec2::new(0.0, 2.0),
+        ],
+    });
+    assert!((square.distance(Vec2::new(3.0, 1.0)) - 1.0).abs() < 1e-12);
+    assert!((square.distance(Vec2::new(5.0, 6.0)) - 5.0).abs() < 1e-12);
+    assert!(square.contains(Vec2::new(1.0, 1.0)) && !square.contains(Vec2::new(3.0, 1.0)));
+}
+
+#[test]
+fn the_default_config_gives_the_flat_builders_walls_exactly() {
+    let s = Scenario::default();
+    let h = s.frame_height();
+    let flat = flat::build(25.0, 8.0, h, 5.0);
+    assert_eq!(s.geometry(), flat);
+    // The general builder path gives the same walls too.
+    assert_eq!(s.geometry_plan().geometry, flat);
+    let named = scenario(&["barrier.kind=\"flat\""]).unwrap();
+    assert_eq!(named.geometry(), flat);
+}
+
+/// Checks of a built geometry that every builder must pass: the closed geometry keeps a disk
+/// at each outlet's centre in contact, the open one lets it through.
+fn outlets_open_and_close(s: &Scenario) {
+    let g = s.geometry();
+    assert!(!g.exits.is_empty());
+    for e in &g.exits {
+        let mid = (e.span.a + e.span.b) * 0.5 + e.inward * 0.3;
+        assert!(
+            g.closed.iter().any(|w| w.distance(mid) < units::RADIUS),
+            "closed geometry leaves outlet {} open",
+            e.name
+        );
+        assert!(
+            g.open.iter().all(|w| w.distance(mid) > units::RADIUS),
+            "open geometry blocks outlet {}",
+            e.name
+        );
+    }
+}
+
+#[test]
+fn every_builder_builds_a_valid_geometry() {
+    for kind in ["flat", "funnel", "slanted", "double", "obstacle"] {
+        let s = scenario(&[&format!("barrier.kind=\"{kind}\"")]).unwrap();
+        outlets_open_and_close(&s);
+    }
+    let double = scenario(&["barrier.kind=\"double\"", "barrier.aperture=5"]).unwrap();
+    let names: Vec<_> = double
+        .geometry()
+        .exits
+        .iter()
+        .map(|e| e.name.clone())
+        .collect();
+    assert_eq!(names, ["left", "right"]);
+    // A funnel's walls meet the side walls where its half-angle says.
+    let funnel = scenario(&["barrier.kind=\"funnel\"", "barrier.half_angle=45"]).unwrap();
+    let g = funnel.geometry();
+    assert!((g.placement.min.y - 0.5 * (25.0 - 8.0)).abs() < 1e-9);
+    // The placement of a funnel starts above it and fits all disks.
+    assert!(funnel.frame_height() > Scenario::default().frame_height());
+}
+
+#[test]
+fn a_crossing_is_counted_at_the_outlet_it_went_through() {
+    let s = scenario(&[
+        "barrier.kind=\"double\"",
+        "barrier.aperture=5",
+        "barrier.gap=6",
+    ])
+    .unwrap();
+    let g = s.geometry();
+    assert_eq!(g.crossed_exit(Vec2::new(-5.5, -0.01)), Some(0));
+    assert_eq!(g.crossed_exit(Vec2::new(5.5, -0.01)), Some(1));
+    assert_eq!(g.crossed_exit(Vec2::new(5.5, 0.01)), None);
+}
+
+#[test]
+fn free_form_primitives_are_accepted_and_named() {
+    let s = scenario(&[
+        r#"barrier.extra=[{"type":"polyline","name":"deflector","points":[[-6,10],[-3,8],[0,9]]},
+            {"type":"arc","center":[6,12],"radius":2,"start":180,"end":360},
+            {"type":"polygon","name":"block","points":[[3,20],[5,20],[4,22]]},
+            {"type":"circle","center":[-6,20],"radius":1}]"#,
+    ])
+    .unwrap();
+    let plan = s.geometry_plan();
+    assert_eq!(plan.geometry.open.len(), 5 + 2 + 1 + 1 + 1);
+    assert!(plan
+        .origins
+        .iter()
+        .any(|o| o.label.contains("polyline \"deflector\"")));
+    // Disks are not placed inside the solids.
+    let disks = beltsim::placement::place(
+        s.disks.count as usize,
+        plan.geometry.placement,
+        &plan.geometry.closed,
+        s.seed,
+    )
+    .unwrap();
+    for w in &plan.geometry.closed {
+        assert!(disks.iter().all(|d| !w.contains(d.pos)));
+    }
+}
+
+#[test]
+fn invalid_geometries_are_refused_naming_the_primitive() {
+    let e = refused(&[
+        r#"barrier.extra=[{"type":"polyline","name":"zigzag","points":[[-5,5],[5,9],[5,5],[-5,9]]}]"#,
+    ]);
+    assert!(
+        e.contains("barrier.extra[0]")
+            && e.contains("polyline \"zigzag\"")
+            && e.contains("crosses itself"),
+        "{e}"
+    );
+
+    let e = refused(&[
+        r#"barrier.extra=[{"type":"polygon","name":"dart","points":[[0,10],[4,10],[1,11],[0,14]]}]"#,
+    ]);
+    assert!(
+        e.contains("polygon \"dart\"") && e.contains("not convex"),
+        "{e}"
+    );
+
+    let e = refused(&[
+        r#"barrier.exits=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
+        "barrier.aperture=0.8",
+    ]);
+    assert!(e.contains("barrier.aperture"), "{e}");
+    let e = refused(&[
+        r#"barrier.kind="custom""#,
+        r#"barrier.extra=[{"type":"polyline","points":[[-12.5,0],[-0.4,0]]},{"type":"polyline","points":[[0.4,0],[12.5,0]]}]"#,
+        r#"barrier.exits=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
+    ]);
+    assert!(
+        e.contains("barrier.exits[0]") && e.contains("narrower than a disk"),
+        "{e}"
+    );
+
+    let e =
+        refused(&[r#"barrier.extra=[{"type":"circle","name":"post","center":[12,5],"radius":1}]"#]);
+    assert!(
+        e.contains("circle \"post\"") && e.contains("overlaps right side wall"),
+        "{e}"
+    );
+    let e = refused(&[
+        "barrier.kind=\"obstacle\"",
+        "barrier.obstacle_diameter=10",
+        "barrier.obstacle_distance=2",
+    ]);
+    assert!(
+        e.contains("barrier.obstacle_diameter") && e.contains("overlaps barrier"),
+        "{e}"
+    );
+
+    // A plate under the aperture: no way out.
+    let e = refused(&[
+        r#"barrier.extra=[{"type":"polyline","name":"lid","points":[[-5,-0.2],[5,-0.2]]}]"#,
+    ]);
+    assert!(
+        e.contains("no way out") && e.contains("polyline \"lid\""),
+        "{e}"
+    );
+    let e = refused(&["barrier.kind=\"custom\""]);
+    assert!(
+        e.contains("barrier.exits") && e.contains("no way out"),
+        "{e}"
+    );
+
+    let e = refused(&["barrier.kind=\"funnel\"", "barrier.half_angle=120"]);
+    assert!(e.contains("barrier.half_angle") && e.contains("120"), "{e}");
+    let e = refused(&["barrier.kind=\"double\"", "barrier.gap=10"]);
+    assert!(e.contains("barrier.gap"), "{e}");
+    let e = refused(&[r#"barrier.extra=[{"type":"spline","points":[]}]"#]);
+    assert!(e.contains("barrier.extra"), "{e}");
+}
+
+/// A disk just touching `wall` on the side of `normal` (unit) at `at` is found in contact by
+/// both engines.
+fn touching_is_a_contact(wall: Wall, at: Vec2, normal: Vec2, what: &str) {
+    let params = engine_params(&Scenario::default(), 0.0);
+    let pos = at + normal * (units::RADIUS - 1e-3);
+    assert!(
+        (wall.distance(pos) - (units::RADIUS - 1e-3)).abs() < 1e-9,
+        "{what}: setup"
+    );
+    for kind in ENGINES {
+        let disk = NewDisk {
+            id: 0,
+            pos,
+            vel: Vec2::zeros(),
+            omega: 0.0,
+        };
+        let mut e = engine::build(kind, params.clone(), &[wall.clone()], &[disk]);
+        e.step().unwrap();
+        assert_eq!(e.contact_count(), 1, "{what} on {}", kind.name());
+        // Pushed away along the normal.
+        let v = e.bodies().vel[0];
+        assert!(v.dot(&normal) > 0.0, "{what} on {}: {v:?}", kind.name());
+    }
+}
+
+#[test]
+fn both_engines_find_a_disk_touching_each_primitive() {
+    // The left wall of a funnel of half-angle 60 at A = 8, L = 25, touched from inside.
+    let s = scenario(&["barrier.kind=\"funnel\""]).unwrap();
+    let plan = s.geometry_plan();
+    let k = plan
+        .origins
+        .iter()
+        .position(|o| o.label == "left funnel wall")
+        .unwrap();
+    let Wall::Segment(seg) = plan.geometry.open[k].clone() else {
+        panic!("a funnel wall is a segment")
+    };
+    let mid = (seg.a + seg.b) * 0.5;
+    let d = (seg.b - seg.a).normalize();
+    let n = Vec2::new(-d.y, d.x);
+    let n = if n.y > 0.0 { n } else { -n };
+    touching_is_a_contact(plan.geometry.open[k].clone(), mid, n, "funnel wall");
+
+    let arc = Arc {
+        center: Vec2::new(0.0, 0.0),
+        radius: 10.0,
+        start: 0.0,
+        sweep: PI,
+    };
+    // Between two chords of rapier's polyline, on the convex side (farthest from the chords),
+    // and on the concave side.
+    for t in [0.3, 1.0001, 2.5] {
+        let u = Vec2::new(f64::cos(t), f64::sin(t));
+        touching_is_a_contact(Wall::Arc(arc), arc.center + u * 10.0, u, "arc, outside");
+        touching_is_a_contact(Wall::Arc(arc), arc.center + u * 10.0, -u, "arc, inside");
+    }
+    let c = Circle {
+        center: Vec2::new(1.0, 2.0),
+        radius: 2.0,
+    };
+    let u = Vec2::new(0.6, -0.8);
+    touching_is_a_contact(Wall::Circle(c), c.center + u * 2.0, u, "circle");
+    let tri = Polygon {
+        points: vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(4.0, 0.0),
+            Vec2::new(1.0, 3.0),
+        ],
+    };
+    touching_is_a_contact(
+        Wall::Polygon(tri),
+        Vec2::new(2.0, 0.0),
+        Vec2::new(0.0, -1.0),
+        "polygon",
+    );
+}
+
+#[test]
+fn funnel_and_obstacle_discharge_on_both_engines() {
+    for kind_sets in [
+        ["barrier.kind=\"funnel\"", "barrier.half_angle=60"],
+        ["barrier.kind=\"obstacle\"", "barrier.obstacle_distance=5"],
+    ] {
+        let mut sets: Vec<&str> = vec![
+            "disks.count=200",
+            "belt.velocity=2",
+            "run.max_exits=120",
+            "measure.transient_exits=10",
+            "measure.min_pile=60",
+            "measure.batches=4",
+        ];
+        sets.extend(kind_sets);
+        let s = scenario(&sets).unwrap();
+        for kind in [EngineKind::Reference, EngineKind::Rapier] {
+            let r = protocol::run(&s, kind, &mut |_| {})
+                .unwrap_or_else(|e| panic!("{kind_sets:?} on {}: {e}", kind.name()));
+            assert!(r.crossings.len() >= 60, "{kind_sets:?} on {}", kind.name());
+            assert!(r.measurement.flow_rate > 0.0);
+            let summary = beltsim::output::summary::Summary::new(&s, &r);
+            assert!(summary.flow_per_outlet.contains_key("aperture"));
+        }
+    }
+}
