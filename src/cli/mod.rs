@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod bench;
 pub mod plot;
+pub mod render;
 pub mod run;
 pub mod sweep;
 pub mod validate;
@@ -38,6 +39,8 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Draw the paper's Figs. 2-5 from sweep results (PNG and SVG).
     Plot(plot::PlotArgs),
+    /// Draw the geometry of a config (frame, barrier, obstacles, outlets, initial placement).
+    Render(render::RenderArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::execute(args),
         Command::Analyze(args) => analyze::execute(args),
         Command::Plot(args) => plot::execute(args),
+        Command::Render(args) => render::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

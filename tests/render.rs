@@ -1,0 +1,87 @@
+//! `render`: every example of configs/geometries renders to PNG and SVG within a second, and a
+//! bad geometry or output name is one error line.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+
+fn examples() -> Vec<std::path::PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
+    let mut v: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_example_renders_within_a_second() {
+    let out = std::env::temp_dir().join(format!("beltsim-render-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let configs = examples();
+    for kind in [
+        "flat", "funnel", "slanted", "double", "obstacle", "polyline",
+    ] {
+        assert!(
+            configs.iter().any(|p| p.file_stem().unwrap() == kind),
+            "configs/geometries/{kind}.json missing"
+        );
+    }
+    for config in &configs {
+        for ext in ["png", "svg"] {
+            let file = out.join(format!(
+                "{}.{ext}",
+                config.file_stem().unwrap().to_string_lossy()
+            ));
+            let start = Instant::now();
+            let r = Command::new(BIN)
+                .args(["render", config.to_str().unwrap(), "--out"])
+                .arg(&file)
+                .output()
+                .unwrap();
+            let took = start.elapsed().as_secs_f64();
+            assert!(
+                r.status.success(),
+                "{}: {}",
+                config.display(),
+                String::from_utf8_lossy(&r.stderr)
+            );
+            assert!(took < 1.0, "{} took {took} s", config.display());
+            let bytes = std::fs::read(&file).unwrap();
+            if ext == "png" {
+                assert_eq!(&bytes[1..4], b"PNG");
+            } else {
+                let text = String::from_utf8(bytes).unwrap();
+                assert!(text.contains("<svg") && text.contains("outlet"));
+            }
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
+    let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
+    let r = Command::new(BIN)
+        .args(["render", flat.to_str().unwrap(), "--set"])
+        .arg(r#"barrier.extra=[{"type":"circle","name":"post","center":[0,0],"radius":5}]"#)
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error:") && err.contains("circle \"post\""),
+        "{err}"
+    );
+    let r = Command::new(BIN)
+        .args(["render", flat.to_str().unwrap(), "--out", "x.gif"])
+        .output()
+        .unwrap();
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains(".png or .svg"));
+}
