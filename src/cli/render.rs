@@ -66,7 +66,7 @@ fn extent(plan: &Plan) -> (Vec2, Vec2) {
 pub fn layout(plan: &Plan) -> (f64, (u32, u32)) {
     let (lo, hi) = extent(plan);
     let size = hi - lo;
-    let scale = (900.0 / size.x).min(1300.0 / size.y).clamp(4.0, 40.0);
+    let scale = (700.0 / size.x).min(950.0 / size.y).clamp(4.0, 40.0);
     let w = (size.x * scale).round() as u32 + 2 * MARGIN;
     let h = (size.y * scale).round() as u32 + TOP + MARGIN;
     (scale, (w.max(420), h))
