@@ -29,6 +29,8 @@ pub enum RunError {
     },
     #[error(transparent)]
     Window(#[from] WindowError),
+    #[error("{0}")]
+    Observer(String),
 }
 
 /// Why the discharge stopped.
@@ -217,9 +219,23 @@ pub fn run(
     kind: EngineKind,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunRecord, RunError> {
+    run_observed(s, kind, progress, &mut |_, _| Ok(()))
+}
+
+/// Sees the disks after every step of the discharge, at discharge time `t` (snapshots, dumps);
+/// an error stops the run.
+pub type Observer<'a> = dyn FnMut(f64, &crate::engine::Bodies) -> Result<(), String> + 'a;
+
+/// [`run`], with `observe` called after every step of the discharge.
+pub fn run_observed(
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(Progress),
+    observe: &mut Observer,
+) -> Result<RunRecord, RunError> {
     let start = Instant::now();
     let pack = settle(s, kind, progress)?;
-    let mut r = discharge(s, kind, &pack, progress)?;
+    let mut r = discharge_observed(s, kind, &pack, progress, observe)?;
     r.wall_seconds = start.elapsed().as_secs_f64();
     r.steps += pack.settle_steps;
     r.particle_steps += pack.particle_steps;
@@ -233,6 +249,17 @@ pub fn discharge(
     kind: EngineKind,
     pack: &Pack,
     progress: &mut dyn FnMut(Progress),
+) -> Result<RunRecord, RunError> {
+    discharge_observed(s, kind, pack, progress, &mut |_, _| Ok(()))
+}
+
+/// [`discharge`], with `observe` called after every step.
+pub fn discharge_observed(
+    s: &Scenario,
+    kind: EngineKind,
+    pack: &Pack,
+    progress: &mut dyn FnMut(Progress),
+    observe: &mut Observer,
 ) -> Result<RunRecord, RunError> {
     let start = Instant::now();
     let g = s.geometry();
@@ -259,6 +286,7 @@ pub fn discharge(
         particle_steps += n;
         let t = (engine.steps() - open_step) as f64 * dt;
         let pile = sensor.observe(t, engine.bodies(), &g);
+        observe(t, engine.bodies()).map_err(RunError::Observer)?;
         let step_in_run = engine.steps() - open_step;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
             gone.clear();

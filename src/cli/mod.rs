@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod frames;
 pub mod plot;
 pub mod render;
 pub mod run;

@@ -24,6 +24,16 @@ pub struct RunArgs {
     /// Print the summary as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Write N snapshots of the discharge (PNG, disks coloured by speed relative to the belt)
+    /// into DIR/frames (DIR from --out, else the current directory).
+    #[arg(long, value_name = "N")]
+    pub frames: Option<usize>,
+    /// Write the discharge's trajectories to FILE as extended XYZ (OVITO, ParaView).
+    #[arg(long, value_name = "FILE")]
+    pub dump: Option<PathBuf>,
+    /// Steps between two --dump frames.
+    #[arg(long, value_name = "K", default_value_t = 1000)]
+    pub dump_every: u64,
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).
@@ -66,9 +76,37 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
     }
     let bar = progress_bar(&scenario);
-    let record = protocol::run(&scenario, args.engine, &mut |p| report(&bar, p));
+    let plan = scenario.geometry_plan();
+    let mut snaps = args.frames.map(super::frames::Snapshots::new);
+    let mut dump = match &args.dump {
+        Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
+        None => None,
+    };
+    let record = protocol::run_observed(
+        &scenario,
+        args.engine,
+        &mut |p| report(&bar, p),
+        &mut |t, b| {
+            if let Some(s) = snaps.as_mut() {
+                s.observe(t, b);
+            }
+            dump.as_mut().map_or(Ok(()), |d| d.observe(t, b))
+        },
+    );
     bar.finish_and_clear();
     let record = record?;
+    if let Some(d) = dump {
+        d.finish()?;
+    }
+    if let Some(s) = &snaps {
+        let dir = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("."))
+            .join("frames");
+        let written = super::frames::write_frames(&dir, &scenario, &plan, s)?;
+        eprintln!("{} snapshots in {}", written.len(), dir.display());
+    }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
         write_atomic(

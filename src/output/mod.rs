@@ -3,6 +3,7 @@
 //! holds no finished run.
 
 pub mod summary;
+pub mod xyz;
 
 use std::io::Write;
 use std::path::Path;

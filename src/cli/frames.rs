@@ -1,0 +1,170 @@
+//! What `run` can watch while it runs: `--frames N` snapshots of the disks coloured by their
+//! speed relative to the belt (PNG, drawn like `render`), and `--dump FILE` trajectories as
+//! extended XYZ every `--dump-every` steps.
+
+use super::render::{self, Scene};
+use crate::engine::Bodies;
+use crate::geometry::builders::Plan;
+use crate::output::xyz;
+use crate::physics::Vec2;
+use crate::scenario::Scenario;
+use anyhow::Context;
+use plotters::style::RGBColor;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Snapshots kept while the run goes: at most 2 N, thinned by half (and the interval doubled)
+/// when full, so N evenly spread ones remain whatever the run's length.
+pub struct Snapshots {
+    n: usize,
+    interval: f64,
+    next: f64,
+    kept: Vec<(f64, Vec<(Vec2, Vec2)>)>,
+}
+
+impl Snapshots {
+    pub fn new(n: usize) -> Self {
+        Snapshots {
+            n: n.max(1),
+            interval: 0.5,
+            next: 0.0,
+            kept: Vec::new(),
+        }
+    }
+
+    pub fn observe(&mut self, t: f64, b: &Bodies) {
+        if t < self.next {
+            return;
+        }
+        self.kept.push((
+            t,
+            b.pos.iter().copied().zip(b.vel.iter().copied()).collect(),
+        ));
+        self.next = t + self.interval;
+        if self.kept.len() >= 2 * self.n {
+            let mut k = 0;
+            self.kept.retain(|_| {
+                k += 1;
+                k % 2 == 1
+            });
+            self.interval *= 2.0;
+            self.next = self.kept.last().map_or(0.0, |s| s.0) + self.interval;
+        }
+    }
+
+    /// N snapshots (fewer if the run was short), evenly spread over the kept ones.
+    pub fn chosen(&self) -> Vec<&(f64, Vec<(Vec2, Vec2)>)> {
+        let m = self.kept.len();
+        if m <= self.n {
+            return self.kept.iter().collect();
+        }
+        if self.n == 1 {
+            return vec![&self.kept[m - 1]];
+        }
+        (0..self.n)
+            .map(|k| &self.kept[(k * (m - 1) + (self.n - 1) / 2) / (self.n - 1)])
+            .collect()
+    }
+}
+
+/// Colour of a disk by u = |v - v_belt| / v: blue riding with the belt (0), yellow at half, red
+/// at rest or slower still (1 and above).
+pub fn speed_colour(vel: Vec2, belt: Vec2) -> RGBColor {
+    let u = ((vel - belt).norm() / belt.norm().max(1e-12)).clamp(0.0, 1.0);
+    let stops = [
+        (40.0, 90.0, 210.0),
+        (240.0, 200.0, 40.0),
+        (200.0, 30.0, 30.0),
+    ];
+    let (a, b, f) = if u < 0.5 {
+        (stops[0], stops[1], u / 0.5)
+    } else {
+        (stops[1], stops[2], (u - 0.5) / 0.5)
+    };
+    let mix = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Draws the snapshots to DIR/frame_0001.png ...; returns their paths.
+pub fn write_frames(
+    dir: &Path,
+    s: &Scenario,
+    plan: &Plan,
+    snaps: &Snapshots,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create frames directory {}", dir.display()))?;
+    let belt = plan.geometry.belt_direction * s.belt.velocity;
+    let mut out = Vec::new();
+    for (k, (t, disks)) in snaps.chosen().into_iter().enumerate() {
+        let path = dir.join(format!("frame_{:04}.png", k + 1));
+        let scene = Scene {
+            plan,
+            disks: disks
+                .iter()
+                .map(|(p, v)| (*p, speed_colour(*v, belt)))
+                .collect(),
+            title: format!(
+                "{}   v = {}   t = {t:.1}",
+                render::title(s),
+                s.belt.velocity
+            ),
+            note: Some(
+                "colour: |v - v_belt| / v — blue 0 (with the belt), yellow 0.5, red 1 (at rest)"
+                    .into(),
+            ),
+        };
+        render::write_scene(&path, &scene)?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
+/// Extended XYZ frames every `every` steps of the discharge.
+pub struct Dump {
+    file: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+    every: u64,
+    steps: u64,
+    box_: crate::geometry::Rect,
+}
+
+impl Dump {
+    pub fn create(path: &Path, every: u64, plan: &Plan) -> anyhow::Result<Self> {
+        anyhow::ensure!(every >= 1, "--dump-every = 0: must be at least 1 step");
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("cannot create --dump file {}", path.display()))?;
+        let g = &plan.geometry;
+        let mut box_ = g.placement;
+        for w in &g.open {
+            for p in w.outline(1e-2) {
+                box_.min = box_.min.inf(&p);
+                box_.max = box_.max.sup(&p);
+            }
+        }
+        box_.min.y = box_.min.y.min(-g.removal_distance);
+        Ok(Dump {
+            file: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            every,
+            steps: 0,
+            box_,
+        })
+    }
+
+    pub fn observe(&mut self, t: f64, b: &Bodies) -> Result<(), String> {
+        let due = self.steps % self.every == 0;
+        self.steps += 1;
+        if due {
+            xyz::write_frame(&mut self.file, t, b, self.box_)
+                .map_err(|e| format!("writing --dump {}: {e}", self.path.display()))?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        self.file
+            .flush()
+            .with_context(|| format!("writing --dump {}", self.path.display()))
+    }
+}
