@@ -345,3 +345,14 @@ fn funnel_and_obstacle_discharge_on_both_engines() {
         }
     }
 }
+
+#[test]
+fn the_outlet_cross_check_gives_a_row_per_outlet_on_both_engines() {
+    let rows = beltsim::validation::geometries::outlet_rows(150, 1, 2.0);
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r.measured.len(), 2);
+        assert!(r.measured.iter().all(|(q, e)| *q > 0.0 && e.is_some()), "{r:?}");
+    }
+    assert!(rows[0].case.contains("\"left\"") && rows[1].case.contains("\"right\""));
+}

@@ -26,6 +26,10 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     let mut rows = engines::analytic_rows();
     eprintln!("discharges: N = {disks}, {seeds} seeds per engine, v = 0.5 and 6 sqrt(d g) ...");
     rows.extend(engines::discharge_rows(disks, seeds, &[0.5, 6.0]));
+    eprintln!("two outlets: N = {disks}, {seeds} seeds per engine, v = 2 sqrt(d g) ...");
+    rows.extend(crate::validation::geometries::outlet_rows(
+        disks, seeds, 2.0,
+    ));
     let table = engines::markdown(&rows);
     print!("{table}");
     let failed = rows.iter().filter(|r| !r.pass).count();
