@@ -3,7 +3,7 @@
 //! The embedded default is the paper's system (`configs/paper.json` is the same file). A config
 //! file need only name the keys it changes; unknown keys are refused with their dotted path.
 
-use crate::physics::{units, BeltLaw, ContactLaw, NormalDamping, TangentialModel};
+use crate::physics::{units, BeltLaw, ContactLaw};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -38,7 +38,8 @@ pub struct Scenario {
     pub belt: Belt,
     pub barrier: Barrier,
     pub frame: Frame,
-    pub contact: Contact,
+    /// The contact law (disk–disk and disk–wall) with its options: the one struct the engines use.
+    pub contact: ContactLaw,
     pub time: Time,
     pub settle: Settle,
     pub run: Run,
@@ -74,25 +75,6 @@ pub struct Frame {
     pub height: Option<f64>,
     /// Area fraction of the random initial placement when `height` is null.
     pub placement_fraction: f64,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Contact {
-    /// Normal stiffness k_n [m g / d].
-    pub kn: f64,
-    /// Normal damping gamma_n [m sqrt(g/d)].
-    pub gamma_n: f64,
-    /// Tangential stiffness k_s [m g / d].
-    pub kt: f64,
-    /// Tangential damping gamma_s [m sqrt(g/d)].
-    pub gamma_t: f64,
-    /// Interparticle (and disk–wall) friction coefficient mu_p.
-    pub friction: f64,
-    /// `linear` (paper) or `limit_damping` (F_n clipped at 0).
-    pub damping: NormalDamping,
-    /// `rescale` (LAMMPS convention, default) or `paper_sign` (Eq. 5 literally).
-    pub tangential: TangentialModel,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -391,16 +373,7 @@ impl Scenario {
 
     /// The contact law of this scenario.
     pub fn contact_law(&self) -> ContactLaw {
-        let c = &self.contact;
-        ContactLaw {
-            kn: c.kn,
-            gamma_n: c.gamma_n,
-            kt: c.kt,
-            gamma_t: c.gamma_t,
-            friction: c.friction,
-            damping: c.damping,
-            tangential: c.tangential,
-        }
+        self.contact
     }
 
     /// The belt law of this scenario: the disk–belt shear contact has the contact's tangential

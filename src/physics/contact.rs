@@ -29,8 +29,10 @@ pub enum TangentialModel {
     PaperSign,
 }
 
-/// The parameters of one contact law (shared by disk–disk and disk–wall contacts).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The parameters of one contact law (shared by disk–disk and disk–wall contacts); the config's
+/// `contact` section.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ContactLaw {
     /// Normal stiffness k_n [m g / d].
     pub kn: f64,
@@ -40,9 +42,11 @@ pub struct ContactLaw {
     pub kt: f64,
     /// Tangential damping gamma_s [m sqrt(g/d)].
     pub gamma_t: f64,
-    /// Interparticle friction coefficient mu_p (static = dynamic).
+    /// Interparticle (and disk–wall) friction coefficient mu_p (static = dynamic).
     pub friction: f64,
+    /// `linear` (paper) or `limit_damping` (F_n clipped at 0).
     pub damping: NormalDamping,
+    /// `rescale` (LAMMPS convention, default) or `paper_sign` (Eq. 5 literally).
     pub tangential: TangentialModel,
 }
 
@@ -208,15 +212,7 @@ mod tests {
     use super::*;
 
     fn paper() -> ContactLaw {
-        ContactLaw {
-            kn: 1e5,
-            gamma_n: 300.0,
-            kt: 2e5 / 3.0,
-            gamma_t: 200.0,
-            friction: 0.5,
-            damping: NormalDamping::Linear,
-            tangential: TangentialModel::Rescale,
-        }
+        crate::scenario::Scenario::default().contact
     }
 
     #[test]

@@ -175,7 +175,7 @@ mod tests {
         std::fs::write(&p, format!("{full}{}", &cut[..cut.len() / 2])).unwrap();
         let r = resume(&p, "s").unwrap();
         assert_eq!(r.done.into_iter().collect::<Vec<_>>(), vec![0, 2]);
-        assert!(r.repaired.unwrap().contains("line 3"));
+        assert!(r.repaired.unwrap().contains("last line (3)"));
         assert_eq!(std::fs::read_to_string(&p).unwrap(), full);
         // Another sweep's file, and a duplicated point, are refused.
         assert!(resume(&p, "other")

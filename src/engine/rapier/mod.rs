@@ -638,29 +638,11 @@ impl Engine for RapierEngine {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::{BeltLaw, ContactLaw, NormalDamping, TangentialModel};
 
     fn params() -> EngineParams {
-        EngineParams {
-            contact: ContactLaw {
-                kn: 1e5,
-                gamma_n: 300.0,
-                kt: 2e5 / 3.0,
-                gamma_t: 200.0,
-                friction: 0.5,
-                damping: NormalDamping::Linear,
-                tangential: TangentialModel::Rescale,
-            },
-            belt: BeltLaw {
-                kt: 2e5 / 3.0,
-                gamma_t: 200.0,
-                friction: 0.5,
-            },
-            belt_velocity: Vec2::zeros(),
-            dt: 1e-4,
-            skin: 0.1,
-            max_overlap: 0.2,
-        }
+        let mut p = crate::protocol::engine_params(&crate::scenario::Scenario::default(), 0.0);
+        p.max_overlap = 0.2;
+        p
     }
 
     fn disk(id: u32, x: f64, y: f64) -> NewDisk {
