@@ -352,7 +352,51 @@ fn the_outlet_cross_check_gives_a_row_per_outlet_on_both_engines() {
     assert_eq!(rows.len(), 2);
     for r in &rows {
         assert_eq!(r.measured.len(), 2);
-        assert!(r.measured.iter().all(|(q, e)| *q > 0.0 && e.is_some()), "{r:?}");
+        assert!(
+            r.measured.iter().all(|(q, e)| *q > 0.0 && e.is_some()),
+            "{r:?}"
+        );
     }
     assert!(rows[0].case.contains("\"left\"") && rows[1].case.contains("\"right\""));
+}
+
+#[test]
+fn every_example_discharges_on_both_engines() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
+    let mut configs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    configs.sort();
+    assert!(configs.len() >= 6);
+    let sets: Vec<String> = [
+        "disks.count=200",
+        "belt.velocity=2",
+        "run.max_exits=100",
+        "measure.transient_exits=10",
+        "measure.min_pile=60",
+        "measure.batches=4",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for config in &configs {
+        let s = Scenario::load(Some(config), &sets).unwrap();
+        let names: Vec<String> = s.geometry().exits.iter().map(|e| e.name.clone()).collect();
+        for kind in ENGINES {
+            let r = protocol::run(&s, kind, &mut |_| {})
+                .unwrap_or_else(|e| panic!("{} on {}: {e}", config.display(), kind.name()));
+            let summary = beltsim::output::summary::Summary::new(&s, &r);
+            let total: usize = summary
+                .flow_per_outlet
+                .values()
+                .map(|f| f.window_exits)
+                .sum();
+            assert_eq!(total, summary.window_exits, "{}", config.display());
+            assert!(names
+                .iter()
+                .all(|n| summary.flow_per_outlet.contains_key(n)));
+        }
+    }
 }
