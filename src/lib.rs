@@ -13,5 +13,6 @@ pub mod placement;
 pub mod protocol;
 pub mod scenario;
 pub mod sensor;
+pub mod stats;
 pub mod sweep;
 pub mod validation;

@@ -1,7 +1,7 @@
 //! Small discharges on the reference engine that test the scaling laws the paper claims.
 //!
-//! Each comparison allows three combined standard errors of the two flow rates (batch means over
-//! the steady window), and each run must be precise enough (relative error below 8 %) for that
+//! Each comparison allows three combined standard errors of the two flow rates (means over seeds,
+//! see `q`), and each mean must be precise enough (relative error below 10 %) for that
 //! tolerance to mean something.
 
 use beltsim::engine::EngineKind;
@@ -26,16 +26,32 @@ fn small(sets: &[&str]) -> Scenario {
     Scenario::from_json_str("{}", "test", &all).unwrap()
 }
 
-fn q(sets: &[&str]) -> (f64, f64) {
-    let r = protocol::run(&small(sets), EngineKind::Reference, &mut |_| {}).unwrap();
-    let m = r.measurement;
+/// Q over `seeds` seeds (run in parallel), as mean and standard error (the spread between seeds,
+/// floored by the runs' own errors: one run's batch-means error misses the seed-to-seed
+/// variation of the pack, which is as large again at high v).
+fn q(sets: &[&str], seeds: u64) -> (f64, f64) {
+    let runs: Vec<(f64, f64)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..=seeds)
+            .map(|seed| {
+                scope.spawn(move || {
+                    let mut all = sets.to_vec();
+                    let seed_set = format!("seed={seed}");
+                    all.push(&seed_set);
+                    let m = protocol::run(&small(&all), EngineKind::Reference, &mut |_| {})
+                        .unwrap()
+                        .measurement;
+                    (m.flow_rate, m.flow_rate_err)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let (mean, err) = beltsim::stats::mean_over_runs(&runs);
     assert!(
-        m.flow_rate_err / m.flow_rate < 0.10,
-        "{sets:?}: Q = {} ± {} is too noisy to test anything",
-        m.flow_rate,
-        m.flow_rate_err
+        err / mean < 0.10,
+        "{sets:?}: Q = {mean} ± {err} is too noisy to test anything ({runs:?})"
     );
-    (m.flow_rate, m.flow_rate_err)
+    (mean, err)
 }
 
 fn assert_ratio(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
@@ -54,24 +70,24 @@ fn assert_ratio(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
 // Low v (v << v_c = 1.3 sqrt(mu g A) = 2.6): every disk leaves at the belt velocity, Q ∝ v.
 #[test]
 fn low_velocity_flow_is_proportional_to_v() {
-    let q1 = q(&["belt.velocity=0.1", "disks.count=700"]);
-    let q2 = q(&["belt.velocity=0.2", "disks.count=700"]);
+    let q1 = q(&["belt.velocity=0.1", "disks.count=700"], 2);
+    let q2 = q(&["belt.velocity=0.2", "disks.count=700"], 2);
     assert_ratio(q2, q1, 2.0, "Q(0.2) = 2 Q(0.1)");
 }
 
 // High v (v >> v_c): Q no longer depends on v.
 #[test]
 fn high_velocity_flow_is_a_plateau() {
-    let q6 = q(&["belt.velocity=6"]);
-    let q10 = q(&["belt.velocity=10"]);
+    let q6 = q(&["belt.velocity=6"], 3);
+    let q10 = q(&["belt.velocity=10"], 3);
     assert_ratio(q10, q6, 1.0, "Q(10) = Q(6)");
 }
 
 // On the plateau the effective gravity is mu g, so Q ∝ sqrt(mu): Q(mu=1) = 2 Q(mu=0.25).
 #[test]
 fn plateau_flow_scales_with_sqrt_mu() {
-    let q_hi = q(&["belt.velocity=10", "belt.friction=1.0"]);
-    let q_lo = q(&["belt.velocity=10", "belt.friction=0.25"]);
+    let q_hi = q(&["belt.velocity=10", "belt.friction=1.0"], 3);
+    let q_lo = q(&["belt.velocity=10", "belt.friction=0.25"], 3);
     assert_ratio(q_hi, q_lo, 2.0, "Q(mu=1) = 2 Q(mu=0.25)");
 }
 

@@ -1,7 +1,12 @@
 //! The paper's pipeline at CI size: `sweep` → `analyze` → `plot` on a few hundred disks, asserting
 //! the qualitative physics the paper claims: Q ∝ v at low v, a plateau at high v that grows with
-//! A and with mu, P high at low v and zero at high v. Comparisons allow three combined standard
-//! errors of the runs involved.
+//! A and with mu, P high at low v and zero at high v.
+//!
+//! Each claim is tested as a ratio that tells the two regimes apart: doubling v doubles Q in the
+//! linear regime and leaves it unchanged on the plateau. One 300-disk run has a relative error
+//! of about 10 % (its batch-means error, and as much again from seed to seed), so a ratio of two
+//! runs is good to about 15 %; the bands below are about three times that, and still exclude
+//! the other regime.
 
 use serde_json::Value;
 use std::collections::HashMap;
@@ -57,26 +62,14 @@ fn read(path: &Path) -> HashMap<(u64, u64, u64), (f64, f64, f64)> {
         .collect()
 }
 
-fn agree(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
-    let (d, s) = (
-        a.0 - ratio * b.0,
-        (a.1 * a.1 + ratio * ratio * b.1 * b.1).sqrt(),
-    );
+/// Asserts lo <= hi_run / lo_run <= hi.
+fn ratio(num: (f64, f64), den: (f64, f64), lo: f64, hi: f64, what: &str) {
+    let r = num.0 / den.0;
     assert!(
-        d.abs() <= 3.0 * s,
-        "{what}: {} vs {ratio} x {} (3 sigma = {:.3})",
-        a.0,
-        b.0,
-        3.0 * s
-    );
-}
-
-fn grows(hi: (f64, f64), lo: (f64, f64), what: &str) {
-    assert!(
-        hi.0 - lo.0 > 3.0 * (hi.1 * hi.1 + lo.1 * lo.1).sqrt(),
-        "{what}: {} is not above {}",
-        hi.0,
-        lo.0
+        (lo..=hi).contains(&r),
+        "{what}: {} / {} = {r:.3}, expected in [{lo}, {hi}]",
+        num.0,
+        den.0
     );
 }
 
@@ -103,28 +96,42 @@ fn sweep_analyze_plot_show_the_two_regimes() {
     };
     let p = |a: u64, mu: u64, v: u64| r[&(a * 1000, mu, v)].2;
     for a in [6, 10] {
-        agree(
+        // Linear regime: 2 (a plateau would give 1).
+        ratio(
             q(a, 500, 200),
             q(a, 500, 100),
-            2.0,
-            &format!("A = {a}: Q(0.2) = 2 Q(0.1)"),
+            1.5,
+            2.5,
+            &format!("A = {a}: Q(0.2) / Q(0.1)"),
         );
-        agree(
+        // Plateau: 1 (the linear regime would give 1.67).
+        ratio(
             q(a, 500, 10_000),
             q(a, 500, 6000),
-            1.0,
-            &format!("A = {a}: Q(10) = Q(6)"),
+            0.75,
+            1.3,
+            &format!("A = {a}: Q(10) / Q(6)"),
         );
         // The paper: about 80 % reach the belt velocity at low v; none do far above v_c.
         assert!(p(a, 500, 100) > 0.6, "A = {a}: P(0.1) = {}", p(a, 500, 100));
         assert_eq!(p(a, 500, 10_000), 0.0, "A = {a}: P(10)");
     }
-    grows(
+    // Beverloo: ((10 - k) / (6 - k))^(3/2) is 1.7 for k = 0 and 3.6 for the paper's k = 3.2.
+    ratio(
         q(10, 500, 10_000),
         q(6, 500, 10_000),
-        "plateau grows with A",
+        1.4,
+        6.0,
+        "plateau grows with A: Q_sat(10) / Q_sat(6)",
     );
-    grows(q(8, 1000, 8000), q(8, 250, 8000), "plateau grows with mu");
+    // sqrt(mu): 2.
+    ratio(
+        q(8, 1000, 8000),
+        q(8, 250, 8000),
+        1.4,
+        2.8,
+        "plateau grows with mu: Q_sat(1) / Q_sat(0.25)",
+    );
 
     let out = dir.join("analysis");
     let files = [by_a.to_str().unwrap(), by_mu.to_str().unwrap()];

@@ -56,16 +56,9 @@ fn key(x: f64) -> i64 {
     (x * 1e6).round() as i64
 }
 
-fn mean_err(values: &[f64], errs: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let propagated = errs.iter().map(|e| e * e).sum::<f64>().sqrt() / n;
-    if values.len() == 1 {
-        return (mean, errs[0]);
-    }
-    let var = values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    let se = (var / n).sqrt();
-    (mean, se.max(propagated))
+fn mean_over_runs_split(values: &[f64], errs: &[f64]) -> (f64, f64) {
+    let runs: Vec<(f64, f64)> = values.iter().copied().zip(errs.iter().copied()).collect();
+    crate::stats::mean_over_runs(&runs)
 }
 
 /// Groups records into series per (A, mu), each sorted by v. Series are ordered by mu, then A.
@@ -130,8 +123,8 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
                 .collect();
             let avg =
                 |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).sum::<f64>() / q.len() as f64;
-            let (qm, qerr) = mean_err(&q, &qe);
-            let (pm, perr) = mean_err(&p, &pe);
+            let (qm, qerr) = mean_over_runs_split(&q, &qe);
+            let (pm, perr) = mean_over_runs_split(&p, &pe);
             series.points.push(Point {
                 v: runs[0].result.belt_velocity,
                 q: qm,

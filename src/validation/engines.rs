@@ -185,7 +185,7 @@ pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
             ENGINES
                 .iter()
                 .map(|&k| {
-                    mean_and_error(
+                    crate::stats::mean_over_runs(
                         &results
                             .iter()
                             .filter(|r| r.0 .0 == v && r.0 .1 == k)
@@ -231,18 +231,6 @@ pub fn discharge_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
         "measure.batches=8".into(),
     ];
     Scenario::from_json_str("{}", "validate", &sets).expect("the cross-check scenario is valid")
-}
-
-/// Mean over seeds of (value, error) pairs, and its standard error: the spread between seeds
-/// over sqrt(n), but never less than the runs' own errors combined (two seeds can agree by
-/// chance far better than their statistics allow).
-fn mean_and_error(x: &[(f64, f64)]) -> (f64, f64) {
-    assert!(x.len() >= 2, "a spread needs at least two seeds");
-    let n = x.len() as f64;
-    let mean = x.iter().map(|p| p.0).sum::<f64>() / n;
-    let var = x.iter().map(|p| (p.0 - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    let within = x.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt() / n;
-    (mean, (var / n).sqrt().max(within))
 }
 
 /// The table as Markdown.

@@ -23,19 +23,6 @@ pub fn double_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
     Scenario::from_json_str("{}", "validate", &sets).expect("the double-outlet scenario is valid")
 }
 
-/// Mean over seeds and its error: the spread over sqrt(n), floored by the runs' own errors.
-fn mean_and_error(x: &[(f64, f64)]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let mean = x.iter().map(|a| a.0).sum::<f64>() / n;
-    let spread = if x.len() > 1 {
-        (x.iter().map(|a| (a.0 - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
-    } else {
-        0.0
-    };
-    let own = x.iter().map(|a| a.1 * a.1).sum::<f64>().sqrt() / n;
-    (mean, spread.max(own))
-}
-
 /// One row per outlet: Q through it on each engine (mean over `seeds` seeds), compared within
 /// three combined standard errors.
 pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
@@ -70,7 +57,7 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
                                 .map_or((0.0, 0.0), |f| (f.flow_rate, f.flow_rate_err))
                         })
                         .collect();
-                    mean_and_error(&x)
+                    crate::stats::mean_over_runs(&x)
                 })
                 .collect();
             let sigma = (m[0].1.powi(2) + m[1].1.powi(2)).sqrt();
