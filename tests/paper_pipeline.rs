@@ -73,6 +73,21 @@ fn ratio(num: (f64, f64), den: (f64, f64), lo: f64, hi: f64, what: &str) {
     );
 }
 
+/// Runs `analyze` or `plot` on the results files, writing into `out`.
+fn read_out(command: &str, files: &[&str], out: &Path) {
+    let run = Command::new(BIN)
+        .arg(command)
+        .args(files)
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{command}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 #[test]
 fn sweep_analyze_plot_show_the_two_regimes() {
     let dir = std::env::temp_dir().join(format!("beltsim-pipeline-{}", std::process::id()));
@@ -135,17 +150,7 @@ fn sweep_analyze_plot_show_the_two_regimes() {
 
     let out = dir.join("analysis");
     let files = [by_a.to_str().unwrap(), by_mu.to_str().unwrap()];
-    let run = Command::new(BIN)
-        .arg("analyze")
-        .args(files)
-        .args(["--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "analyze: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    read_out("analyze", &files, &out);
     let fits: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
     let groups = fits["groups"].as_array().unwrap();
@@ -164,17 +169,7 @@ fn sweep_analyze_plot_show_the_two_regimes() {
             .unwrap_or_else(|| panic!("no plateau for A = {a}, mu = {mu}: {g}"))
     };
     assert!(qsat(10.0, 0.5) > qsat(6.0, 0.5) && qsat(8.0, 1.0) > qsat(8.0, 0.25));
-    let run = Command::new(BIN)
-        .arg("plot")
-        .args(files)
-        .args(["--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "plot: {}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    read_out("plot", &files, &out);
     for fig in ["fig2a", "fig4a"] {
         assert!(
             std::fs::metadata(out.join(format!("{fig}.png")))
