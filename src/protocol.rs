@@ -141,13 +141,8 @@ pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
     v["run"] = serde_json::Value::Null;
     v["measure"] = serde_json::Value::Null;
     v["engine"] = serde_json::Value::String(kind.name().into());
-    // FNV-1a of the canonical JSON: a short, stable file name.
-    let text = v.to_string();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{}-n{}-s{}-{h:016x}", kind.name(), s.disks.count, s.seed)
+    let h = crate::output::digest(&v.to_string());
+    format!("{}-n{}-s{}-{h}", kind.name(), s.disks.count, s.seed)
 }
 
 /// Settles the pack: the belt runs at `settle.velocity` against the closed barrier for at least

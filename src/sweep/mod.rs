@@ -79,15 +79,6 @@ fn as_set(key: &str, v: &Value) -> String {
     format!("{key}={v}")
 }
 
-/// FNV-1a, 64 bits: a short, stable digest (not for security).
-pub fn digest(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
 impl Sweep {
     pub fn load(path: &Path) -> Result<Sweep, SweepError> {
         let p = path.display().to_string();
@@ -168,7 +159,7 @@ impl Sweep {
         let id = format!(
             "{}-{}",
             file.name.clone().unwrap_or_else(|| "sweep".into()),
-            digest(&canonical.to_string())
+            crate::output::digest(&canonical.to_string())
         );
         Ok(Sweep {
             name: file.name.unwrap_or_else(|| {
