@@ -1,5 +1,5 @@
 //! `run --dump` and `run --frames`: the extended XYZ dump reads back into exactly the positions
-//! and velocities that were written, and the snapshots are written.
+//! and velocities that were written, the snapshots are written, and `--gif` animates them.
 
 use beltsim::engine::EngineKind;
 use beltsim::output::xyz;
@@ -54,6 +54,7 @@ fn run_writes_the_dump_and_the_snapshots() {
         "--json",
         "--frames",
         "3",
+        "--gif",
         "--dump-every",
         "2000",
     ]);
@@ -85,5 +86,23 @@ fn run_writes_the_dump_and_the_snapshots() {
             png.display()
         );
     }
+    // The animation holds the same three snapshots, each frame the size of a snapshot.
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(dir.join("frames/animation.gif")).unwrap())
+        .unwrap();
+    let (w, h) = (decoder.width(), decoder.height());
+    let png = std::fs::read(dir.join("frames/frame_0001.png")).unwrap();
+    let png_size = (
+        u32::from_be_bytes(png[16..20].try_into().unwrap()),
+        u32::from_be_bytes(png[20..24].try_into().unwrap()),
+    );
+    assert_eq!((w as u32, h as u32), png_size);
+    let mut n = 0;
+    while decoder.read_next_frame().unwrap().is_some() {
+        n += 1;
+    }
+    assert_eq!(n, 3);
     std::fs::remove_dir_all(&dir).ok();
 }

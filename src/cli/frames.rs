@@ -85,27 +85,20 @@ pub fn speed_colour(vel: Vec2, belt: Vec2) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// Draws the snapshots to DIR/frame_0001.png ...; returns their paths.
-pub fn write_frames(
-    dir: &Path,
-    s: &Scenario,
-    plan: &Plan,
-    snaps: &Snapshots,
-) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create frames directory {}", dir.display()))?;
+/// The chosen snapshots as scenes, in time order.
+fn scenes<'a>(s: &Scenario, plan: &'a Plan, snaps: &Snapshots) -> Vec<Scene<'a>> {
     let belt = plan.geometry.belt_direction * s.belt.velocity;
-    let mut out = Vec::new();
-    for (k, (t, disks)) in snaps.chosen().into_iter().enumerate() {
-        let path = dir.join(format!("frame_{:04}.png", k + 1));
-        let scene = Scene {
+    snaps
+        .chosen()
+        .into_iter()
+        .map(|(t, disks)| Scene {
             plan,
             disks: disks
                 .iter()
                 .map(|(p, v)| (*p, speed_colour(*v, belt)))
                 .collect(),
             title: format!(
-                "{}   v = {}   t = {t:.1}",
+                "{}   v = {} sqrt(d g)   t = {t:.1} sqrt(d/g)",
                 render::title(s),
                 s.belt.velocity
             ),
@@ -113,12 +106,39 @@ pub fn write_frames(
                 "colour: |v - v_belt| / v — blue 0 (with the belt), yellow 0.5, red 1 (at rest)"
                     .into(),
             ),
-        };
-        render::write_scene(&path, &scene)?;
+        })
+        .collect()
+}
+
+/// Draws the snapshots to DIR/frame_0001.png ... and, with `gif`, all of them as one animation
+/// DIR/animation.gif; returns the paths written.
+pub fn write_frames(
+    dir: &Path,
+    s: &Scenario,
+    plan: &Plan,
+    snaps: &Snapshots,
+    gif: bool,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create frames directory {}", dir.display()))?;
+    let scenes = scenes(s, plan, snaps);
+    let mut out = Vec::new();
+    for (k, scene) in scenes.iter().enumerate() {
+        let path = dir.join(format!("frame_{:04}.png", k + 1));
+        render::write_scene(&path, scene)?;
+        out.push(path);
+    }
+    if gif {
+        let path = dir.join("animation.gif");
+        render::write_animation(&path, &scenes, GIF_FRAME_DELAY_MS)?;
         out.push(path);
     }
     Ok(out)
 }
+
+/// Time each frame of the animation stays on screen [ms]: 10 frames per second reads as motion
+/// without hiding a jam.
+const GIF_FRAME_DELAY_MS: u32 = 100;
 
 /// Extended XYZ frames every `every` steps of the discharge.
 pub struct Dump {

@@ -245,6 +245,38 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Writes scenes as the frames of one GIF animation, `delay_ms` per frame (atomically).
+pub fn write_animation(path: &Path, scenes: &[Scene], delay_ms: u32) -> anyhow::Result<()> {
+    super::plot::register_fonts()?;
+    anyhow::ensure!(
+        !scenes.is_empty(),
+        "{}: no snapshots to animate (the run was shorter than one snapshot interval)",
+        path.display()
+    );
+    let (_, size) = layout(scenes[0].plan);
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("animation");
+    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
+    {
+        let root = BitMapBackend::gif(&tmp, size, delay_ms)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?
+            .into_drawing_area();
+        for scene in scenes {
+            // Each present() of the GIF backend appends one frame.
+            draw(root.clone(), scene)
+                .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+        }
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
 /// The title line of a scenario's picture.
 pub fn title(s: &Scenario) -> String {
     let outlets = if s.barrier.kind == crate::geometry::config::BarrierKind::Custom {

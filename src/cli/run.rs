@@ -28,6 +28,9 @@ pub struct RunArgs {
     /// into DIR/frames (DIR from --out, else the current directory).
     #[arg(long, value_name = "N")]
     pub frames: Option<usize>,
+    /// With --frames: also write the snapshots as one animation, DIR/frames/animation.gif.
+    #[arg(long, requires = "frames")]
+    pub gif: bool,
     /// Write the discharge's trajectories to FILE as extended XYZ (OVITO, ParaView).
     #[arg(long, value_name = "FILE")]
     pub dump: Option<PathBuf>,
@@ -104,8 +107,13 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| PathBuf::from("."))
             .join("frames");
-        let written = super::frames::write_frames(&dir, &scenario, &plan, s)?;
-        eprintln!("{} snapshots in {}", written.len(), dir.display());
+        let written = super::frames::write_frames(&dir, &scenario, &plan, s, args.gif)?;
+        eprintln!(
+            "{} files (snapshots{}) in {}",
+            written.len(),
+            if args.gif { ", animation.gif" } else { "" },
+            dir.display()
+        );
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
