@@ -97,15 +97,13 @@ fn scenes<'a>(s: &Scenario, plan: &'a Plan, snaps: &Snapshots) -> Vec<Scene<'a>>
                 .iter()
                 .map(|(p, v)| (*p, speed_colour(*v, belt)))
                 .collect(),
-            title: format!(
-                "{}   v = {} sqrt(d g)   t = {t:.1} sqrt(d/g)",
-                render::title(s),
-                s.belt.velocity
-            ),
-            note: Some(
-                "colour: |v - v_belt| / v — blue 0 (with the belt), yellow 0.5, red 1 (at rest)"
-                    .into(),
-            ),
+            title: render::title(s),
+            note: Some(format!(
+                "v = {} sqrt(d g)   t = {t:.1} sqrt(d/g)   {} disks\n\
+                 colour: |v - v_belt| / v — blue 0 (with the belt), yellow 0.5, red 1 (at rest)",
+                s.belt.velocity,
+                disks.len()
+            )),
         })
         .collect()
 }

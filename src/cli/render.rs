@@ -31,7 +31,7 @@ pub struct Scene<'a> {
     /// Disk centres and their fill colours.
     pub disks: Vec<(Vec2, RGBColor)>,
     pub title: String,
-    /// A line of text under the title (e.g. the colour scale).
+    /// Up to two lines of text under the title (e.g. the time and the colour scale).
     pub note: Option<String>,
 }
 
@@ -39,7 +39,8 @@ const WALL: RGBColor = RGBColor(30, 30, 30);
 const SOLID: RGBColor = RGBColor(150, 150, 150);
 const EXIT: RGBColor = RGBColor(200, 30, 30);
 const DISK: RGBColor = RGBColor(120, 160, 220);
-const TOP: u32 = 56;
+/// Room above the frame for the title and two lines of note [px].
+const TOP: u32 = 72;
 const MARGIN: u32 = 12;
 
 /// The data rectangle a scene shows [d]: every wall and outlet, the removal lines, a margin.
@@ -87,11 +88,13 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
         ("sans-serif", 17).into_font().color(&BLACK),
     ))?;
     if let Some(note) = &scene.note {
-        root.draw(&Text::new(
-            note.clone(),
-            (MARGIN as i32, 32),
-            ("sans-serif", 13).into_font().color(&BLACK),
-        ))?;
+        for (k, line) in note.lines().take(2).enumerate() {
+            root.draw(&Text::new(
+                line.to_string(),
+                (MARGIN as i32, 32 + 16 * k as i32),
+                ("sans-serif", 13).into_font().color(&BLACK),
+            ))?;
+        }
     }
     // Equal scales: the plotting area is exactly the data rectangle at `scale` px per d.
     let data_w = ((hi.x - lo.x) * scale).round() as u32;
