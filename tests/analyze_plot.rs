@@ -124,6 +124,7 @@ fn analyze_recovers_the_model_and_plot_draws_every_figure() {
     close(f, "critical_velocity.c_c.ours.value", 1.3, 1e-4);
     close(f, "critical_power_law.alpha.ours.value", 0.5, 1e-3);
     close(f, "critical_power_law.beta.ours.value", 0.5, 1e-3);
+    close(f, "critical_exponent.gamma.ours.value", 0.5, 1e-3);
     close(f, "p_low.mean", 0.8, 1e-9);
     close(f, "slope_spread_over_mu.aperture", 8.0, 0.0);
     close(f, "slope_spread_over_mu.spread_percent", 0.0, 1e-6);

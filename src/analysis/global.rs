@@ -8,7 +8,8 @@
 //! - v_c = C_c sqrt(g mu A): one-parameter unweighted least squares over the groups with a
 //!   measured v_c (C_c = sum v_c s / sum s^2, s = sqrt(mu A); error from the residuals, 2 groups
 //!   or more). And the power law v_c = C mu^alpha A^beta, linear least squares in logs, alpha
-//!   with 2 or more mu, beta with 2 or more A.
+//!   with 2 or more mu, beta with 2 or more A; and v_c = C (mu A)^gamma, one exponent in logs
+//!   (3 or more groups at 2 or more values of mu A).
 //! - The low-v slope: its spread over mu at each A with 2 or more mu, (max - min)/mean, and its
 //!   dependence on A at the reference mu, slope = c (A - k_low) (the paper: Q = A_eff v, so
 //!   c = 1 and k_low = k).
@@ -107,6 +108,15 @@ pub struct CriticalPowerLaw {
     pub quality: FitQuality,
 }
 
+/// v_c = C (mu A)^gamma: the paper's square root as one free exponent.
+#[derive(Clone, Debug, Serialize)]
+pub struct CriticalExponent {
+    pub c: Estimate,
+    /// exponent of mu A (paper: 1/2)
+    pub gamma: Compared,
+    pub quality: FitQuality,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct SlopeSpread {
     pub aperture: f64,
@@ -146,6 +156,7 @@ pub struct GlobalFits {
     pub free_exponents: Outcome<FreeExponents>,
     pub critical_velocity: Outcome<CriticalFit>,
     pub critical_power_law: Outcome<CriticalPowerLaw>,
+    pub critical_exponent: Outcome<CriticalExponent>,
     /// At the reference aperture (the paper: A = 8), or why not.
     pub slope_spread_over_mu: Outcome<SlopeSpread>,
     /// At every aperture with 2 or more frictions.
@@ -371,6 +382,42 @@ fn free_exponents(groups: &[GroupAnalysis], start: Option<&Beverloo>) -> Outcome
     })
 }
 
+/// ln v_c = ln C + gamma ln(mu A), unweighted over the groups with a measured v_c.
+fn critical_exponent(groups: &[GroupAnalysis]) -> Outcome<CriticalExponent> {
+    let with: Vec<(f64, f64)> = groups
+        .iter()
+        .filter_map(|g| g.v_c.value().map(|v| (g.friction * g.aperture, v)))
+        .collect();
+    let n_s = distinct(with.iter().map(|(s, _)| *s)).len();
+    if n_s < 2 || with.len() < 3 {
+        return Outcome::na(format!(
+            "needs v_c at 3 or more groups with 2 or more values of mu A; have {} groups, {} values",
+            with.len(),
+            n_s
+        ));
+    }
+    let x = DMatrix::from_fn(
+        with.len(),
+        2,
+        |i, j| if j == 0 { 1.0 } else { with[i].0.ln() },
+    );
+    let y: Vec<f64> = with.iter().map(|(_, v)| v.ln()).collect();
+    match fits::linear(&x, &y, &[]) {
+        Some(f) => {
+            let lc = f.estimate(0);
+            Outcome::Ok(CriticalExponent {
+                c: Estimate {
+                    value: lc.value.exp(),
+                    err: lc.err.map(|e| e * lc.value.exp()),
+                },
+                gamma: compare(f.estimate(1), 0.5),
+                quality: quality(&f, with.len()),
+            })
+        }
+        None => Outcome::na("fit undetermined"),
+    }
+}
+
 fn critical(groups: &[GroupAnalysis]) -> (Outcome<CriticalFit>, Outcome<CriticalPowerLaw>) {
     let with: Vec<(&GroupAnalysis, f64)> = groups
         .iter()
@@ -544,6 +591,7 @@ pub fn global_fits(groups: &[GroupAnalysis]) -> GlobalFits {
         free_exponents: free,
         critical_velocity: vc,
         critical_power_law: vc_power,
+        critical_exponent: critical_exponent(groups),
         slope_spread_over_mu: spread_ref,
         slope_spread_by_aperture: spreads,
         slope_vs_aperture: slope_vs_aperture(groups, mu_ref),

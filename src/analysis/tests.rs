@@ -115,6 +115,15 @@ fn check(f: &GlobalFits, t: &Truth, nsigma: f64) {
         1e-6,
         nsigma,
     );
+    let ce = f.critical_exponent.ok().expect("v_c exponent of mu A");
+    within(
+        "gamma",
+        ce.gamma.ours.value,
+        ce.gamma.ours.err,
+        0.5,
+        1e-6,
+        nsigma,
+    );
     let pl = f.critical_power_law.ok().expect("v_c power law");
     within(
         "alpha",

@@ -238,6 +238,16 @@ fn fits_report(f: &GlobalFits) -> String {
             }
         },
     );
+    outcome_rows(
+        &mut o,
+        "v_c = C (mu A)^gamma",
+        &f.critical_exponent,
+        |o, c| {
+            compared_row(o, "v_c = C (mu A)^gamma: gamma", &c.gamma, 3);
+            let _ = writeln!(o, "  {:<36} {:>20}", "v_c = C (mu A)^gamma: C", c.c.fmt(3));
+            let _ = writeln!(o, "  {:<36} {}", "", quality_text(&c.quality));
+        },
+    );
     outcome_rows(&mut o, "P at low v", &f.p_low, |o, p| {
         let _ = writeln!(
             o,
