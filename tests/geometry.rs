@@ -219,6 +219,15 @@ fn invalid_geometries_are_refused_naming_the_primitive() {
         "{e}"
     );
 
+    let e =
+        refused(&[r#"barrier.extra=[{"type":"circle","name":"far","center":[100,5],"radius":1}]"#]);
+    assert!(
+        e.contains("barrier.extra[0]")
+            && e.contains("circle \"far\"")
+            && e.contains("outside the frame"),
+        "{e}"
+    );
+
     // A plate under the aperture: no way out.
     let e = refused(&[
         r#"barrier.extra=[{"type":"polyline","name":"lid","points":[[-5,-0.2],[5,-0.2]]}]"#,

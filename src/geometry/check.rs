@@ -282,6 +282,7 @@ pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
             }
         }
     }
+    outside_the_frame(plan)?;
     if g.exits.is_empty() {
         return err("barrier.exits", "no way out: the geometry has no outlet");
     }
@@ -298,6 +299,48 @@ pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
         }
     }
     reachable(plan)
+}
+
+/// A free-form primitive that no disk can ever touch (wholly beside, above or below the frame)
+/// is a typo in a coordinate, not a design: refused.
+fn outside_the_frame(plan: &Plan) -> Result<(), GeometryError> {
+    let g = &plan.geometry;
+    let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
+    let mut hi = -lo;
+    for (w, o) in g.open.iter().zip(&plan.origins) {
+        if o.key.starts_with("frame.") {
+            for p in w.outline(1e-2) {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
+            }
+        }
+    }
+    for e in &g.exits {
+        for p in [e.span.a, e.span.b] {
+            lo.y = lo.y.min(p.y - g.removal_distance);
+        }
+    }
+    let r = 0.5 * units::DIAMETER;
+    for (w, o) in g.open.iter().zip(&plan.origins) {
+        if !o.key.starts_with("barrier.extra") {
+            continue;
+        }
+        let pts = w.outline(1e-2);
+        let beside = pts.iter().all(|p| p.x < lo.x - r)
+            || pts.iter().all(|p| p.x > hi.x + r)
+            || pts.iter().all(|p| p.y < lo.y - r)
+            || pts.iter().all(|p| p.y > hi.y + r);
+        if beside {
+            return err(
+                &o.key,
+                format!(
+                    "{} lies outside the frame (x in [{:.2}, {:.2}] d, y in [{:.2}, {:.2}] d): no disk can reach it",
+                    o.label, lo.x, hi.x, lo.y, hi.y
+                ),
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Flood-fills the places a disk centre can be (at least nearly a radius from every wall) from
