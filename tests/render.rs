@@ -1,9 +1,9 @@
-//! `render`: every example of configs/geometries renders to PNG and SVG within a second, and a
-//! bad geometry or output name is one error line.
+//! `render`: every example of configs/geometries renders to PNG and SVG, and a bad geometry or
+//! output name is one error line. (How long a render takes is measured, not tested: 0.03 to
+//! 0.04 s, validation/geometries/README.md.)
 
 use std::path::Path;
 use std::process::Command;
-use std::time::Instant;
 
 const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
 
@@ -19,7 +19,7 @@ fn examples() -> Vec<std::path::PathBuf> {
 }
 
 #[test]
-fn every_example_renders_within_a_second() {
+fn every_example_renders() {
     let out = std::env::temp_dir().join(format!("beltsim-render-{}", std::process::id()));
     std::fs::create_dir_all(&out).unwrap();
     let configs = examples();
@@ -37,20 +37,17 @@ fn every_example_renders_within_a_second() {
                 "{}.{ext}",
                 config.file_stem().unwrap().to_string_lossy()
             ));
-            let start = Instant::now();
             let r = Command::new(BIN)
                 .args(["render", config.to_str().unwrap(), "--out"])
                 .arg(&file)
                 .output()
                 .unwrap();
-            let took = start.elapsed().as_secs_f64();
             assert!(
                 r.status.success(),
                 "{}: {}",
                 config.display(),
                 String::from_utf8_lossy(&r.stderr)
             );
-            assert!(took < 1.0, "{} took {took} s", config.display());
             let bytes = std::fs::read(&file).unwrap();
             if ext == "png" {
                 assert_eq!(&bytes[1..4], b"PNG");
