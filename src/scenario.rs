@@ -61,6 +61,19 @@ pub struct Belt {
     pub velocity: f64,
     /// Belt–disk dynamic friction coefficient mu.
     pub friction: f64,
+    /// The SPEC's per-disk belt shear spring (true), or the spring-free capped dashpot LAMMPS
+    /// can express (false; see `physics::belt`). Left out of the serialized scenario when true,
+    /// so that pack keys and sweep ids of configs that never name it stay what they were.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub shear_spring: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 pub use crate::geometry::config::Barrier;
@@ -383,6 +396,7 @@ impl Scenario {
             kt: self.contact.kt,
             gamma_t: self.contact.gamma_t,
             friction: self.belt.friction,
+            shear_spring: self.belt.shear_spring,
         }
     }
 
