@@ -7,6 +7,7 @@ pub mod benchmark;
 pub mod cli;
 pub mod engine;
 pub mod geometry;
+pub mod lammps;
 pub mod output;
 pub mod physics;
 pub mod placement;

@@ -61,7 +61,8 @@ pub struct Progress {
 /// The whole record of one run.
 #[derive(Clone, Debug)]
 pub struct RunRecord {
-    pub engine: EngineKind,
+    /// The engine's name (`reference`, `rapier`, or `lammps` for an imported run).
+    pub engine: &'static str,
     pub measurement: FlowMeasurement,
     pub crossings: Vec<Crossing>,
     pub stop: StopReason,
@@ -352,7 +353,7 @@ pub fn discharge_observed(
         s.measure.batches as usize,
     )?;
     Ok(RunRecord {
-        engine: kind,
+        engine: kind.name(),
         measurement,
         crossings: sensor.crossings,
         stop,

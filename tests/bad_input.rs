@@ -50,6 +50,29 @@ fn unknown_key_in_a_config_file() {
 }
 
 #[test]
+fn belt_shear_spring_must_be_a_boolean() {
+    refused(
+        &["run", "--set", "belt.shear_spring=maybe"],
+        &["belt.shear_spring", "boolean"],
+    );
+}
+
+#[test]
+fn export_of_a_belt_lammps_cannot_integrate_names_the_key() {
+    refused(
+        &[
+            "export",
+            "lammps",
+            "--out",
+            &std::env::temp_dir()
+                .join(format!("beltsim-bad-export-{}", std::process::id()))
+                .to_string_lossy(),
+        ],
+        &["belt.shear_spring"],
+    );
+}
+
+#[test]
 fn unknown_key_in_set() {
     refused(&["run", "--set", "belt.speed=2"], &["belt.speed"]);
 }

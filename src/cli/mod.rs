@@ -2,7 +2,9 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod export;
 pub mod frames;
+pub mod import;
 pub mod plot;
 pub mod render;
 pub mod run;
@@ -42,6 +44,10 @@ pub enum Command {
     Plot(plot::PlotArgs),
     /// Draw the geometry of a config (frame, barrier, obstacles, outlets, initial placement).
     Render(render::RenderArgs),
+    /// Write the scenario for another simulator: `export lammps` (input deck and data file).
+    Export(export::ExportArgs),
+    /// Read another simulator's run back as our crossings and summary: `import lammps`.
+    Import(import::ImportArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -54,6 +60,8 @@ pub fn main() -> ExitCode {
         Command::Analyze(args) => analyze::execute(args),
         Command::Plot(args) => plot::execute(args),
         Command::Render(args) => render::execute(args),
+        Command::Export(args) => export::execute(args),
+        Command::Import(args) => import::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -66,7 +66,7 @@ impl Summary {
     pub fn new(s: &Scenario, r: &RunRecord) -> Self {
         let m = &r.measurement;
         Summary {
-            engine: r.engine.name(),
+            engine: r.engine,
             flow_rate: m.flow_rate,
             flow_rate_err: m.flow_rate_err,
             p_belt_velocity: m.p_belt_velocity,

@@ -1,0 +1,588 @@
+//! The LAMMPS input deck and data file for a scenario (`export lammps`).
+//!
+//! The deck runs the same protocol as [`crate::protocol`]: the same placement (our
+//! [`placement::place`] with the same seed, written to a `read_data` file), settling against the
+//! closed barrier at `settle.velocity` for at least the time a free disk needs to cross the frame
+//! and then until the kinetic energy per disk is below `settle.kinetic_energy` (checked every
+//! 0.1 sqrt(d/g), as ours), opening, the discharge at `belt.velocity` with removal
+//! `run.exit_distance` below the barrier, and the stops (`measure.min_pile`, `run.max_exits`,
+//! `run.max_time`). A band dump around the barrier plane lets [`super::import`] rebuild the
+//! crossings.
+
+use super::LammpsError;
+use crate::geometry::{Geometry, Wall};
+use crate::physics::{units, NormalDamping, TangentialModel};
+use crate::placement;
+use crate::scenario::{FeedMode, Scenario};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The deck's input script.
+pub const INPUT: &str = "in.beltsim";
+/// The initial placement, a `read_data` file.
+pub const DATA: &str = "data.beltsim";
+/// The scenario the deck was made from (what the importer measures with).
+pub const SCENARIO: &str = "scenario.json";
+/// The band dump around the barrier plane, written by LAMMPS.
+pub const DUMP: &str = "dump.crossings";
+/// The log, written by LAMMPS.
+pub const LOG: &str = "log.lammps";
+
+/// Steps between two checks of the whole system (settling, removal, stops): our protocol's
+/// 0.1 sqrt(d/g).
+pub fn check_every(dt: f64) -> u64 {
+    ((0.1 / dt).round() as u64).max(1)
+}
+
+/// Steps between two dump frames. A disk at belt speed moves at most 0.02 d between frames and
+/// at most 0.01 sqrt(d/g) passes: the crossing time is interpolated between the two frames
+/// around the plane, so its error is far below K dt, and the velocity at the crossing (which
+/// decides "reached v" within eps = 1 %) is read within 0.01 sqrt(d/g) of the crossing.
+pub fn dump_every(s: &Scenario) -> u64 {
+    let dt = s.time.dt;
+    let by_time = (0.01 / dt).floor();
+    let by_travel = (0.02 / (s.belt.velocity * dt)).floor();
+    (by_time.min(by_travel) as u64).max(1)
+}
+
+/// Half-height of the dumped band around the barrier plane [d]: wide enough that every disk
+/// slower than ten times the belt speed (at v = 6; faster at lower v) is seen on both sides.
+pub const BAND: f64 = 0.25;
+
+/// What `export` wrote.
+#[derive(Clone, Debug)]
+pub struct Export {
+    pub dir: PathBuf,
+    pub input: PathBuf,
+    pub walls: usize,
+    pub dump_every: u64,
+}
+
+/// One wall as a LAMMPS region.
+struct RegionWall {
+    /// `region` arguments after the id.
+    spec: String,
+    label: String,
+}
+
+/// A wall as a LAMMPS region, or an error naming the primitive LAMMPS cannot express here.
+fn region(w: &Wall, label: &str) -> Result<RegionWall, LammpsError> {
+    let refuse = |what: &str| LammpsError::Unsupported {
+        what: format!("{label} is {what}"),
+    };
+    match w {
+        // A zero-thickness block is the segment itself: the nearest point of a block seen from
+        // outside is the clamped point, so its ends are the segment's rounded corners.
+        Wall::Segment(s) => {
+            let horizontal = (s.a.y - s.b.y).abs() < 1e-12;
+            let vertical = (s.a.x - s.b.x).abs() < 1e-12;
+            if !(horizontal || vertical) {
+                return Err(refuse(&format!(
+                    "a slanted segment ({:.3}, {:.3}) – ({:.3}, {:.3})",
+                    s.a.x, s.a.y, s.b.x, s.b.y
+                )));
+            }
+            Ok(RegionWall {
+                spec: format!(
+                    "block {} {} {} {} -0.5 0.5 side out units box",
+                    g(s.a.x.min(s.b.x)),
+                    g(s.a.x.max(s.b.x)),
+                    g(s.a.y.min(s.b.y)),
+                    g(s.a.y.max(s.b.y))
+                ),
+                label: format!(
+                    "segment ({}, {}) – ({}, {})",
+                    g(s.a.x),
+                    g(s.a.y),
+                    g(s.b.x),
+                    g(s.b.y)
+                ),
+            })
+        }
+        Wall::Circle(c) => Ok(RegionWall {
+            spec: format!(
+                "cylinder z {} {} {} -0.5 0.5 side out units box",
+                g(c.center.x),
+                g(c.center.y),
+                g(c.radius)
+            ),
+            label: format!(
+                "circle at ({}, {}), radius {}",
+                g(c.center.x),
+                g(c.center.y),
+                g(c.radius)
+            ),
+        }),
+        Wall::Arc(_) => Err(refuse("an arc")),
+        Wall::Polygon(_) => Err(refuse("a polygon")),
+    }
+}
+
+/// A number as LAMMPS reads it back exactly (shortest round-trip form).
+fn g(x: f64) -> String {
+    let s = format!("{x:?}");
+    s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
+}
+
+/// Where the barrier line is: every outlet on one horizontal line with the frame above it.
+fn exit_line(geo: &Geometry) -> Result<f64, LammpsError> {
+    let y0 = geo.exits[0].span.a.y;
+    for e in &geo.exits {
+        let flat = (e.span.a.y - y0).abs() < 1e-12 && (e.span.b.y - y0).abs() < 1e-12;
+        if !flat || (e.inward.y - 1.0).abs() > 1e-12 {
+            return Err(LammpsError::Unsupported {
+                what: format!(
+                    "outlet \"{}\" is not on the horizontal line y = {} with the frame above it \
+                     (the deck counts and removes disks by their height)",
+                    e.name,
+                    g(y0)
+                ),
+            });
+        }
+    }
+    if (geo.belt_direction.y + 1.0).abs() > 1e-12 {
+        return Err(LammpsError::Unsupported {
+            what: "a belt that does not move along -y".into(),
+        });
+    }
+    Ok(y0)
+}
+
+/// Checks that the scenario has a LAMMPS equivalent; the error names the key.
+fn check_expressible(s: &Scenario) -> Result<(), LammpsError> {
+    if s.run.mode == FeedMode::Continuous {
+        return Err(LammpsError::Unsupported {
+            what: "run.mode = \"continuous\" (the deck has no re-insertion at the back; use \"discharge\")"
+                .into(),
+        });
+    }
+    if s.contact.tangential == TangentialModel::PaperSign {
+        return Err(LammpsError::Unsupported {
+            what: "contact.tangential = \"paper_sign\" (gran/hooke/history rescales the shear history: use \"rescale\")"
+                .into(),
+        });
+    }
+    if s.belt.shear_spring {
+        return Err(LammpsError::Unsupported {
+            what: "belt.shear_spring = true (LAMMPS cannot integrate the per-disk 2-D belt shear spring; \
+                   export with --set belt.shear_spring=false, the capped dashpot the deck applies, and compare \
+                   with our engines run the same way)"
+                .into(),
+        });
+    }
+    Ok(())
+}
+
+/// Writes the deck, the data file and the scenario into `dir`.
+pub fn export(s: &Scenario, dir: &Path) -> Result<Export, LammpsError> {
+    write_deck(s, dir, None)
+}
+
+/// A timing deck for `bench`: the disks of `pack` (positions, velocities, spins) with the aperture
+/// open and the belt at `belt.velocity`, stepped `steps` times; nothing else (no dump).
+pub struct Bench<'a> {
+    pub pack: &'a [crate::engine::NewDisk],
+    pub steps: u64,
+}
+
+/// Writes the timing deck of [`Bench`] into `dir`.
+pub fn export_bench(s: &Scenario, dir: &Path, bench: Bench) -> Result<Export, LammpsError> {
+    write_deck(s, dir, Some(bench))
+}
+
+fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, LammpsError> {
+    check_expressible(s)?;
+    let geo = s.geometry();
+    let plan = s.geometry_plan();
+    let label_of = |w: &Wall| -> String {
+        match plan.geometry.open.iter().position(|o| o == w) {
+            Some(k) => format!(
+                "wall {k} of the open geometry ({} from `{}`)",
+                plan.origins[k].label, plan.origins[k].key
+            ),
+            None => "the wall that closes the aperture while settling".to_string(),
+        }
+    };
+    // Walls present throughout, walls that close the aperture, walls that appear when it opens.
+    let (common, closing, opening): (Vec<&Wall>, Vec<&Wall>, Vec<&Wall>) = if bench.is_some() {
+        (geo.open.iter().collect(), vec![], vec![])
+    } else {
+        (
+            geo.closed.iter().filter(|w| geo.open.contains(w)).collect(),
+            geo.closed
+                .iter()
+                .filter(|w| !geo.open.contains(w))
+                .collect(),
+            geo.open
+                .iter()
+                .filter(|w| !geo.closed.contains(w))
+                .collect(),
+        )
+    };
+    let to_regions = |ws: &[&Wall]| -> Result<Vec<RegionWall>, LammpsError> {
+        ws.iter().map(|w| region(w, &label_of(w))).collect()
+    };
+    let (common, closing, opening) = (
+        to_regions(&common)?,
+        to_regions(&closing)?,
+        to_regions(&opening)?,
+    );
+    let y0 = exit_line(&geo)?;
+
+    let disks = match &bench {
+        Some(b) => b.pack.to_vec(),
+        None => placement::place(s.disks.count as usize, geo.placement, &geo.closed, s.seed)
+            .map_err(|e| LammpsError::Placement(e.to_string()))?,
+    };
+    std::fs::create_dir_all(dir).map_err(|e| LammpsError::Io {
+        path: dir.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+
+    let dt = s.time.dt;
+    let every = check_every(dt);
+    let k_dump = dump_every(s);
+    let c = &s.contact;
+    // gran/hooke/history multiplies its damping coefficients by the pair's effective mass:
+    // F_n = k_n xi - m_eff gamma_n v_n. Ours are per contact, so they are divided by m_eff:
+    // m/2 between two disks, m against a wall (infinite mass).
+    let m_eff_dd = 0.5 * units::MASS;
+    let m_eff_dw = units::MASS;
+    let limit = if c.damping == NormalDamping::LimitDamping {
+        " limit_damping"
+    } else {
+        ""
+    };
+    let v_s = if bench.is_some() {
+        s.belt.velocity
+    } else {
+        s.settle.velocity
+    };
+    let v = s.belt.velocity;
+    let crossing_time = v_s / (s.belt.friction * units::GRAVITY) + s.frame_height() / v_s;
+    // Our protocol checks at multiples of `every` steps, the first at or past the crossing time.
+    let min_settle_steps = ((crossing_time / dt / every as f64).ceil() as u64).max(1) * every;
+    let max_settle_checks =
+        ((s.settle.max_time / dt) as u64).saturating_sub(min_settle_steps) / every;
+    let max_steps = (s.run.max_time / dt).ceil() as u64;
+    let half_w = 0.5 * s.frame.width;
+    let h = s.frame_height();
+    let v_max = v.max(v_s);
+    // Disks travel at most ~2 v_max between removal checks below the barrier: the box reaches far
+    // enough below the removal line that none is lost before it is removed.
+    let y_lo = y0 - s.run.exit_distance - 2.0 - 2.0 * v_max * every as f64 * dt;
+    let (x_lo, x_hi) = geo
+        .exits
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+            (
+                lo.min(e.span.a.x.min(e.span.b.x)),
+                hi.max(e.span.a.x.max(e.span.b.x)),
+            )
+        });
+
+    // The data file: our placement, ids from 1 (LAMMPS's) = our id + 1.
+    let mut data = String::new();
+    let _ = writeln!(
+        data,
+        "beltsim-rapier placement: N = {}, seed {} (placement::place), d = m = g = 1\n",
+        disks.len(),
+        s.seed
+    );
+    let _ = writeln!(data, "{} atoms\n1 atom types\n", disks.len());
+    let _ = writeln!(data, "{} {} xlo xhi", g(-half_w - 1.0), g(half_w + 1.0));
+    let _ = writeln!(data, "{} {} ylo yhi", g(y_lo), g(h + 1.0));
+    let _ = writeln!(data, "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n");
+    for d in &disks {
+        // diameter, density (replaced by `set ... mass` below), x, y, z
+        let _ = writeln!(
+            data,
+            "{} 1 {} 1 {} {} 0",
+            d.id + 1,
+            g(units::DIAMETER),
+            g(d.pos.x),
+            g(d.pos.y)
+        );
+    }
+    if bench.is_some() {
+        let _ = writeln!(data, "\nVelocities\n");
+        for d in &disks {
+            let _ = writeln!(
+                data,
+                "{} {} {} 0 0 0 {}",
+                d.id + 1,
+                g(d.vel.x),
+                g(d.vel.y),
+                g(d.omega)
+            );
+        }
+    }
+
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        "\
+# beltsim-rapier LAMMPS deck: disks dragged by a conveyor belt against a barrier with an aperture.
+# Made by `beltsim-rapier export lammps` from {scenario_file} (the scenario, in full, beside this file).
+# Reduced units (units lj): d = m = g = 1; time in sqrt(d/g), velocity in sqrt(d g).
+#
+# N = {n}, A = {a} d, L = {l} d, H = {h:.4} d, mu (belt) = {mu}, v = {v} sqrt(d g), seed {seed}.
+#
+# Equivalent to SPEC.md (and to our engines):
+#   contacts  gran/hooke/history: F_n = k_n xi - m_eff gamma_n v_n; LAMMPS's damping coefficients
+#             are per unit effective mass, ours per contact, so gamma^LAMMPS = gamma / m_eff:
+#             disk-disk (m_eff = m/2): gamma_n = {gn_dd}, gamma_t = {gt_dd};
+#             disk-wall (m_eff = m, the wall an infinite-mass body): gamma_n = {gn_dw}, gamma_t = {gt_dw};
+#             k_n = {kn}, k_t = {kt}, mu_p = {xmu}, dampflag 1 (tangential damping on);
+#             Coulomb cap with the shear history rescaled (our contact.tangential = rescale).
+#             Normal damping {damping}: LAMMPS does not clip the attractive damping force unless
+#             limit_damping is given, which is our default (no clipping) too.
+#   disks     diameter 1, mass 1 (set ... mass), fix nve/sphere disc: I = m r^2/2 = m d^2/8.
+#   walls     fix wall/gran/region, one per wall, zero-thickness blocks (segments) and z cylinders
+#             (circles): the nearest point of a region seen from outside, as ours.
+#   time      dt = {dt}, velocity Verlet; damping at the half-step velocity (our reference engine).
+#   protocol  our placement; settle at v_s = {v_s} for at least {min_settle_steps} steps (a free disk's
+#             time to cross the frame, v_s/(mu g) + H/v_s, rounded up to a whole check), then until
+#             the kinetic energy per disk (with rotation) < {ke_thr:e}, checked every {every} steps;
+#             open; t = 0; remove disks {exit_d} d below the barrier every {every} steps; stop when
+#             fewer than {min_pile} disks are above the barrier{max_exits_note}, or at t = {max_time}.
+# Not equivalent:
+#   belt      LAMMPS cannot integrate our per-disk 2-D belt shear spring, so this deck applies the
+#             spring-free capped dashpot F = -u min(gamma_s, mu m g/|u|), u = v - v_belt: our
+#             belt.shear_spring = false, which this scenario sets. A disk held against the belt
+#             creeps at u = F/gamma_s instead of sticking (SPEC's law, shear_spring = true).
+#   history   our engines start the discharge with fresh contact shear histories; LAMMPS keeps
+#             the disk-disk histories across the opening (the wall fixes are new, so theirs restart).
+#   stops     checked every {every} steps here, every step in ours; the importer cuts the crossings
+#             at the same limits, so the measurement is the same.
+#   overlap   no run.max_overlap check (LAMMPS has none); watch the log for lost atoms instead.
+#   crossings from the band dump (every {k_dump} steps, |y| < {band} d above the outlets),
+#             interpolated between the two frames around the plane: see `beltsim-rapier import lammps`.
+#
+# Run:  lmp -in {input}     or    mpirun -np P lmp -in {input}
+# Then: beltsim-rapier import lammps . --out results
+
+units           lj
+dimension       2
+atom_style      sphere
+boundary        f f p
+newton          off
+comm_modify     vel yes
+read_data       {data}
+set             type 1 mass 1.0
+neighbor        {skin} bin
+neigh_modify    delay 0 every 1 check yes
+timestep        {dt}
+
+pair_style      gran/hooke/history {kn} {kt} {gn_dd} {gt_dd} {xmu} 1{limit}
+pair_coeff      * *
+
+fix             integrate all nve/sphere disc
+
+# Belt: capped dashpot on u = v - v_belt, v_belt = (0, -vb): F = -u min(gamma_s, mu m g/|u|).
+# min() is written with a logical factor (this LAMMPS has no two-argument min); the divisor
+# gets + 1 exactly when the cap is not reached, so mu m g/|u| is never a division by zero.
+variable        vb equal {v_s}
+variable        ux atom vx
+variable        uy atom vy+v_vb
+variable        un atom sqrt(v_ux*v_ux+v_uy*v_uy)
+variable        bc atom {gt}+(v_un*{gt}>{cap})*({cap}/(v_un+(v_un*{gt}<={cap}))-{gt})
+variable        bfx atom -v_ux*v_bc
+variable        bfy atom -v_uy*v_bc
+fix             belt all addforce v_bfx v_bfy 0.0
+
+# Kinetic energy per disk with rotation (I = m r^2/2), and the pile above the barrier.
+compute         rw all property/atom radius omegaz
+variable        keat atom 0.5*mass*(vx*vx+vy*vy)+0.25*mass*c_rw[1]*c_rw[1]*c_rw[2]*c_rw[2]
+compute         ke all reduce sum v_keat
+variable        kedisk equal c_ke/count(all)
+region          above block INF INF {y0} INF INF INF units box
+variable        pile equal count(all,above)
+variable        exits equal {n}-v_pile
+variable        t equal step*dt
+
+",
+        scenario_file = SCENARIO,
+        n = s.disks.count,
+        a = g(s.barrier.aperture),
+        l = g(s.frame.width),
+        mu = g(s.belt.friction),
+        v = g(v),
+        seed = s.seed,
+        gn_dd = g(c.gamma_n / m_eff_dd),
+        gt_dd = g(c.gamma_t / m_eff_dd),
+        gn_dw = g(c.gamma_n / m_eff_dw),
+        gt_dw = g(c.gamma_t / m_eff_dw),
+        kn = g(c.kn),
+        kt = g(c.kt),
+        xmu = g(c.friction),
+        damping = if limit.is_empty() { "linear (paper)" } else { "limit_damping (clipped at 0)" },
+        dt = g(dt),
+        v_s = g(v_s),
+        ke_thr = s.settle.kinetic_energy,
+        exit_d = g(s.run.exit_distance),
+        min_pile = s.measure.min_pile,
+        max_exits_note = s.run.max_exits.map(|m| format!(", after {m} crossings")).unwrap_or_default(),
+        max_time = g(s.run.max_time),
+        band = g(BAND),
+        input = INPUT,
+        data = DATA,
+        skin = g(s.neighbor.skin),
+        gt = g(c.gamma_t),
+        cap = g(s.belt.friction * units::MASS * units::GRAVITY),
+        y0 = g(y0),
+    );
+    let wall_fix = |o: &mut String, id: &str, r: &RegionWall| {
+        let _ = writeln!(o, "# {}: {}", id, r.label);
+        let _ = writeln!(o, "region          {id} {}", r.spec);
+        let _ = writeln!(
+            o,
+            "fix             {id} all wall/gran/region hooke/history {} {} {} {} {} 1 region {id}{limit}",
+            g(c.kn),
+            g(c.kt),
+            g(c.gamma_n / m_eff_dw),
+            g(c.gamma_t / m_eff_dw),
+            g(c.friction)
+        );
+    };
+    let _ = writeln!(o, "# Walls throughout");
+    for (k, r) in common.iter().enumerate() {
+        wall_fix(&mut o, &format!("wall{k}"), r);
+    }
+    let _ = writeln!(o, "# Walls that close the aperture while settling");
+    for (k, r) in closing.iter().enumerate() {
+        wall_fix(&mut o, &format!("close{k}"), r);
+    }
+    if let Some(b) = &bench {
+        let _ = write!(
+            o,
+            "
+fix             2d all enforce2d
+thermo          {every}
+thermo_style    custom step atoms ke
+# Timing only: the settled pack, aperture open, belt at v.
+run             {steps}
+",
+            steps = b.steps
+        );
+        return finish(s, dir, &data, &o, common.len(), 0);
+    }
+    let _ = write!(
+        o,
+        "
+fix             2d all enforce2d
+
+thermo          {every}
+thermo_style    custom step v_t atoms v_pile v_kedisk ke
+thermo_modify   norm no
+
+# Settling with the aperture closed (thermo on the last step of each run keeps c_ke current).
+print           \"beltsim: settling, at least {min_settle_steps} steps\"
+run             {min_settle_steps}
+variable        check loop {max_settle_checks}
+label           settle
+if              \"${{kedisk}} < {ke_thr:e}\" then \"jump SELF settled\"
+run             {every} pre no post no
+next            check
+jump            SELF settle
+print           \"beltsim: NOT SETTLED within settle.max_time = {settle_max} sqrt(d/g): KE per disk ${{kedisk}}\"
+quit            1
+label           settled
+print           \"beltsim: settled t = $(step*dt:%.10g) steps $(step) ke_per_disk ${{kedisk}}\"
+
+# Open the aperture: t = 0 of the discharge.
+",
+        every = every,
+        min_settle_steps = min_settle_steps,
+        max_settle_checks = max_settle_checks.max(1),
+        ke_thr = s.settle.kinetic_energy,
+        settle_max = g(s.settle.max_time),
+    );
+    for k in 0..closing.len() {
+        let _ = writeln!(
+            o,
+            "unfix           close{k}\nregion          close{k} delete"
+        );
+    }
+    for (k, r) in opening.iter().enumerate() {
+        wall_fix(&mut o, &format!("open{k}"), r);
+    }
+    let _ = write!(
+        o,
+        "\
+unfix           2d
+fix             2d all enforce2d
+variable        vb equal {v}
+reset_timestep  0
+region          gone block INF INF INF {y_rm} INF INF units box
+fix             remove all evaporate {every} {n} gone {seed_evap}
+fix             stop_pile all halt {every} v_pile < {min_pile} error continue
+",
+        v = g(v),
+        y_rm = g(y0 - s.run.exit_distance),
+        n = s.disks.count,
+        seed_evap = 1 + s.seed % 900_000_000,
+        min_pile = s.measure.min_pile,
+    );
+    if let Some(m) = s.run.max_exits {
+        let _ = writeln!(
+            o,
+            "fix             stop_exits all halt {every} v_exits >= {m} error continue"
+        );
+    }
+    let _ = write!(
+        o,
+        "\
+dump            cross all custom {k_dump} {DUMP} id x y vx vy
+dump_modify     cross thresh y > {yb_lo} thresh y < {yb_hi} thresh x > {xb_lo} thresh x < {xb_hi} format float %.10g
+print           \"beltsim: open t = 0 belt {v} dump_every {k_dump}\"
+run             {max_steps}
+print           \"beltsim: done t = $(step*dt:%.10g) steps $(step) pile ${{pile}} exits ${{exits}}\"
+",
+        yb_lo = g(y0 - BAND),
+        yb_hi = g(y0 + BAND),
+        xb_lo = g(x_lo - units::RADIUS),
+        xb_hi = g(x_hi + units::RADIUS),
+        v = g(v),
+    );
+
+    finish(
+        s,
+        dir,
+        &data,
+        &o,
+        common.len() + closing.len() + opening.len(),
+        k_dump,
+    )
+}
+
+/// Writes the data file, the scenario and the input script (last) into `dir`.
+fn finish(
+    s: &Scenario,
+    dir: &Path,
+    data: &str,
+    input: &str,
+    walls: usize,
+    dump_every: u64,
+) -> Result<Export, LammpsError> {
+    let write = |name: &str, text: &str| -> Result<PathBuf, LammpsError> {
+        let p = dir.join(name);
+        crate::output::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
+            path: p.clone(),
+            reason: e.to_string(),
+        })?;
+        Ok(p)
+    };
+    write(DATA, data)?;
+    write(
+        SCENARIO,
+        &serde_json::to_string_pretty(s).expect("a scenario serializes"),
+    )?;
+    let input = write(INPUT, input)?;
+    Ok(Export {
+        dir: dir.to_path_buf(),
+        input,
+        walls,
+        dump_every,
+    })
+}

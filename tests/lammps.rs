@@ -1,0 +1,197 @@
+//! LAMMPS as a third engine: the exported deck says what the scenario says, refuses what it
+//! cannot express, and (where `lmp` is installed) discharges like our engines.
+//!
+//! The discharge comparison needs the system's LAMMPS. Without it the test prints that it was
+//! skipped, unless BELTSIM_REQUIRE_LAMMPS=1 (which `.ci/run` sets): then it fails, so CI can
+//! never pass by skipping.
+
+use beltsim::engine::EngineKind;
+use beltsim::lammps::{self, deck};
+use beltsim::physics::units;
+use beltsim::protocol;
+use beltsim::scenario::Scenario;
+use beltsim::validation::lammps as vl;
+
+fn scenario(sets: &[&str]) -> Scenario {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::from_json_str("{}", "test", &sets).unwrap()
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("beltsim-lammps-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn the_deck_carries_the_contact_law_with_damping_per_unit_effective_mass() {
+    let s = scenario(&["belt.shear_spring=false", "disks.count=50"]);
+    let dir = temp_dir("deck");
+    let e = deck::export(&s, &dir).unwrap();
+    let text = std::fs::read_to_string(&e.input).unwrap();
+    let c = s.contact;
+    // gran/hooke/history damps with m_eff gamma: our per-contact gamma over m_eff = m/2 between
+    // disks, over m against a wall.
+    let pair = format!(
+        "pair_style      gran/hooke/history {} {} {} {} {} 1",
+        c.kn,
+        c.kt,
+        c.gamma_n / (0.5 * units::MASS),
+        c.gamma_t / (0.5 * units::MASS),
+        c.friction
+    );
+    assert!(text.contains(&pair), "no `{pair}` in the deck");
+    let wall = format!(
+        "wall/gran/region hooke/history {} {} {} {} {} 1",
+        c.kn, c.kt, c.gamma_n, c.gamma_t, c.friction
+    );
+    assert!(text.contains(&wall));
+    for line in [
+        "dimension       2",
+        "atom_style      sphere",
+        "units           lj",
+        "fix             integrate all nve/sphere disc",
+        "fix             2d all enforce2d",
+        "comm_modify     vel yes",
+        "set             type 1 mass 1.0",
+    ] {
+        assert!(text.contains(line), "no `{line}` in the deck");
+    }
+    assert!(text.contains(&format!("timestep        {}", s.time.dt)));
+    // The paper's frame: 3 frame walls and the closing wall, then the barrier's two halves.
+    assert_eq!(e.walls, 6);
+    // The data file holds our placement: N atoms, ids from 1.
+    let data = std::fs::read_to_string(dir.join(deck::DATA)).unwrap();
+    assert!(data.contains(&format!("{} atoms", s.disks.count)));
+    let rows = data.lines().skip_while(|l| !l.starts_with("Atoms")).skip(2);
+    assert_eq!(rows.filter(|l| !l.trim().is_empty()).count(), 50);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn what_lammps_cannot_express_is_refused_by_name() {
+    let dir = temp_dir("refused");
+    let cases: [(&[&str], &str); 5] = [
+        (&[], "belt.shear_spring"),
+        (
+            &["belt.shear_spring=false", "run.mode=continuous"],
+            "run.mode",
+        ),
+        (
+            &["belt.shear_spring=false", "contact.tangential=paper_sign"],
+            "contact.tangential",
+        ),
+        (
+            &["belt.shear_spring=false", "barrier.kind=slanted"],
+            "slanted segment",
+        ),
+        (
+            &["belt.shear_spring=false", "barrier.kind=funnel"],
+            "slanted segment",
+        ),
+    ];
+    for (sets, name) in cases {
+        let e = deck::export(&scenario(sets), &dir).unwrap_err().to_string();
+        assert!(e.contains(name), "{sets:?}: `{e}` does not name {name}");
+    }
+    // The obstacle builder is a circle: expressible.
+    let s = scenario(&["belt.shear_spring=false", "barrier.kind=obstacle"]);
+    let e = deck::export(&s, &dir).unwrap();
+    let text = std::fs::read_to_string(e.input).unwrap();
+    assert!(text.contains("cylinder z 0 6 2 -0.5 0.5 side out"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// LAMMPS is there, or the test may skip (printing so), unless CI requires it.
+fn lammps_or_skip() -> bool {
+    if lammps::find_lmp().is_some() {
+        return true;
+    }
+    if std::env::var("BELTSIM_REQUIRE_LAMMPS").as_deref() == Ok("1") {
+        panic!("BELTSIM_REQUIRE_LAMMPS=1 but no LAMMPS binary was found (lmp, lmp_serial, lmp_stable, lmp_mpi or BELTSIM_LMP)");
+    }
+    eprintln!("SKIPPED: no LAMMPS binary found (install lammps, or set BELTSIM_LMP); set BELTSIM_REQUIRE_LAMMPS=1 to make this a failure");
+    false
+}
+
+// The CI-sized `validate --lammps`: 250 disks, one seed, v = 1 and 6, LAMMPS against both
+// engines (spring-free belt on all three). One seed's batch-means error underestimates the
+// seed-to-seed scatter (about twice it at high v, measured in this project), so each run's
+// error is doubled before the 3-sigma comparison.
+#[test]
+fn lammps_discharges_like_both_engines() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let disks = 250;
+    let work = temp_dir("discharge");
+    let jobs: Vec<(f64, &str)> = [6.0, 1.0]
+        .iter()
+        .flat_map(|&v| ["lammps", "reference", "rapier"].map(|e| (v, e)))
+        .collect();
+    let results: Vec<((f64, &str), beltsim::sensor::FlowMeasurement)> = std::thread::scope(|sc| {
+        // Two at a time (CI has two cores).
+        let mut out = Vec::new();
+        for pair in jobs.chunks(2) {
+            let handles: Vec<_> = pair
+                .iter()
+                .map(|&(v, e)| {
+                    let work = &work;
+                    sc.spawn(move || {
+                        let s = vl::scenario(disks, v, 1);
+                        let m = match e {
+                            "lammps" => {
+                                let imp = vl::run_lammps(&s, &work.join(format!("v{v}")), 1)
+                                    .unwrap_or_else(|err| panic!("LAMMPS at v = {v}: {err}"));
+                                assert_eq!(imp.dump.unbracketed, 0, "crossings the dump missed");
+                                imp.record.measurement
+                            }
+                            _ => {
+                                let kind = if e == "reference" {
+                                    EngineKind::Reference
+                                } else {
+                                    EngineKind::Rapier
+                                };
+                                protocol::run(&s, kind, &mut |_| {}).unwrap().measurement
+                            }
+                        };
+                        ((v, e), m)
+                    })
+                })
+                .collect();
+            out.extend(handles.into_iter().map(|h| h.join().unwrap()));
+        }
+        out
+    });
+    let get = |v: f64, e: &str| {
+        let m = &results.iter().find(|r| r.0 == (v, e)).unwrap().1;
+        vl::q_and_p(m)
+    };
+    for v in [1.0, 6.0] {
+        let ((ql, ql_err), (pl, pl_err)) = get(v, "lammps");
+        for e in ["reference", "rapier"] {
+            let ((q, q_err), (p, p_err)) = get(v, e);
+            let tol_q = 3.0 * 2.0 * (q_err.powi(2) + ql_err.powi(2)).sqrt();
+            assert!(
+                (q - ql).abs() <= tol_q,
+                "v = {v}: Q {e} {q:.3} ± {q_err:.3}, LAMMPS {ql:.3} ± {ql_err:.3}, allowed {tol_q:.3}"
+            );
+            let tol_p = (3.0 * 2.0 * (p_err.powi(2) + pl_err.powi(2)).sqrt()).max(0.02);
+            assert!(
+                (p - pl).abs() <= tol_p,
+                "v = {v}: P {e} {p:.3} ± {p_err:.3}, LAMMPS {pl:.3} ± {pl_err:.3}, allowed {tol_p:.3}"
+            );
+        }
+    }
+    // The physics on LAMMPS alone: at v = 6, above v_c = 1.3 sqrt(mu g A) = 2.6, no disk reaches
+    // the belt speed in the aperture; the flow grows with v.
+    let ((q1, _), (p1, _)) = get(1.0, "lammps");
+    let ((q6, _), (p6, _)) = get(6.0, "lammps");
+    assert!(p6 < 0.02, "P at v = 6 is {p6}");
+    assert!(
+        p1 > p6 + 0.1,
+        "P at v = 1 ({p1}) not above P at v = 6 ({p6})"
+    );
+    assert!(q6 > q1, "Q at v = 6 ({q6}) not above Q at v = 1 ({q1})");
+    let _ = std::fs::remove_dir_all(&work);
+}
