@@ -13,9 +13,50 @@ pub struct ValidateArgs {
     /// nothing for --quick).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Only the LAMMPS comparison (part of the full version): 300 disks, 3 seeds, v = 0.5 and 6,
+    /// LAMMPS against both engines with belt.shear_spring = false.
+    #[arg(long, conflicts_with = "quick")]
+    pub lammps: bool,
+}
+
+/// The LAMMPS comparison's size: small, because LAMMPS pays for the belt's atom-style variables
+/// on every step (see validation/lammps/REPORT.md).
+const LAMMPS_DISKS: u32 = 300;
+const LAMMPS_SEEDS: u64 = 3;
+
+/// The LAMMPS rows as Markdown, or why they were skipped.
+fn lammps_section() -> anyhow::Result<(String, usize, usize)> {
+    if crate::lammps::find_lmp().is_none() {
+        let msg = "LAMMPS comparison skipped: no LAMMPS binary (set BELTSIM_LMP, or install lmp: apt-get install lammps)";
+        eprintln!("{msg}");
+        return Ok((format!("{msg}\n"), 0, 0));
+    }
+    eprintln!(
+        "LAMMPS against both engines: N = {LAMMPS_DISKS}, {LAMMPS_SEEDS} seeds, v = 0.5 and 6 sqrt(d g), belt.shear_spring = false ..."
+    );
+    let work = std::env::temp_dir().join(format!("beltsim-validate-lammps-{}", std::process::id()));
+    let rows = crate::validation::lammps::rows(LAMMPS_DISKS, LAMMPS_SEEDS, &[0.5, 6.0], &work)?;
+    let _ = std::fs::remove_dir_all(&work);
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    Ok((
+        crate::validation::lammps::markdown(&rows),
+        rows.len(),
+        failed,
+    ))
 }
 
 pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
+    if args.lammps {
+        let (table, n, failed) = lammps_section()?;
+        print!("{table}");
+        if let Some(path) = &args.out {
+            crate::output::write_atomic(path, table.as_bytes())?;
+        }
+        if failed > 0 {
+            anyhow::bail!("{failed} of {n} LAMMPS comparison cases failed");
+        }
+        return Ok(());
+    }
     let (disks, seeds) = if args.quick { (300, 2) } else { (1000, 3) };
     let command = format!(
         "beltsim-rapier validate{}",
@@ -30,9 +71,19 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     rows.extend(crate::validation::geometries::outlet_rows(
         disks, seeds, 2.0,
     ));
-    let table = engines::markdown(&rows);
+    let mut table = engines::markdown(&rows);
+    let mut failed = rows.iter().filter(|r| !r.pass).count();
+    let mut total = rows.len();
+    if !args.quick {
+        let (t, n, f) = lammps_section()?;
+        table.push_str(
+            "\nLAMMPS against both engines (spring-free belt, the law all three run):\n\n",
+        );
+        table.push_str(&t);
+        failed += f;
+        total += n;
+    }
     print!("{table}");
-    let failed = rows.iter().filter(|r| !r.pass).count();
     let out = args
         .out
         .or_else(|| (!args.quick).then(|| PathBuf::from("validation/engines.md")));
@@ -43,8 +94,8 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
              engines within three combined standard errors (the spread between seeds, floored by the \
              runs' own batch-means errors).\n\n{table}\n{} of {} cases pass.\n",
             start.elapsed().as_secs_f64(),
-            rows.len() - failed,
-            rows.len()
+            total - failed,
+            total
         );
         if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)?;
@@ -52,11 +103,11 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
         crate::output::write_atomic(&path, doc.as_bytes())?;
     }
     if failed > 0 {
-        anyhow::bail!("{failed} of {} validation cases failed", rows.len());
+        anyhow::bail!("{failed} of {total} validation cases failed");
     }
     eprintln!(
         "all {} cases pass ({:.0} s)",
-        rows.len(),
+        total,
         start.elapsed().as_secs_f64()
     );
     Ok(())

@@ -3,3 +3,4 @@
 pub mod analytic;
 pub mod engines;
 pub mod geometries;
+pub mod lammps;

@@ -1,0 +1,159 @@
+//! LAMMPS against our engines: the same scenario (spring-free belt, `belt.shear_spring = false`,
+//! the one law all three can run) exported to a deck, run by the system's `lmp`, imported, and
+//! compared with the reference and rapier engines within the statistical errors.
+
+use crate::engine::EngineKind;
+use crate::lammps::{self, LammpsError};
+use crate::protocol;
+use crate::scenario::Scenario;
+use crate::sensor::FlowMeasurement;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The engines of the comparison, in table order.
+pub const COLUMNS: [&str; 3] = ["reference", "rapier", "lammps"];
+
+/// The comparison scenario: [`super::engines::discharge_scenario`] with the spring-free belt.
+pub fn scenario(disks: u32, v: f64, seed: u64) -> Scenario {
+    let mut s = super::engines::discharge_scenario(disks, v, seed);
+    s.belt.shear_spring = false;
+    s.validate()
+        .expect("the LAMMPS comparison scenario is valid");
+    s
+}
+
+/// Exports `s` into `dir`, runs it with LAMMPS on `procs` processes and imports it.
+pub fn run_lammps(
+    s: &Scenario,
+    dir: &Path,
+    procs: usize,
+) -> Result<lammps::import::Imported, LammpsError> {
+    lammps::deck::export(s, dir)?;
+    lammps::run_deck(dir, procs)?;
+    lammps::import::import(dir)
+}
+
+/// Q ± err and P ± err (binomial over the window's crossings) of one run.
+pub fn q_and_p(m: &FlowMeasurement) -> ((f64, f64), (f64, f64)) {
+    let p = m.p_belt_velocity;
+    let p_err = (p * (1.0 - p) / m.window_exits.max(1) as f64).sqrt();
+    ((m.flow_rate, m.flow_rate_err), (p, p_err))
+}
+
+/// One row: a quantity per engine (mean over seeds ± error) and the verdict.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub case: String,
+    pub measured: Vec<(f64, f64)>,
+    pub tolerance: String,
+    pub pass: bool,
+}
+
+/// Runs every (v, seed) on the three engines (two at a time: the machine's cores) and compares
+/// LAMMPS with each of ours within three combined standard errors of the means over seeds
+/// ([`crate::stats::mean_over_runs`]: the seeds' spread, floored by the runs' own errors).
+/// Returns an error if LAMMPS cannot be found or fails.
+pub fn rows(
+    disks: u32,
+    seeds: u64,
+    velocities: &[f64],
+    work: &Path,
+) -> Result<Vec<Row>, LammpsError> {
+    use rayon::prelude::*;
+    if lammps::find_lmp().is_none() {
+        return Err(LammpsError::NotFound);
+    }
+    let jobs: Vec<(f64, usize, u64)> = velocities
+        .iter()
+        .flat_map(|&v| (0..3).flat_map(move |e| (1..=seeds).map(move |seed| (v, e, seed))))
+        .collect();
+    let results: Vec<Result<((f64, usize, u64), FlowMeasurement), LammpsError>> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(v, e, seed)| {
+            let s = scenario(disks, v, seed);
+            let m = match e {
+                0 | 1 => {
+                    let kind = if e == 0 {
+                        EngineKind::Reference
+                    } else {
+                        EngineKind::Rapier
+                    };
+                    protocol::run(&s, kind, &mut |_| {})
+                        .map_err(|err| {
+                            LammpsError::Import(format!("{} engine: {err}", kind.name()))
+                        })?
+                        .measurement
+                }
+                _ => {
+                    run_lammps(&s, &work.join(format!("n{disks}-v{v}-s{seed}")), 1)?
+                        .record
+                        .measurement
+                }
+            };
+            Ok(((v, e, seed), m))
+        })
+        .collect();
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut out = Vec::new();
+    for &v in velocities {
+        for (what, pick) in [("Q [disks/sqrt(d/g)]", 0usize), ("P", 1usize)] {
+            let m: Vec<(f64, f64)> = (0..3)
+                .map(|e| {
+                    let runs: Vec<(f64, f64)> = results
+                        .iter()
+                        .filter(|r| r.0 .0 == v && r.0 .1 == e)
+                        .map(|r| {
+                            let (q, p) = q_and_p(&r.1);
+                            if pick == 0 {
+                                q
+                            } else {
+                                p
+                            }
+                        })
+                        .collect();
+                    crate::stats::mean_over_runs(&runs)
+                })
+                .collect();
+            let mut pass = true;
+            let mut tols = Vec::new();
+            for ours in 0..2 {
+                let sigma = (m[ours].1.powi(2) + m[2].1.powi(2)).sqrt();
+                // As in the engines' cross-check: a floor of 0.01 keeps a P of 0 comparable.
+                let tol = 3.0 * sigma.max(0.01 / 3.0);
+                pass &= (m[ours].0 - m[2].0).abs() <= tol;
+                tols.push(format!("{tol:.3}"));
+            }
+            out.push(Row {
+                case: format!(
+                    "N = {disks}, A = 8, mu = 0.5, v = {v}, shear_spring = false: {what}, {seeds} seeds"
+                ),
+                measured: m,
+                tolerance: format!("3 sigma = {} (ref, rapier vs LAMMPS)", tols.join(", ")),
+                pass,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The table as Markdown.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut o = String::from(
+        "| case | reference | rapier | LAMMPS | tolerance | pass |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for r in rows {
+        let c = |k: usize| format!("{:.4} ± {:.4}", r.measured[k].0, r.measured[k].1);
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} | {} | {} |",
+            r.case,
+            c(0),
+            c(1),
+            c(2),
+            r.tolerance,
+            if r.pass { "yes" } else { "**NO**" }
+        );
+    }
+    o
+}
