@@ -36,6 +36,9 @@ pub struct BenchResult {
     pub contacts: usize,
     /// Seconds per stage, where the engine measures them.
     pub stages: Option<StageSeconds>,
+    /// LAMMPS's own timing breakdown (section: share of the loop time, in %), for LAMMPS.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lammps_sections: Option<Vec<(String, f64)>>,
 }
 
 /// Times `steps` steps of `kind` from the settled `pack`, discharging through the open aperture.
@@ -66,5 +69,64 @@ pub fn time_engine(
         particle_steps_per_second: particle_steps as f64 / seconds,
         contacts: e.contact_count(),
         stages: e.stage_seconds(),
+        lammps_sections: None,
+    })
+}
+
+/// Times `steps` steps of LAMMPS (on `procs` MPI processes) from the same settled `pack`: the
+/// exported timing deck with the spring-free belt (the only one LAMMPS can run; its cost is the
+/// same as the spring's in our engines). The time is LAMMPS's own loop time, startup excluded.
+pub fn time_lammps(
+    s: &Scenario,
+    pack: &[NewDisk],
+    steps: u64,
+    procs: usize,
+) -> Result<BenchResult, crate::lammps::LammpsError> {
+    use crate::lammps::{self, deck, LammpsError};
+    let mut s = s.clone();
+    s.belt.shear_spring = false;
+    let dir = std::env::temp_dir().join(format!("beltsim-bench-lammps-{}", std::process::id()));
+    deck::export_bench(&s, &dir, deck::Bench { pack, steps })?;
+    lammps::run_deck(&dir, procs)?;
+    let log_path = dir.join(deck::LOG);
+    let log = std::fs::read_to_string(&log_path).map_err(|e| LammpsError::Io {
+        path: log_path.clone(),
+        reason: e.to_string(),
+    })?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let bad = || {
+        LammpsError::Import(format!(
+            "no `Loop time` line in the LAMMPS log of the bench deck"
+        ))
+    };
+    // "Loop time of T on P procs for S steps with N atoms"
+    let loop_line = log
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("Loop time of "))
+        .last()
+        .ok_or_else(bad)?;
+    let w: Vec<&str> = loop_line.split_whitespace().collect();
+    let seconds: f64 = w.first().and_then(|x| x.parse().ok()).ok_or_else(bad)?;
+    let done: u64 = w.get(5).and_then(|x| x.parse().ok()).ok_or_else(bad)?;
+    let atoms: u64 = w.get(8).and_then(|x| x.parse().ok()).ok_or_else(bad)?;
+    // The timing breakdown: "Pair    | min | avg | max | %varavg | %total".
+    let sections = log
+        .lines()
+        .filter_map(|l| {
+            let c: Vec<&str> = l.split('|').map(str::trim).collect();
+            (c.len() == 6 && ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"].contains(&c[0]))
+                .then(|| c[5].parse().ok().map(|p: f64| (c[0].to_string(), p)))
+                .flatten()
+        })
+        .collect();
+    Ok(BenchResult {
+        engine: "lammps",
+        disks: pack.len(),
+        steps: done,
+        seconds,
+        particle_steps_per_second: (done * atoms) as f64 / seconds,
+        contacts: 0,
+        stages: None,
+        lammps_sections: Some(sections),
     })
 }

@@ -17,6 +17,12 @@ pub struct BenchArgs {
     /// Print one JSON object per engine on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Also time LAMMPS (the system's lmp) on the same settled pack, from its own loop time.
+    #[arg(long)]
+    pub lammps: bool,
+    /// MPI processes for LAMMPS (1: plain lmp, no mpirun).
+    #[arg(long, default_value_t = 1, value_name = "P")]
+    pub lammps_procs: usize,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -55,11 +61,13 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
     );
     let pack = benchmark::settled_pack(&s)?;
+    let mut results = Vec::new();
     for kind in kinds {
         let r = benchmark::time_engine(kind, &s, &pack, args.steps, false)?;
         // The stage split comes from a separate, shorter run, so that the timers do not tax
         // the headline figure.
         let split = benchmark::time_engine(kind, &s, &pack, (args.steps / 4).max(1), true)?;
+        results.push((r.engine, r.particle_steps_per_second));
         if args.json {
             let mut v = serde_json::to_value(&r)?;
             v["stages"] = serde_json::to_value(split.stages)?;
@@ -89,6 +97,39 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
                 );
             }
         }
+    }
+    if args.lammps {
+        if args.lammps_procs == 0 {
+            anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
+        }
+        let r = benchmark::time_lammps(&s, &pack, args.steps, args.lammps_procs)?;
+        results.push((r.engine, r.particle_steps_per_second));
+        if args.json {
+            println!("{}", serde_json::to_value(&r)?);
+        } else {
+            println!(
+                "{:<9} N = {:>6} disks, {} steps in {:.3} s (its loop time, {} MPI process{}): {:.3e} particle-steps/s",
+                r.engine,
+                r.disks,
+                r.steps,
+                r.seconds,
+                args.lammps_procs,
+                if args.lammps_procs == 1 { "" } else { "es" },
+                r.particle_steps_per_second
+            );
+            if let Some(sec) = &r.lammps_sections {
+                let parts: Vec<String> = sec.iter().map(|(k, p)| format!("{k} {p:.0} %")).collect();
+                println!("          LAMMPS's split: {} (Modify: the belt's atom-style variables, walls, integration)", parts.join(", "));
+            }
+        }
+    }
+    if results.len() > 1 && !args.json {
+        let (base, base_rate) = results[0];
+        let ratios: Vec<String> = results[1..]
+            .iter()
+            .map(|(e, r)| format!("{base} / {e} = {:.2}", base_rate / r))
+            .collect();
+        println!("ratios    {}", ratios.join(", "));
     }
     Ok(())
 }
