@@ -71,7 +71,7 @@ fn the_deck_carries_the_contact_law_with_damping_per_unit_effective_mass() {
 #[test]
 fn what_lammps_cannot_express_is_refused_by_name() {
     let dir = temp_dir("refused");
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&[], "belt.shear_spring"),
         (
             &["belt.shear_spring=false", "run.mode=continuous"],
@@ -80,6 +80,10 @@ fn what_lammps_cannot_express_is_refused_by_name() {
         (
             &["belt.shear_spring=false", "contact.tangential=paper_sign"],
             "contact.tangential",
+        ),
+        (
+            &["belt.shear_spring=false", "contact.damping=limit_damping"],
+            "contact.damping",
         ),
         (
             &["belt.shear_spring=false", "barrier.kind=slanted"],
@@ -125,9 +129,10 @@ fn lammps_discharges_like_both_engines() {
     }
     let disks = 250;
     let work = temp_dir("discharge");
-    let jobs: Vec<(f64, &str)> = [6.0, 1.0]
+    // The two LAMMPS runs (the slow ones) side by side first, then ours.
+    let jobs: Vec<(f64, &str)> = ["lammps", "reference", "rapier"]
         .iter()
-        .flat_map(|&v| ["lammps", "reference", "rapier"].map(|e| (v, e)))
+        .flat_map(|&e| [6.0, 1.0].map(|v| (v, e)))
         .collect();
     let results: Vec<((f64, &str), beltsim::sensor::FlowMeasurement)> = std::thread::scope(|sc| {
         // Two at a time (CI has two cores).

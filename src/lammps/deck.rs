@@ -162,6 +162,15 @@ fn check_expressible(s: &Scenario) -> Result<(), LammpsError> {
                 .into(),
         });
     }
+    if s.contact.damping == NormalDamping::LimitDamping {
+        // The pair style takes `limit_damping`, but fix wall/gran/region of the LAMMPS that
+        // Debian ships (29 Sep 2021) refuses it, so disk–wall contacts could not clip.
+        return Err(LammpsError::Unsupported {
+            what: "contact.damping = \"limit_damping\" (fix wall/gran/region of LAMMPS 29Sep2021, Debian 12's, \
+                   has no limit_damping keyword, so the walls could not clip; use \"linear\", LAMMPS's default and ours)"
+                .into(),
+        });
+    }
     if s.belt.shear_spring {
         return Err(LammpsError::Unsupported {
             what: "belt.shear_spring = true (LAMMPS cannot integrate the per-disk 2-D belt shear spring; \
@@ -248,11 +257,6 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
     // m/2 between two disks, m against a wall (infinite mass).
     let m_eff_dd = 0.5 * units::MASS;
     let m_eff_dw = units::MASS;
-    let limit = if c.damping == NormalDamping::LimitDamping {
-        " limit_damping"
-    } else {
-        ""
-    };
     let v_s = if bench.is_some() {
         s.belt.velocity
     } else {
@@ -335,8 +339,9 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
 #             disk-wall (m_eff = m, the wall an infinite-mass body): gamma_n = {gn_dw}, gamma_t = {gt_dw};
 #             k_n = {kn}, k_t = {kt}, mu_p = {xmu}, dampflag 1 (tangential damping on);
 #             Coulomb cap with the shear history rescaled (our contact.tangential = rescale).
-#             Normal damping {damping}: LAMMPS does not clip the attractive damping force unless
-#             limit_damping is given, which is our default (no clipping) too.
+#             Normal damping linear (paper): LAMMPS does not clip the attractive damping force
+#             unless limit_damping is given, and our default (contact.damping = linear) does not
+#             clip either.
 #   disks     diameter 1, mass 1 (set ... mass), fix nve/sphere disc: I = m r^2/2 = m d^2/8.
 #   walls     fix wall/gran/region, one per wall, zero-thickness blocks (segments) and z cylinders
 #             (circles): the nearest point of a region seen from outside, as ours.
@@ -374,7 +379,7 @@ neighbor        {skin} bin
 neigh_modify    delay 0 every 1 check yes
 timestep        {dt}
 
-pair_style      gran/hooke/history {kn} {kt} {gn_dd} {gt_dd} {xmu} 1{limit}
+pair_style      gran/hooke/history {kn} {kt} {gn_dd} {gt_dd} {xmu} 1
 pair_coeff      * *
 
 fix             integrate all nve/sphere disc
@@ -416,7 +421,6 @@ variable        t equal step*dt
         kn = g(c.kn),
         kt = g(c.kt),
         xmu = g(c.friction),
-        damping = if limit.is_empty() { "linear (paper)" } else { "limit_damping (clipped at 0)" },
         dt = g(dt),
         v_s = g(v_s),
         ke_thr = s.settle.kinetic_energy,
@@ -437,7 +441,7 @@ variable        t equal step*dt
         let _ = writeln!(o, "region          {id} {}", r.spec);
         let _ = writeln!(
             o,
-            "fix             {id} all wall/gran/region hooke/history {} {} {} {} {} 1 region {id}{limit}",
+            "fix             {id} all wall/gran/region hooke/history {} {} {} {} {} 1 region {id}",
             g(c.kn),
             g(c.kt),
             g(c.gamma_n / m_eff_dw),
