@@ -172,6 +172,13 @@ fn lammps_discharges_like_both_engines() {
         let m = &results.iter().find(|r| r.0 == (v, e)).unwrap().1;
         vl::q_and_p(m)
     };
+    for r in &results {
+        let ((q, qe), (p, _)) = vl::q_and_p(&r.1);
+        eprintln!(
+            "N = {disks}, v = {}: {:<9} Q = {q:.3} ± {qe:.3} disks/sqrt(d/g), P = {p:.3}",
+            r.0 .0, r.0 .1
+        );
+    }
     for v in [1.0, 6.0] {
         let ((ql, ql_err), (pl, pl_err)) = get(v, "lammps");
         for e in ["reference", "rapier"] {
