@@ -54,6 +54,40 @@ fn disk_wall_restitution_and_contact_time() {
     }
 }
 
+// Where a contact begins within a step moves the discrete restitution: if the first step in
+// contact has (almost) zero overlap, velocity Verlet still applies one full step of damping,
+// gamma_n v dt, before the spring acts, which takes gamma_n dt = 3 % (wall, dt = 1e-4) of the
+// incoming speed. So at every onset phase e lies between the scheme's value times (1 - gamma_n dt)
+// and the scheme's value; LAMMPS shows the same (validation/lammps/REPORT.md).
+#[test]
+fn disk_wall_restitution_moves_with_the_onset_phase_by_at_most_one_step_of_damping() {
+    let dt = 1e-4;
+    // gamma_n / m_eff with m_eff = m = 1 for a wall.
+    let gamma_dt = law().gamma_n * dt;
+    for kind in ENGINES {
+        let e: Vec<f64> = [0.0, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9]
+            .iter()
+            .map(|s| analytic::head_on_disk_wall_from(kind, dt, 0.02 + s * dt).restitution)
+            .collect();
+        eprintln!("engine {}: e by onset phase {e:?}", kind.name());
+        let hi = e.iter().cloned().fold(f64::MIN, f64::max);
+        let lo = e.iter().cloned().fold(f64::MAX, f64::min);
+        let (e_analytic, _) = law().head_on(1.0).unwrap();
+        within(
+            hi,
+            e_analytic,
+            0.02,
+            "largest disk-wall e over onset phases at dt=1e-4",
+        );
+        assert!(
+            lo >= hi * (1.0 - gamma_dt) * (1.0 - 1e-3),
+            "{}: e spreads from {lo} to {hi} over onset phases, more than one step of damping \
+             (gamma_n dt = {gamma_dt})",
+            kind.name()
+        );
+    }
+}
+
 // Eq. (1): a disk at rest reaches the belt speed after v/(mu g), having travelled v^2/(2 mu g);
 // then it rides with the belt (static friction regime).
 #[test]

@@ -362,7 +362,8 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
 #             at the same limits, so the measurement is the same.
 #   walls     same discrete contact as ours: a head-on disk-wall restitution of 0.1823 at dt = 1e-4
 #             (analytic 0.184), or 0.1769 when the contact starts exactly on a step boundary (one
-#             step of damping at zero overlap; so in ours too): validation/lammps/REPORT.md.
+#             step of damping at zero overlap; ours give 0.1768 then too). See
+#             validation/lammps/REPORT.md.
 #   overlap   no run.max_overlap check (LAMMPS has none); watch the log for lost atoms instead.
 #   crossings from the band dump (every {k_dump} steps, within {band} d of the outlets' line),
 #             interpolated between the two frames around the plane: see `beltsim-rapier import lammps`.

@@ -80,12 +80,18 @@ pub fn head_on_disk_disk(kind: EngineKind, dt: f64) -> Collision {
     })
 }
 
-/// A disk hitting a flat wall head-on at 1 sqrt(d g), no spin.
+/// A disk hitting a flat wall head-on at 1 sqrt(d g), no spin, from 0.02 d away.
 pub fn head_on_disk_wall(kind: EngineKind, dt: f64) -> Collision {
+    head_on_disk_wall_from(kind, dt, 0.02)
+}
+
+/// The same from a start `gap` [d] to the wall: where the contact begins within a time step (its
+/// onset phase) moves the discrete restitution by up to one step of damping at zero overlap.
+pub fn head_on_disk_wall_from(kind: EngineKind, dt: f64, gap: f64) -> Collision {
     let walls = [Wall::Segment(Segment::new((-5.0, 0.0), (5.0, 0.0)))];
     let disks = [NewDisk {
         id: 0,
-        pos: Vec2::new(0.0, 0.52),
+        pos: Vec2::new(0.0, units::RADIUS + gap),
         vel: Vec2::new(0.0, -1.0),
         omega: 0.0,
     }];
