@@ -207,3 +207,106 @@ fn lammps_discharges_like_both_engines() {
     assert!(q6 > q1, "Q at v = 6 ({q6}) not above Q at v = 1 ({q1})");
     let _ = std::fs::remove_dir_all(&work);
 }
+
+/// Steps `steps` times from `pack` in LAMMPS (the bench deck) and in our reference engine, and
+/// returns, per disk, (our position, LAMMPS's position, our velocity, LAMMPS's velocity).
+fn lammps_and_reference_after(
+    s: &Scenario,
+    pack: &[beltsim::engine::NewDisk],
+    steps: u64,
+    name: &str,
+) -> Vec<([f64; 2], [f64; 2], [f64; 2], [f64; 2])> {
+    use std::io::Write;
+    let dir = temp_dir(name);
+    let e = deck::export_bench(s, &dir, deck::Bench { pack, steps }).unwrap();
+    let mut input = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&e.input)
+        .unwrap();
+    writeln!(
+        input,
+        "write_dump      all custom final.txt id x y vx vy modify format float %.17g"
+    )
+    .unwrap();
+    lammps::run_deck(&dir, 1).unwrap();
+    let text = std::fs::read_to_string(dir.join("final.txt")).unwrap();
+    let mut theirs = std::collections::HashMap::new();
+    for l in text
+        .lines()
+        .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
+        .skip(1)
+    {
+        let w: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+        theirs.insert(w[0] as u32 - 1, ([w[1], w[2]], [w[3], w[4]]));
+    }
+    let g = s.geometry();
+    let mut ours = beltsim::engine::build(
+        EngineKind::Reference,
+        protocol::engine_params(s, s.belt.velocity),
+        &g.open,
+        pack,
+    );
+    for _ in 0..steps {
+        ours.step().unwrap();
+    }
+    let b = ours.bodies();
+    let _ = std::fs::remove_dir_all(&dir);
+    (0..b.len())
+        .map(|i| {
+            let (x, v) = theirs[&b.id[i]];
+            ([b.pos[i].x, b.pos[i].y], x, [b.vel[i].x, b.vel[i].y], v)
+        })
+        .collect()
+}
+
+// The strongest check of the translation: from the same start LAMMPS and our reference engine
+// integrate the same trajectory, disk by disk, to rounding. A difference δF in any force (as a
+// fraction of m g) moves a disk by δF t^2 / 2 after t = 1000 dt = 0.1 sqrt(d/g), i.e. 5e-3 δF d,
+// so a bound of 1e-10 d there catches any difference in the contact, wall or belt law above
+// about 2e-8 m g; rounding alone (1e-16 per step, amplified by the collisions' chaos) stays near
+// 1e-13 d over that time. The disks start at rest: LAMMPS's `run` setup computes the first forces
+// without history update, and gran/hooke/history then drops (rather than caps) a tangential force
+// whose damping alone exceeds mu_p |F_n| on a contact with zero shear history, a one-off at setup
+// that a settled pack with residual velocities would show (measured: up to 0.23 m g on a few
+// contacts, then the trajectories diverge from that kick); at rest there is no tangential damping.
+#[test]
+fn lammps_and_the_reference_engine_step_the_same_trajectory() {
+    if !lammps_or_skip() {
+        return;
+    }
+    let mut s = beltsim::benchmark::scenario(300);
+    s.belt.shear_spring = false;
+    let mut pack = beltsim::benchmark::settled_pack(&s).unwrap();
+    for d in &mut pack {
+        d.vel = beltsim::physics::Vec2::zeros();
+        d.omega = 0.0;
+    }
+    let steps = 1000;
+    let rows = lammps_and_reference_after(&s, &pack, steps, "trajectory");
+    assert_eq!(rows.len(), pack.len(), "LAMMPS lost disks");
+    let dx = rows
+        .iter()
+        .map(|(a, b, _, _)| (a[0] - b[0]).hypot(a[1] - b[1]))
+        .fold(0.0, f64::max);
+    let dv = rows
+        .iter()
+        .map(|(_, _, a, b)| (a[0] - b[0]).hypot(a[1] - b[1]))
+        .fold(0.0, f64::max);
+    // The disks did move (the belt drags them): the comparison is not of two frozen packs.
+    let moved = rows
+        .iter()
+        .map(|(_, _, v, _)| v[0].hypot(v[1]))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "after {steps} steps: max |x_ours - x_lammps| = {dx:e} d, max |v_ours - v_lammps| = {dv:e} sqrt(d g), fastest disk {moved} sqrt(d g)"
+    );
+    assert!(moved > 1e-3, "no disk moved: {moved} sqrt(d g)");
+    assert!(
+        dx < 1e-10,
+        "trajectories differ by {dx} d after {steps} steps"
+    );
+    assert!(
+        dv < 1e-8,
+        "velocities differ by {dv} sqrt(d g) after {steps} steps"
+    );
+}
