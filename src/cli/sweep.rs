@@ -10,7 +10,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 #[derive(clap::Args, Debug)]
@@ -133,6 +133,9 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     let failures = Mutex::new(Vec::<String>::new());
     let cache = PackCache::new(Some(out.join("packs")));
     let reused = AtomicUsize::new(0);
+    // What the cache saved, in particle-steps (machine-independent; a pack read from disk has no
+    // settling time measured here, but its step count is recorded).
+    let saved_particle_steps = AtomicU64::new(0);
     let running = AtomicUsize::new(0);
     let bar = ProgressBar::new(mine.len() as u64);
     bar.set_style(
@@ -151,6 +154,9 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
                 Ok((line, source)) => {
                     if source == Source::Reused {
                         reused.fetch_add(1, Ordering::SeqCst);
+                        let steps = line["pack"]["settle_steps"].as_u64().unwrap_or(0);
+                        let disks = point.scenario.disks.count as u64;
+                        saved_particle_steps.fetch_add(steps * disks, Ordering::SeqCst);
                     }
                     if let Err(e) = appender.lock().unwrap().append(&line) {
                         failures.lock().unwrap().push(format!(
@@ -174,14 +180,17 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let (settled, settle_seconds) = cache.settled();
     let reused = reused.load(Ordering::SeqCst);
-    let per_pack = if settled > 0 {
-        settle_seconds / settled as f64
+    let saved = saved_particle_steps.load(Ordering::SeqCst) as f64;
+    let time_saved = if settled > 0 {
+        format!(
+            ", about {:.0} s at this run's settling rate",
+            reused as f64 * settle_seconds / settled as f64
+        )
     } else {
-        0.0
+        String::new()
     };
     eprintln!(
-        "packs: {settled} settled here in {settle_seconds:.1} s; {reused} points reused a cached pack, saving about {:.0} s of settling",
-        reused as f64 * per_pack
+        "packs: {settled} settled here in {settle_seconds:.1} s; {reused} points reused a cached pack, saving {saved:.3e} particle-steps of settling{time_saved}"
     );
     let failures = failures.into_inner().unwrap();
     if !failures.is_empty() {
