@@ -1,7 +1,7 @@
 //! The benchmark behind `beltsim-rapier bench`: a settled, packed paper system (A = 8, mu = 0.5)
 //! with the aperture open and the belt at v = 1, stepped S times on one engine.
 
-use crate::engine::{self, EngineKind, NewDisk, StageSeconds};
+use crate::engine::{self, Engine, EngineKind, NewDisk, StageSeconds};
 use crate::protocol::{self, engine_params, RunError};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -41,6 +41,17 @@ pub struct BenchResult {
     pub lammps_sections: Option<Vec<(String, f64)>>,
 }
 
+/// An engine of `kind` on the settled `pack`, aperture open, belt at `belt.velocity`: where the
+/// bench (and the LAMMPS bench deck) start.
+pub fn engine_on_pack(kind: EngineKind, s: &Scenario, pack: &[NewDisk]) -> Box<dyn Engine> {
+    engine::build(
+        kind,
+        engine_params(s, s.belt.velocity),
+        &s.geometry().open,
+        pack,
+    )
+}
+
 /// Times `steps` steps of `kind` from the settled `pack`, discharging through the open aperture.
 pub fn time_engine(
     kind: EngineKind,
@@ -49,8 +60,7 @@ pub fn time_engine(
     steps: u64,
     stages: bool,
 ) -> Result<BenchResult, crate::engine::SimError> {
-    let g = s.geometry();
-    let mut e = engine::build(kind, engine_params(s, s.belt.velocity), &g.open, pack);
+    let mut e = engine_on_pack(kind, s, pack);
     if stages {
         e.enable_timing();
     }

@@ -229,23 +229,16 @@ fn lammps_and_reference_after(
     )
     .unwrap();
     lammps::run_deck(&dir, 1).unwrap();
-    let text = std::fs::read_to_string(dir.join("final.txt")).unwrap();
+    let file = std::fs::File::open(dir.join("final.txt")).unwrap();
     let mut theirs = std::collections::HashMap::new();
-    for l in text
-        .lines()
-        .skip_while(|l| !l.starts_with("ITEM: ATOMS"))
-        .skip(1)
-    {
-        let w: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
-        theirs.insert(w[0] as u32 - 1, ([w[1], w[2]], [w[3], w[4]]));
-    }
-    let g = s.geometry();
-    let mut ours = beltsim::engine::build(
-        EngineKind::Reference,
-        protocol::engine_params(s, s.belt.velocity),
-        &g.open,
-        pack,
-    );
+    beltsim::lammps::import::read_dump(std::io::BufReader::new(file), |_, rows| {
+        for r in rows {
+            // LAMMPS ids are ours + 1.
+            theirs.insert(r.id - 1, ([r.p.x, r.p.y], [r.v.x, r.v.y]));
+        }
+    })
+    .unwrap();
+    let mut ours = beltsim::benchmark::engine_on_pack(EngineKind::Reference, s, pack);
     for _ in 0..steps {
         ours.step().unwrap();
     }

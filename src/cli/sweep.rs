@@ -151,12 +151,11 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
             bar.set_message(format!("{now} running"));
             let outcome = run_point(&sweep, point, engine, &cache);
             match outcome {
-                Ok((line, source)) => {
+                Ok((line, source, settle_steps)) => {
                     if source == Source::Reused {
                         reused.fetch_add(1, Ordering::SeqCst);
-                        let steps = line["pack"]["settle_steps"].as_u64().unwrap_or(0);
                         let disks = point.scenario.disks.count as u64;
-                        saved_particle_steps.fetch_add(steps * disks, Ordering::SeqCst);
+                        saved_particle_steps.fetch_add(settle_steps * disks, Ordering::SeqCst);
                     }
                     if let Err(e) = appender.lock().unwrap().append(&line) {
                         failures.lock().unwrap().push(format!(
@@ -217,7 +216,7 @@ fn run_point(
     point: &Point,
     engine: EngineKind,
     cache: &PackCache,
-) -> anyhow::Result<(serde_json::Value, Source)> {
+) -> anyhow::Result<(serde_json::Value, Source, u64)> {
     let s = &point.scenario;
     let (pack, source) = cache.get(s, engine).map_err(anyhow::Error::msg)?;
     let record = protocol::discharge(s, engine, &pack, &mut |_| {})?;
@@ -234,5 +233,5 @@ fn run_point(
         },
         "summary": summary,
     });
-    Ok((line, source))
+    Ok((line, source, pack.settle_steps))
 }

@@ -133,20 +133,24 @@ struct Seen {
     v: Vec2,
 }
 
-/// Reads the band dump and returns the crossings in time order, with `pile` set as our sensor
-/// does (disks not yet across, in a discharge: N minus the crossings so far).
-pub fn crossings_from_dump(
+/// One atom row of a LAMMPS text dump with (at least) the columns `id x y vx vy`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DumpRow {
+    /// LAMMPS's atom id (ours + 1 in an exported deck).
+    pub id: u32,
+    pub p: Vec2,
+    pub v: Vec2,
+}
+
+/// Reads a LAMMPS text dump (`dump custom` or `write_dump`, columns `id x y vx vy` in any order)
+/// frame by frame, calling `frame(step, rows)` for each in file order. Timesteps must increase.
+/// Returns the smallest interval between two frames, in steps (0 for a single frame).
+pub fn read_dump(
     reader: impl BufRead,
-    s: &Scenario,
-) -> Result<(Vec<Crossing>, DumpInfo), LammpsError> {
-    let geo = s.geometry();
-    let dt = s.time.dt;
-    let mut info = DumpInfo::default();
-    let mut last_inside: HashMap<u32, Seen> = HashMap::new();
-    let mut crossed: std::collections::HashSet<u32> = std::collections::HashSet::new();
-    let mut out: Vec<Crossing> = Vec::new();
+    mut frame: impl FnMut(u64, &[DumpRow]),
+) -> Result<u64, LammpsError> {
     let mut lines = reader.lines().enumerate();
-    let mut next = |what: &str| -> Result<(usize, String), LammpsError> {
+    let mut need = |what: &str| -> Result<(usize, String), LammpsError> {
         match lines.next() {
             Some((k, Ok(l))) => Ok((k + 1, l)),
             Some((k, Err(e))) => Err(import_err(format!("dump line {}: {e}", k + 1))),
@@ -154,9 +158,10 @@ pub fn crossings_from_dump(
         }
     };
     let mut prev_step: Option<u64> = None;
-    let mut frame = 0usize;
+    let mut every = 0u64;
+    let mut rows: Vec<DumpRow> = Vec::new();
     loop {
-        let (ln, head) = match next("ITEM: TIMESTEP") {
+        let (ln, head) = match need("ITEM: TIMESTEP") {
             Ok(x) => x,
             Err(_) => break,
         };
@@ -168,7 +173,7 @@ pub fn crossings_from_dump(
                 "dump line {ln}: expected `ITEM: TIMESTEP`, found `{head}`"
             )));
         }
-        let (ln, step) = next("the timestep")?;
+        let (ln, step) = need("the timestep")?;
         let step: u64 = step
             .trim()
             .parse()
@@ -179,23 +184,23 @@ pub fn crossings_from_dump(
                     "dump line {ln}: timestep {step} after {p} (two runs appended to one file?)"
                 )));
             }
-            info.dump_every = if info.dump_every == 0 {
+            every = if every == 0 {
                 step - p
             } else {
-                info.dump_every.min(step - p)
+                every.min(step - p)
             };
         }
         prev_step = Some(step);
-        let _ = next("ITEM: NUMBER OF ATOMS")?;
-        let (ln, count) = next("the number of atoms")?;
+        let _ = need("ITEM: NUMBER OF ATOMS")?;
+        let (ln, count) = need("the number of atoms")?;
         let count: usize = count
             .trim()
             .parse()
             .map_err(|_| import_err(format!("dump line {ln}: bad atom count `{count}`")))?;
         for _ in 0..4 {
-            let _ = next("the box bounds")?;
+            let _ = need("the box bounds")?;
         }
-        let (ln, cols) = next("ITEM: ATOMS")?;
+        let (ln, cols) = need("ITEM: ATOMS")?;
         let names: Vec<&str> = cols
             .trim()
             .strip_prefix("ITEM: ATOMS")
@@ -210,22 +215,51 @@ pub fn crossings_from_dump(
             })
         };
         let (ci, cx, cy, cvx, cvy) = (col("id")?, col("x")?, col("y")?, col("vx")?, col("vy")?);
-        let t = step as f64 * dt;
+        rows.clear();
         for _ in 0..count {
-            let (ln, row) = next("an atom row")?;
+            let (ln, row) = need("an atom row")?;
             let w: Vec<&str> = row.split_whitespace().collect();
             let num = |c: usize| -> Result<f64, LammpsError> {
                 w.get(c)
                     .and_then(|x| x.parse().ok())
                     .ok_or_else(|| import_err(format!("dump line {ln}: bad row `{row}`")))
             };
-            let id = num(ci)? as u32;
-            let seen = Seen {
-                frame,
-                t,
+            rows.push(DumpRow {
+                id: num(ci)? as u32,
                 p: Vec2::new(num(cx)?, num(cy)?),
                 v: Vec2::new(num(cvx)?, num(cvy)?),
-            };
+            });
+        }
+        frame(step, &rows);
+    }
+    Ok(every)
+}
+
+/// Reads the band dump and returns the crossings in time order, with `pile` set as our sensor
+/// does (disks not yet across, in a discharge: N minus the crossings so far).
+pub fn crossings_from_dump(
+    reader: impl BufRead,
+    s: &Scenario,
+) -> Result<(Vec<Crossing>, DumpInfo), LammpsError> {
+    let geo = s.geometry();
+    let dt = s.time.dt;
+    let mut info = DumpInfo::default();
+    let mut last_inside: HashMap<u32, Seen> = HashMap::new();
+    let mut crossed: std::collections::HashSet<u32> = std::collections::HashSet::new();
+    let mut out: Vec<Crossing> = Vec::new();
+    let mut frame = 0usize;
+    info.dump_every = read_dump(reader, |step, rows| {
+        let t = step as f64 * dt;
+        for row in rows {
+            let (id, seen) = (
+                row.id,
+                Seen {
+                    frame,
+                    t,
+                    p: row.p,
+                    v: row.v,
+                },
+            );
             if crossed.contains(&id) {
                 continue;
             }
@@ -271,7 +305,7 @@ pub fn crossings_from_dump(
             });
         }
         frame += 1;
-    }
+    })?;
     info.frames = frame;
     info.frame_interval = info.dump_every as f64 * dt;
     out.sort_by(|a, b| a.t.total_cmp(&b.t));

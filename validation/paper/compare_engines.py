@@ -4,13 +4,17 @@
 Usage: python3 validation/paper/compare_engines.py REFERENCE.jsonl[,MORE.jsonl...] OTHER.jsonl[,MORE.jsonl...]
 Matches the points of OTHER to those of REFERENCE with the same N, A, mu, v and seed and prints
 a Markdown table: Q of each (batch-means error), their difference over the combined error, and P.
-Where a point has several seeds on both sides, a second table compares the means over seeds
-(error: the seeds' spread over sqrt(n), never below the runs' own errors combined, as
-`stats::mean_over_runs`). Units: v in sqrt(d g), Q in disks per sqrt(d/g).
+Where a point has several seeds on both sides, a second table compares the means over seeds as
+`beltsim-rapier analyze` forms them (run on each side into a temporary directory; BSR names the
+binary, default target/release/beltsim-rapier), so the statistic is the project's one.
+Units: v in sqrt(d g), Q in disks per sqrt(d/g).
 """
 import json
 import math
+import os
+import subprocess
 import sys
+import tempfile
 
 
 def points(paths):
@@ -23,14 +27,21 @@ def points(paths):
     return out
 
 
-def mean_over_runs(runs):
-    n = len(runs)
-    mean = sum(q for q, _ in runs) / n
-    own = math.sqrt(sum(e * e for _, e in runs)) / n
-    if n == 1:
-        return mean, own
-    var = sum((q - mean) ** 2 for q, _ in runs) / (n - 1)
-    return mean, max(math.sqrt(var / n), own)
+def seed_means(paths):
+    """(N, A, mu, v) -> (mean Q, error, seeds) from `analyze`'s fits.json for these files."""
+    binary = os.environ.get("BSR", "target/release/beltsim-rapier")
+    with tempfile.TemporaryDirectory() as out:
+        subprocess.run([binary, "analyze", *paths.split(","), "--out", out],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        fits = json.load(open(os.path.join(out, "fits.json")))
+    means = {}
+    for g in fits["groups"]:
+        if len(g["disks"]) != 1:
+            continue
+        for p in g["points"]:
+            key = (g["disks"][0], g["aperture"], g["friction"], p["v"])
+            means[key] = (p["q"], p["q_err"], p["seeds"])
+    return means
 
 
 def main(ref_path, other_path):
@@ -58,20 +69,21 @@ def main(ref_path, other_path):
     if rows:
         chi2 = sum(z * z for *_, z in rows)
         print(f"\n{len(rows)} points; sum of z^2 = {chi2:.2f} for {len(rows)} degrees of freedom")
-    groups = {}
-    for (n, area, mu, v, seed), a, b, _ in rows:
-        groups.setdefault((n, area, mu, v), []).append((seed, a, b))
-    multi = {k: g for k, g in groups.items() if len(g) > 1}
+    seeds = {}
+    for (n, area, mu, v, seed), *_ in rows:
+        seeds.setdefault((n, area, mu, v), []).append(seed)
+    multi = {k: v for k, v in seeds.items() if len(v) > 1}
     if multi:
+        ma, mb = seed_means(ref_path), seed_means(other_path)
         print(f"\n| N | A [d] | mu | v [sqrt(d g)] | seeds | mean Q {e_a} | mean Q {e_b} | difference / combined error |")
         print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-        for (n, area, mu, v), g in sorted(multi.items()):
-            qa = mean_over_runs([(a["flow_rate"], a["flow_rate_err"]) for _, a, _ in g])
-            qb = mean_over_runs([(b["flow_rate"], b["flow_rate_err"]) for _, _, b in g])
-            z = (qb[0] - qa[0]) / math.hypot(qa[1], qb[1])
-            seeds = ",".join(str(seed) for seed, _, _ in g)
-            print(f"| {n} | {area:g} | {mu:g} | {v:g} | {seeds} | {qa[0]:.3f} ± {qa[1]:.3f} | {qb[0]:.3f} ± {qb[1]:.3f} | {z:+.2f} |")
-
+        for key, ss in sorted(multi.items()):
+            (qa, ea, na), (qb, eb, nb) = ma[key], mb[key]
+            if na != len(ss) or nb != len(ss):
+                print(f"{key}: the files hold other seeds of this point than the matched ones", file=sys.stderr)
+            z = (qb - qa) / math.hypot(ea, eb)
+            n, area, mu, v = key
+            print(f"| {n} | {area:g} | {mu:g} | {v:g} | {','.join(map(str, sorted(ss)))} | {qa:.3f} ± {ea:.3f} | {qb:.3f} ± {eb:.3f} | {z:+.2f} |")
 
 if __name__ == "__main__":
     if len(sys.argv) != 3:
