@@ -73,14 +73,17 @@ fn disk_wall_restitution_moves_with_the_onset_phase_by_at_most_one_step_of_dampi
         let hi = e.iter().cloned().fold(f64::MIN, f64::max);
         let lo = e.iter().cloned().fold(f64::MAX, f64::min);
         let (e_analytic, _) = law().head_on(1.0).unwrap();
+        // Without the extra step the half-step damping still lags by O(gamma_n dt).
         within(
             hi,
             e_analytic,
-            0.02,
+            gamma_dt,
             "largest disk-wall e over onset phases at dt=1e-4",
         );
+        // One step of damping at most, to first order in gamma_n dt (the second-order term is
+        // allowed for).
         assert!(
-            lo >= hi * (1.0 - gamma_dt) * (1.0 - 1e-3),
+            lo >= hi * (1.0 - gamma_dt - gamma_dt * gamma_dt),
             "{}: e spreads from {lo} to {hi} over onset phases, more than one step of damping \
              (gamma_n dt = {gamma_dt})",
             kind.name()
