@@ -60,7 +60,21 @@ pub fn time_engine(
     steps: u64,
     stages: bool,
 ) -> Result<BenchResult, crate::engine::SimError> {
+    time_engine_ordered(kind, s, pack, steps, stages, false)
+}
+
+/// [`time_engine`], with the pair forces summed in canonical order when `canonical` (what a
+/// run with checkpoints does; see `Engine::set_canonical_pair_order`).
+pub fn time_engine_ordered(
+    kind: EngineKind,
+    s: &Scenario,
+    pack: &[NewDisk],
+    steps: u64,
+    stages: bool,
+    canonical: bool,
+) -> Result<BenchResult, crate::engine::SimError> {
     let mut e = engine_on_pack(kind, s, pack);
+    e.set_canonical_pair_order(canonical);
     if stages {
         e.enable_timing();
     }

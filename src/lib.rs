@@ -4,6 +4,7 @@
 
 pub mod analysis;
 pub mod benchmark;
+pub mod checkpoint;
 pub mod cli;
 pub mod engine;
 pub mod geometry;
@@ -14,6 +15,7 @@ pub mod placement;
 pub mod protocol;
 pub mod scenario;
 pub mod sensor;
+pub mod signals;
 pub mod stats;
 pub mod sweep;
 pub mod validation;

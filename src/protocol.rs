@@ -1,12 +1,14 @@
 //! One run of the paper's protocol, for any engine: place, settle against the closed barrier,
 //! open the aperture, step and record until a stop condition, measure.
 
-use crate::engine::{self, EngineKind, EngineParams, NewDisk, SimError};
+use crate::checkpoint::{scenario_json, Checkpoint, Control, Phase, StopError};
+use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError};
 use crate::physics::Vec2;
 use crate::placement::{self, PlacementError};
 use crate::scenario::{FeedMode, Scenario};
 use crate::sensor::{self, Crossing, FlowMeasurement, Sensor, WindowError};
 use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -31,6 +33,10 @@ pub enum RunError {
     Window(#[from] WindowError),
     #[error("{0}")]
     Observer(String),
+    #[error(transparent)]
+    Stopped(#[from] StopError),
+    #[error("the checkpoint does not fit this scenario: {0}")]
+    State(#[from] crate::engine::StateError),
 }
 
 /// Why the discharge stopped.
@@ -154,16 +160,58 @@ pub fn settle(
     kind: EngineKind,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Pack, RunError> {
+    settle_with(s, kind, progress, &Control::default(), None)
+}
+
+/// A checkpoint of the settling: the engine and the disk-steps so far.
+fn settling_checkpoint(s: &Scenario, engine: &dyn Engine, ctl: &Control, ps: u64) -> Checkpoint {
+    Checkpoint {
+        scenario_json: scenario_json(s),
+        engine: engine.kind(),
+        phase: Phase::Settling,
+        canonical_pairs: ctl.checkpoints(),
+        settle_time: 0.0,
+        settle_steps: 0,
+        settle_particle_steps: 0,
+        particle_steps: ps,
+        engine_state: engine.export_state(),
+        crossed: Vec::new(),
+        crossings: Vec::new(),
+        feed_word_pos: 0,
+        next_id: s.disks.count,
+        waiting: 0,
+    }
+}
+
+/// [`settle`] under `ctl` (checkpoints, signals), from the start or from a settling checkpoint.
+pub fn settle_with(
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(Progress),
+    ctl: &Control,
+    from: Option<&Checkpoint>,
+) -> Result<Pack, RunError> {
     let g = s.geometry();
-    let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
-    let mut engine = engine::build(kind, engine_params(s, s.settle.velocity), &g.closed, &disks);
+    let params = engine_params(s, s.settle.velocity);
+    let (mut engine, mut particle_steps) = match from {
+        Some(c) => (
+            engine::restore(kind, params, &g.closed, &c.engine_state)?,
+            c.particle_steps,
+        ),
+        None => {
+            let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
+            (engine::build(kind, params, &g.closed, &disks), 0)
+        }
+    };
+    engine.set_canonical_pair_order(ctl.checkpoints());
     let dt = s.time.dt;
     let v_s = s.settle.velocity;
     let crossing_time =
         v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s;
     let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
     let start = Instant::now();
-    let mut particle_steps = 0u64;
+    let first_particle_steps = particle_steps;
+    let mut next_save = ctl.next_after(engine.steps() as f64 * dt);
     loop {
         for _ in 0..every {
             engine.step().map_err(RunError::SettleBlowUp)?;
@@ -177,7 +225,7 @@ pub fn settle(
             exits: 0,
             pile: engine.bodies().len() as u32,
             steps: engine.steps(),
-            particle_steps_per_second: particle_steps as f64
+            particle_steps_per_second: (particle_steps - first_particle_steps) as f64
                 / start.elapsed().as_secs_f64().max(1e-9),
         });
         if t >= crossing_time && ke < s.settle.kinetic_energy {
@@ -206,6 +254,9 @@ pub fn settle(
                 threshold: s.settle.kinetic_energy,
             });
         }
+        ctl.boundary(t, &mut next_save, || {
+            settling_checkpoint(s, engine.as_ref(), ctl, particle_steps)
+        })?;
     }
 }
 
@@ -229,12 +280,35 @@ pub fn run_observed(
     progress: &mut dyn FnMut(Progress),
     observe: &mut Observer,
 ) -> Result<RunRecord, RunError> {
+    run_with(s, kind, progress, observe, &Control::default(), None)
+}
+
+/// [`run_observed`] under `ctl` (checkpoints, signals), from the start or from a checkpoint of
+/// this scenario and engine. A resumed run returns the record the uninterrupted run would have
+/// (wall time aside).
+pub fn run_with(
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(Progress),
+    observe: &mut Observer,
+    ctl: &Control,
+    from: Option<&Checkpoint>,
+) -> Result<RunRecord, RunError> {
     let start = Instant::now();
-    let pack = settle(s, kind, progress)?;
-    let mut r = discharge_observed(s, kind, &pack, progress, observe)?;
+    let (mut r, settle_steps, settle_particle_steps) = match from {
+        Some(c) if c.phase == Phase::Discharging => {
+            let r = discharge_from(s, kind, Start::Resume(c), progress, observe, ctl)?;
+            (r, c.settle_steps, c.settle_particle_steps)
+        }
+        _ => {
+            let pack = settle_with(s, kind, progress, ctl, from)?;
+            let r = discharge_from(s, kind, Start::Pack(&pack), progress, observe, ctl)?;
+            (r, pack.settle_steps, pack.particle_steps)
+        }
+    };
     r.wall_seconds = start.elapsed().as_secs_f64();
-    r.steps += pack.settle_steps;
-    r.particle_steps += pack.particle_steps;
+    r.steps += settle_steps;
+    r.particle_steps += settle_particle_steps;
     Ok(r)
 }
 
@@ -257,84 +331,183 @@ pub fn discharge_observed(
     progress: &mut dyn FnMut(Progress),
     observe: &mut Observer,
 ) -> Result<RunRecord, RunError> {
-    let start = Instant::now();
+    discharge_from(
+        s,
+        kind,
+        Start::Pack(pack),
+        progress,
+        observe,
+        &Control::default(),
+    )
+}
+
+/// Where a discharge starts: a settled pack (the aperture just opened), or a checkpoint of a
+/// discharge.
+#[derive(Clone, Copy)]
+pub enum Start<'a> {
+    Pack(&'a Pack),
+    Resume(&'a Checkpoint),
+}
+
+/// The state of a discharge between two steps.
+struct Discharge {
+    engine: Box<dyn Engine>,
+    sensor: Sensor,
+    /// The continuous feed's generator, its next new id, and the disks removed but not yet put
+    /// back.
+    rng: ChaCha8Rng,
+    next_id: u32,
+    waiting: usize,
+    particle_steps: u64,
+    /// The settling this discharge started from: time [sqrt(d/g)], steps, disk-steps.
+    settle: (f64, u64, u64),
+}
+
+impl Discharge {
+    fn new(s: &Scenario, kind: EngineKind, start: Start, ctl: &Control) -> Result<Self, RunError> {
+        let g = s.geometry();
+        let params = engine_params(s, s.belt.velocity);
+        let mut rng = ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
+        let (belt, eps) = (s.belt.velocity, s.measure.belt_velocity_tolerance);
+        let d = match start {
+            Start::Pack(pack) => Discharge {
+                engine: engine::build(kind, params, &g.open, &pack.new_disks()),
+                sensor: Sensor::new(belt, eps),
+                rng,
+                next_id: s.disks.count,
+                waiting: 0,
+                particle_steps: 0,
+                settle: (pack.settle_time, pack.settle_steps, pack.particle_steps),
+            },
+            Start::Resume(c) => {
+                rng.set_word_pos(c.feed_word_pos);
+                Discharge {
+                    engine: engine::restore(kind, params, &g.open, &c.engine_state)?,
+                    sensor: Sensor::resumed(belt, eps, &c.crossed, c.crossings.clone()),
+                    rng,
+                    next_id: c.next_id,
+                    waiting: c.waiting as usize,
+                    particle_steps: c.particle_steps,
+                    settle: (c.settle_time, c.settle_steps, c.settle_particle_steps),
+                }
+            }
+        };
+        let mut d = d;
+        d.engine.set_canonical_pair_order(ctl.checkpoints());
+        Ok(d)
+    }
+
+    fn checkpoint(&self, s: &Scenario, ctl: &Control) -> Checkpoint {
+        Checkpoint {
+            scenario_json: scenario_json(s),
+            engine: self.engine.kind(),
+            phase: Phase::Discharging,
+            canonical_pairs: ctl.checkpoints(),
+            settle_time: self.settle.0,
+            settle_steps: self.settle.1,
+            settle_particle_steps: self.settle.2,
+            particle_steps: self.particle_steps,
+            engine_state: self.engine.export_state(),
+            crossed: self.sensor.crossed_ids(),
+            crossings: self.sensor.crossings.clone(),
+            feed_word_pos: self.rng.get_word_pos(),
+            next_id: self.next_id,
+            waiting: self.waiting as u64,
+        }
+    }
+
+    /// Removes the disks past the removal line; the continuous feed puts them back at the top.
+    fn remove_and_feed(
+        &mut self,
+        s: &Scenario,
+        g: &crate::geometry::Geometry,
+        gone: &mut Vec<u32>,
+    ) {
+        gone.clear();
+        let b = self.engine.bodies();
+        gone.extend(
+            (0..b.len())
+                .filter(|&i| g.is_removed(b.pos[i]))
+                .map(|i| b.id[i]),
+        );
+        if !gone.is_empty() {
+            self.engine.remove(gone);
+            if s.run.mode == FeedMode::Continuous {
+                self.waiting += gone.len();
+            }
+        }
+        if self.waiting == 0 {
+            return;
+        }
+        let back = crate::geometry::Rect {
+            min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
+            max: g.placement.max,
+        };
+        while self.waiting > 0 {
+            match placement::free_spot(back, &g.open, &self.engine.bodies().pos, &mut self.rng) {
+                Some(pos) => {
+                    self.engine.insert(NewDisk {
+                        id: self.next_id,
+                        pos,
+                        vel: Vec2::zeros(),
+                        omega: 0.0,
+                    });
+                    self.next_id += 1;
+                    self.waiting -= 1;
+                }
+                None => break,
+            }
+        }
+    }
+}
+
+/// The discharge from `start` under `ctl`, with `observe` called after every step. At the
+/// start from a pack it writes the end-of-settling checkpoint.
+pub fn discharge_from(
+    s: &Scenario,
+    kind: EngineKind,
+    start: Start,
+    progress: &mut dyn FnMut(Progress),
+    observe: &mut Observer,
+    ctl: &Control,
+) -> Result<RunRecord, RunError> {
+    let clock = Instant::now();
     let g = s.geometry();
     let dt = s.time.dt;
-    let mut engine = engine::build(
-        kind,
-        engine_params(s, s.belt.velocity),
-        &g.open,
-        &pack.new_disks(),
-    );
-    let settle_time = pack.settle_time;
-    let mut particle_steps = 0u64;
-    let open_step = engine.steps();
-    let mut sensor = Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
-    let mut next_id = s.disks.count;
-    let mut waiting = 0usize; // continuous feed: disks removed but not yet put back
+    let mut d = Discharge::new(s, kind, start, ctl)?;
+    if let Start::Pack(_) = start {
+        ctl.save_now(|| d.checkpoint(s, ctl))?;
+    }
+    let first_particle_steps = d.particle_steps;
     let mut gone: Vec<u32> = Vec::new();
     let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
     let mut last_report = Instant::now();
+    let mut next_save = ctl.next_after(d.engine.steps() as f64 * dt);
     let stop = loop {
-        engine.step().map_err(RunError::BlowUp)?;
-        let n = engine.bodies().len() as u64;
-        particle_steps += n;
-        let t = (engine.steps() - open_step) as f64 * dt;
-        let pile = sensor.observe(t, engine.bodies(), &g);
-        observe(t, engine.bodies()).map_err(RunError::Observer)?;
-        let step_in_run = engine.steps() - open_step;
+        d.engine.step().map_err(RunError::BlowUp)?;
+        d.particle_steps += d.engine.bodies().len() as u64;
+        let step_in_run = d.engine.steps();
+        let t = step_in_run as f64 * dt;
+        let pile = d.sensor.observe(t, d.engine.bodies(), &g);
+        observe(t, d.engine.bodies()).map_err(RunError::Observer)?;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
-            gone.clear();
-            let b = engine.bodies();
-            gone.extend(
-                (0..b.len())
-                    .filter(|&i| g.is_removed(b.pos[i]))
-                    .map(|i| b.id[i]),
-            );
-            if !gone.is_empty() {
-                engine.remove(&gone);
-                if s.run.mode == FeedMode::Continuous {
-                    waiting += gone.len();
-                }
-            }
-            if waiting > 0 {
-                let back = crate::geometry::Rect {
-                    min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
-                    max: g.placement.max,
-                };
-                while waiting > 0 {
-                    match placement::free_spot(back, &g.open, &engine.bodies().pos, &mut rng) {
-                        Some(pos) => {
-                            engine.insert(NewDisk {
-                                id: next_id,
-                                pos,
-                                vel: Vec2::zeros(),
-                                omega: 0.0,
-                            });
-                            next_id += 1;
-                            waiting -= 1;
-                        }
-                        None => break,
-                    }
-                }
-            }
+            d.remove_and_feed(s, &g, &mut gone);
             if last_report.elapsed().as_secs_f64() > 0.2 {
                 last_report = Instant::now();
                 progress(Progress {
                     settling: false,
                     time: t,
-                    exits: sensor.crossings.len(),
+                    exits: d.sensor.crossings.len(),
                     pile,
-                    steps: engine.steps(),
-                    particle_steps_per_second: particle_steps as f64
-                        / start.elapsed().as_secs_f64().max(1e-9),
+                    steps: step_in_run,
+                    particle_steps_per_second: (d.particle_steps - first_particle_steps) as f64
+                        / clock.elapsed().as_secs_f64().max(1e-9),
                 });
             }
         }
         if s.run
             .max_exits
-            .is_some_and(|m| sensor.crossings.len() >= m as usize)
+            .is_some_and(|m| d.sensor.crossings.len() >= m as usize)
         {
             break StopReason::MaxExits;
         }
@@ -344,10 +517,11 @@ pub fn discharge_observed(
         if t >= s.run.max_time {
             break StopReason::MaxTime;
         }
+        ctl.boundary(t, &mut next_save, || d.checkpoint(s, ctl))?;
     };
-    let discharge_time = (engine.steps() - open_step) as f64 * dt;
+    let discharge_time = d.engine.steps() as f64 * dt;
     let measurement = sensor::measure(
-        &sensor.crossings,
+        &d.sensor.crossings,
         s.measure.transient_exits as usize,
         s.measure.min_pile,
         s.measure.batches as usize,
@@ -355,12 +529,12 @@ pub fn discharge_observed(
     Ok(RunRecord {
         engine: kind.name(),
         measurement,
-        crossings: sensor.crossings,
+        crossings: d.sensor.crossings,
         stop,
-        settle_time,
+        settle_time: d.settle.0,
         discharge_time,
-        steps: engine.steps(),
-        particle_steps,
-        wall_seconds: start.elapsed().as_secs_f64(),
+        steps: d.engine.steps(),
+        particle_steps: d.particle_steps,
+        wall_seconds: clock.elapsed().as_secs_f64(),
     })
 }

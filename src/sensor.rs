@@ -72,6 +72,26 @@ impl Sensor {
         }
     }
 
+    /// The ids that have crossed so far (a checkpoint's sensor part, with `crossings`).
+    pub fn crossed_ids(&self) -> Vec<u32> {
+        (0..self.crossed.len() as u32)
+            .filter(|&id| self.crossed[id as usize])
+            .collect()
+    }
+
+    /// A sensor that continues from a checkpoint's crossed ids and crossings.
+    pub fn resumed(belt_speed: f64, eps: f64, crossed: &[u32], crossings: Vec<Crossing>) -> Self {
+        let mut s = Sensor::new(belt_speed, eps);
+        for &id in crossed {
+            if id as usize >= s.crossed.len() {
+                s.crossed.resize(id as usize + 1, false);
+            }
+            s.crossed[id as usize] = true;
+        }
+        s.crossings = crossings;
+        s
+    }
+
     /// Looks at the disks after a step at discharge time `t`; records new crossings and returns
     /// the number of disks still inside the frame.
     pub fn observe(&mut self, t: f64, bodies: &Bodies, geometry: &Geometry) -> u32 {

@@ -20,6 +20,9 @@ pub struct BenchArgs {
     /// Also time LAMMPS (the system's lmp) on the same settled pack, from its own loop time.
     #[arg(long)]
     pub lammps: bool,
+    /// Sum the pair forces in canonical order, as runs with --checkpoint do.
+    #[arg(long)]
+    pub canonical_pairs: bool,
     /// MPI processes for LAMMPS (1: plain lmp, no mpirun).
     #[arg(long, default_value_t = 1, value_name = "P")]
     pub lammps_procs: usize,
@@ -63,10 +66,12 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     let pack = benchmark::settled_pack(&s)?;
     let mut results = Vec::new();
     for kind in kinds {
-        let r = benchmark::time_engine(kind, &s, &pack, args.steps, false)?;
+        let c = args.canonical_pairs;
+        let r = benchmark::time_engine_ordered(kind, &s, &pack, args.steps, false, c)?;
         // The stage split comes from a separate, shorter run, so that the timers do not tax
         // the headline figure.
-        let split = benchmark::time_engine(kind, &s, &pack, (args.steps / 4).max(1), true)?;
+        let split =
+            benchmark::time_engine_ordered(kind, &s, &pack, (args.steps / 4).max(1), true, c)?;
         results.push((r.engine, r.particle_steps_per_second));
         if args.json {
             let mut v = serde_json::to_value(&r)?;

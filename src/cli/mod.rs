@@ -6,6 +6,7 @@ pub mod export;
 pub mod frames;
 pub mod import;
 pub mod plot;
+pub mod progress;
 pub mod render;
 pub mod run;
 pub mod sweep;

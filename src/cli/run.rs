@@ -1,11 +1,11 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
+use crate::checkpoint::{Control, Interrupted, StopError, Store};
 use crate::engine::EngineKind;
-use crate::output::{summary, write_atomic};
-use crate::protocol::{self, Progress};
+use crate::output::summary;
+use crate::protocol::{self, RunError};
 use crate::scenario::Scenario;
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -15,9 +15,9 @@ pub struct RunArgs {
     /// Override a key by its dotted path, e.g. --set belt.velocity=6 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// The DEM engine.
-    #[arg(long, value_enum, default_value = "rapier")]
-    pub engine: EngineKind,
+    /// The DEM engine (default: rapier; with --resume, the checkpoint's).
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineKind>,
     /// Write summary.json, crossings.csv and flow.csv into this directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -26,78 +26,113 @@ pub struct RunArgs {
     pub json: bool,
     /// Write N snapshots of the discharge (PNG, disks coloured by speed relative to the belt)
     /// into DIR/frames (DIR from --out, else the current directory).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", conflicts_with_all = ["checkpoint", "resume"])]
     pub frames: Option<usize>,
     /// With --frames: also write the snapshots as one animation, DIR/frames/animation.gif.
     #[arg(long, requires = "frames")]
     pub gif: bool,
     /// Write the discharge's trajectories to FILE as extended XYZ (OVITO, ParaView).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["checkpoint", "resume"])]
     pub dump: Option<PathBuf>,
     /// Steps between two --dump frames.
     #[arg(long, value_name = "K", default_value_t = 1000)]
     pub dump_every: u64,
+    /// Keep the run's complete state in DIR (at the end of settling, every --checkpoint-every,
+    /// and on SIGINT/SIGTERM), so that `run --resume DIR` continues it.
+    #[arg(long, value_name = "DIR")]
+    pub checkpoint: Option<PathBuf>,
+    /// Simulated time between two checkpoints [sqrt(d/g)].
+    #[arg(long, value_name = "T")]
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run checkpointed in DIR (its scenario and engine; checkpoints go on into DIR).
+    #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
+    pub resume: Option<PathBuf>,
 }
 
-/// A progress bar on stderr (hidden when stderr is not a terminal).
-pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
-    let bar = ProgressBar::new(
-        scenario
-            .run
-            .max_exits
-            .map(u64::from)
-            .unwrap_or(scenario.disks.count as u64),
-    );
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} exits  {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar
-}
-
-pub fn report(bar: &ProgressBar, p: Progress) {
-    if p.settling {
-        bar.set_message(format!(
-            "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
-            p.time, p.particle_steps_per_second
-        ));
-    } else {
-        bar.set_position(p.exits as u64);
-        bar.set_message(format!(
-            "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
-            p.time, p.pile, p.particle_steps_per_second
-        ));
+impl RunArgs {
+    fn checkpoint_dir(&self) -> Option<&PathBuf> {
+        self.checkpoint.as_ref().or(self.resume.as_ref())
     }
 }
 
+/// Tells how to continue and exits with 128 + the signal's number.
+fn exit_interrupted(i: &Interrupted, args: &RunArgs) -> ! {
+    let sig = crate::signals::name(i.signal);
+    match &i.checkpoint {
+        Some(dir) => eprintln!(
+            "{sig}: stopped; the run's state is in {d}; continue it with: beltsim-rapier run --resume {d}{}{}",
+            args.checkpoint_every.map(|t| format!(" --checkpoint-every {t}")).unwrap_or_default(),
+            args.out.as_ref().map(|o| format!(" --out {}", o.display())).unwrap_or_default(),
+            d = dir.display()
+        ),
+        None => eprintln!("{sig}: stopped; nothing was written (no --checkpoint)"),
+    }
+    std::process::exit(crate::signals::exit_status(i.signal))
+}
+
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
-    let scenario = Scenario::load(args.config.as_deref(), &args.sets)?;
+    let given = (args.config.is_some() || !args.sets.is_empty())
+        .then(|| Scenario::load(args.config.as_deref(), &args.sets))
+        .transpose()?;
+    let store = args.checkpoint_dir().map(Store::new);
+    let (from, scenario, engine) = match (&args.resume, &store) {
+        (Some(_), Some(st)) => {
+            let (c, s, kind, warning) = st.resume(given, args.engine)?;
+            if let Some(w) = warning {
+                eprintln!("warning: {w}");
+            }
+            (Some(c), s, kind)
+        }
+        _ => (
+            None,
+            given.unwrap_or_default(),
+            args.engine.unwrap_or(EngineKind::Rapier),
+        ),
+    };
+    if args.checkpoint_every.is_some() && store.is_none() {
+        anyhow::bail!("--checkpoint-every needs --checkpoint DIR (or --resume DIR)");
+    }
+    if let Some(t) = args
+        .checkpoint_every
+        .filter(|t| !(t.is_finite() && *t > 0.0))
+    {
+        anyhow::bail!("--checkpoint-every = {t}: out of range, allowed (0, inf) sqrt(d/g)");
+    }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
     }
-    let bar = progress_bar(&scenario);
+    let interrupt = crate::signals::stop_request()?;
+    let ctl = Control {
+        store: store.as_ref(),
+        every: args.checkpoint_every,
+        interrupt: Some(&interrupt),
+    };
+    let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
     let mut snaps = args.frames.map(super::frames::Snapshots::new);
     let mut dump = match &args.dump {
         Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
-    let record = protocol::run_observed(
+    let record = protocol::run_with(
         &scenario,
-        args.engine,
-        &mut |p| report(&bar, p),
+        engine,
+        &mut |p| super::progress::report(&bar, p),
         &mut |t, b| {
             if let Some(s) = snaps.as_mut() {
                 s.observe(t, b);
             }
             dump.as_mut().map_or(Ok(()), |d| d.observe(t, b))
         },
+        &ctl,
+        from.as_ref(),
     );
     bar.finish_and_clear();
-    let record = record?;
+    let record = match record {
+        Err(RunError::Stopped(StopError::Interrupted(i))) => exit_interrupted(&i, &args),
+        r => r?,
+    };
     if let Some(d) = dump {
         d.finish()?;
     }
@@ -108,27 +143,17 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .unwrap_or_else(|| PathBuf::from("."))
             .join("frames");
         let written = super::frames::write_frames(&dir, &scenario, &plan, s, args.gif)?;
+        let gif = if args.gif { ", animation.gif" } else { "" };
         eprintln!(
-            "{} files (snapshots{}) in {}",
+            "{} files (snapshots{gif}) in {}",
             written.len(),
-            if args.gif { ", animation.gif" } else { "" },
             dir.display()
         );
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
-        write_atomic(
-            &dir.join("crossings.csv"),
-            summary::crossings_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("flow.csv"),
-            summary::flow_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("summary.json"),
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
+        summary::write_run(dir, &summary, &record)
+            .with_context(|| format!("cannot write the results into --out {}", dir.display()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);

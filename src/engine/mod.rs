@@ -8,11 +8,13 @@ pub mod bodies;
 pub mod forces;
 pub mod rapier;
 pub mod reference;
+pub mod state;
 
 use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
 use serde::{Deserialize, Serialize};
+pub use state::{EngineState, StateError};
 
 /// The engines this build offers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -111,6 +113,37 @@ pub trait Engine {
     fn stage_seconds(&self) -> Option<StageSeconds> {
         None
     }
+    /// The complete dynamic state after the last step (a checkpoint's engine part).
+    fn export_state(&self) -> EngineState;
+    /// Continues from an exported state: the engine was built with the same parameters and
+    /// walls, and from the state's disks.
+    fn import_state(&mut self, state: &EngineState) -> Result<(), StateError>;
+    /// Sums the pair forces in an order fixed by the disk indices rather than by the engine's
+    /// internal bookkeeping, so that a run restarted from [`Engine::export_state`] repeats the
+    /// uninterrupted run bit for bit (an engine whose order is already fixed ignores it).
+    fn set_canonical_pair_order(&mut self, _on: bool) {}
+}
+
+/// Builds the engine of the given kind from an exported state (see [`Engine::import_state`]).
+pub fn restore(
+    kind: EngineKind,
+    params: EngineParams,
+    walls: &[Wall],
+    state: &EngineState,
+) -> Result<Box<dyn Engine>, StateError> {
+    state.index_of_ids(walls.len())?;
+    let b = &state.bodies;
+    let disks: Vec<NewDisk> = (0..b.len())
+        .map(|i| NewDisk {
+            id: b.id[i],
+            pos: b.pos[i],
+            vel: b.vel[i],
+            omega: b.omega[i],
+        })
+        .collect();
+    let mut engine = build(kind, params, walls, &disks);
+    engine.import_state(state)?;
+    Ok(engine)
 }
 
 /// Builds the engine of the given kind.

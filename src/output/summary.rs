@@ -198,3 +198,16 @@ pub fn flow_csv(crossings: &[Crossing]) -> String {
     }
     o
 }
+
+/// Writes `crossings.csv`, `flow.csv` and, last, `summary.json` into `dir`: a directory holds a
+/// finished run exactly when it holds `summary.json`.
+pub fn write_run(dir: &std::path::Path, summary: &Summary, r: &RunRecord) -> std::io::Result<()> {
+    use super::write_atomic;
+    write_atomic(
+        &dir.join("crossings.csv"),
+        crossings_csv(&r.crossings).as_bytes(),
+    )?;
+    write_atomic(&dir.join("flow.csv"), flow_csv(&r.crossings).as_bytes())?;
+    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
+}

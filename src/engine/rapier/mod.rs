@@ -39,7 +39,11 @@
 pub mod hooks;
 
 use super::forces::{self, DiskPair, OverlapWatch, WallPair};
-use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
+use super::state::{PairHistory, WallHistory};
+use super::{
+    Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimError, StageSeconds,
+    StateError,
+};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use hooks::NoResponse;
@@ -244,6 +248,9 @@ pub struct RapierEngine {
     /// The contact graph may miss a touching pair: refresh it before the next force pass.
     graph_stale: bool,
     refreshes: u64,
+    /// Sort the candidate pairs by disk index before the force pass (see
+    /// [`Engine::set_canonical_pair_order`]); otherwise they come in the contact graph's order.
+    canonical: bool,
     steps: u64,
     contacts: usize,
     timing: Option<StageSeconds>,
@@ -283,6 +290,7 @@ impl RapierEngine {
             wall_history: History::default(),
             graph_stale: true,
             refreshes: 0,
+            canonical: false,
             steps: 0,
             contacts: 0,
             timing: None,
@@ -426,6 +434,12 @@ impl RapierEngine {
                 }
                 (true, true) => {}
             }
+        }
+        if self.canonical {
+            // The contact graph's order depends on its history (insertions, removals, refreshes);
+            // the disk indices do not.
+            self.disk_pairs.sort_unstable_by_key(|p| (p.i, p.j));
+            self.wall_pairs.sort_unstable_by_key(|p| (p.i, p.wall));
         }
     }
 
@@ -632,6 +646,74 @@ impl Engine for RapierEngine {
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
         self.timing
+    }
+
+    /// The pairs are those of the last force pass; the contact graph itself is not exported; the
+    /// importing engine rebuilds it at the current positions before its first force pass, which
+    /// finds every pair in contact (the graph-safety test of [`Engine::step`] guarantees it).
+    fn export_state(&self) -> EngineState {
+        let b = &self.bodies;
+        EngineState {
+            steps: self.steps,
+            bodies: b.clone(),
+            disk_pairs: self
+                .disk_pairs
+                .iter()
+                .map(|p| PairHistory {
+                    a: b.id[p.i as usize],
+                    b: b.id[p.j as usize],
+                    zeta: p.zeta,
+                })
+                .collect(),
+            wall_pairs: self
+                .wall_pairs
+                .iter()
+                .map(|p| WallHistory {
+                    id: b.id[p.i as usize],
+                    wall: p.wall,
+                    zeta: p.zeta,
+                })
+                .collect(),
+            list_anchor: Vec::new(),
+        }
+    }
+
+    fn import_state(&mut self, state: &EngineState) -> Result<(), StateError> {
+        let index = state.index_of_ids(self.walls.len())?;
+        if state.bodies.id != self.bodies.id {
+            return Err(StateError::Lengths(
+                "the engine was not built from the state's disks".into(),
+            ));
+        }
+        self.bodies = state.bodies.clone();
+        self.disk_pairs = state
+            .disk_pairs
+            .iter()
+            .map(|p| {
+                let (i, j) = (index[&p.a], index[&p.b]);
+                DiskPair {
+                    i: i.min(j),
+                    j: i.max(j),
+                    zeta: p.zeta,
+                }
+            })
+            .collect();
+        self.wall_pairs = state
+            .wall_pairs
+            .iter()
+            .map(|p| WallPair {
+                i: index[&p.id],
+                wall: p.wall,
+                zeta: p.zeta,
+            })
+            .collect();
+        self.steps = state.steps;
+        self.graph_stale = true;
+        Ok(())
+    }
+
+    fn set_canonical_pair_order(&mut self, on: bool) {
+        self.canonical = on;
     }
 }
 

@@ -8,7 +8,10 @@
 pub mod neighbor;
 
 use super::forces::{self, OverlapWatch};
-use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
+use super::{
+    Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimError, StageSeconds,
+    StateError,
+};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use neighbor::NeighborList;
@@ -165,5 +168,24 @@ impl Engine for ReferenceEngine {
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
         self.timing
+    }
+
+    fn export_state(&self) -> EngineState {
+        let (disk_pairs, wall_pairs) = self.list.histories(&self.bodies);
+        EngineState {
+            steps: self.steps,
+            bodies: self.bodies.clone(),
+            disk_pairs,
+            wall_pairs,
+            list_anchor: self.list.anchor().to_vec(),
+        }
+    }
+
+    fn import_state(&mut self, state: &EngineState) -> Result<(), StateError> {
+        let index = state.index_of_ids(self.walls.len())?;
+        self.bodies = state.bodies.clone();
+        self.list.restore(state, &index);
+        self.steps = state.steps;
+        Ok(())
     }
 }
