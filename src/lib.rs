@@ -5,7 +5,9 @@
 pub mod analysis;
 pub mod benchmark;
 pub mod cli;
+pub mod draw;
 pub mod engine;
+pub mod figures;
 pub mod geometry;
 pub mod lammps;
 pub mod output;

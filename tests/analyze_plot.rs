@@ -4,20 +4,18 @@
 //! the model, so the fits must return the model's constants (to 1e-4; the LM and the
 //! interpolation are exact on such data).
 
+mod common;
+
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+use common::scratch;
 const VS: [f64; 15] = [
     0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0,
 ];
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("beltsim-analyze-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    scratch(&format!("analyze-{name}"))
 }
 
 fn line(index: usize, a: f64, mu: f64, v: f64, seed: u64) -> String {
@@ -93,7 +91,7 @@ fn analyze_recovers_the_model_and_plot_draws_every_figure() {
     let dir = tmpdir("ok");
     let files = write_results(&dir);
     let out = dir.join("out");
-    let run = Command::new(BIN)
+    let run = common::bin()
         .arg("analyze")
         .args(&files)
         .arg("--out")
@@ -149,7 +147,7 @@ fn analyze_recovers_the_model_and_plot_draws_every_figure() {
     let text = std::fs::read_to_string(out.join("fits.json")).unwrap();
     assert!(!text.contains("NaN") && !text.contains("inf"));
 
-    let run = Command::new(BIN)
+    let run = common::bin()
         .arg("plot")
         .args(&files)
         .arg("--out")
@@ -197,7 +195,7 @@ fn missing_data_skip_figures_and_fits_without_failing() {
         .collect();
     let f = dir.join("r.jsonl");
     std::fs::write(&f, text).unwrap();
-    let run = Command::new(BIN).arg("analyze").arg(&f).output().unwrap();
+    let run = common::bin().arg("analyze").arg(&f).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}");
     assert!(stdout.contains("not fitted"), "{stdout}");
@@ -206,7 +204,7 @@ fn missing_data_skip_figures_and_fits_without_failing() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("fits.json")).unwrap()).unwrap();
     assert_eq!(get(&fits, "fits.beverloo.status"), "not_available");
     assert_eq!(get(&fits, "fits.critical_velocity.status"), "ok");
-    let run = Command::new(BIN).arg("plot").arg(&f).output().unwrap();
+    let run = common::bin().arg("plot").arg(&f).output().unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}");
     assert!(
@@ -241,7 +239,7 @@ fn a_malformed_line_is_an_error_naming_file_and_line() {
         let f = dir.join(name);
         std::fs::write(&f, text).unwrap();
         for cmd in ["analyze", "plot"] {
-            let run = Command::new(BIN).arg(cmd).arg(&f).output().unwrap();
+            let run = common::bin().arg(cmd).arg(&f).output().unwrap();
             let stderr = String::from_utf8_lossy(&run.stderr);
             assert!(!run.status.success(), "{cmd} {name} succeeded");
             let expect = format!("{}{want}", f.display());

@@ -1,19 +1,9 @@
 //! Every bad input gets one clear error line naming the key and value, a non-zero exit, no panic
 //! and no output left looking complete.
 
-use std::process::Command;
+mod common;
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use common::{run_bin as run, scratch};
 
 fn refused(args: &[&str], must_name: &[&str]) {
     let (ok, stdout, stderr) = run(args);
@@ -33,9 +23,7 @@ fn refused(args: &[&str], must_name: &[&str]) {
 }
 
 fn temp_file(name: &str, text: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("beltsim-bad-input-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
+    let p = scratch(&format!("bad-input-{name}")).join(name);
     std::fs::write(&p, text).unwrap();
     p.to_string_lossy().into_owned()
 }
@@ -64,9 +52,7 @@ fn export_of_a_belt_lammps_cannot_integrate_names_the_key() {
             "export",
             "lammps",
             "--out",
-            &std::env::temp_dir()
-                .join(format!("beltsim-bad-export-{}", std::process::id()))
-                .to_string_lossy(),
+            &scratch("bad-export").to_string_lossy(),
         ],
         &["belt.shear_spring"],
     );
@@ -146,7 +132,7 @@ fn disks_that_do_not_fit() {
 #[test]
 fn blow_up_stops_with_step_time_and_disk() {
     // A soft contact (k_n = 1) lets the pack pushed by the belt overlap far beyond the bound.
-    let dir = std::env::temp_dir().join(format!("beltsim-blowup-{}", std::process::id()));
+    let dir = scratch("blowup");
     let (ok, stdout, stderr) = run(&[
         "run",
         "--set",

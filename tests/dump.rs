@@ -1,11 +1,12 @@
 //! `run --dump` and `run --frames`: the extended XYZ dump reads back into exactly the positions
 //! and velocities that were written, the snapshots are written, and `--gif` animates them.
 
+mod common;
+
 use beltsim::engine::EngineKind;
 use beltsim::output::xyz;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use std::process::Command;
 
 const SMALL: [&str; 6] = [
     "disks.count=150",
@@ -43,10 +44,9 @@ fn a_dump_parses_back_into_the_positions_written() {
 
 #[test]
 fn run_writes_the_dump_and_the_snapshots() {
-    let dir = std::env::temp_dir().join(format!("beltsim-dump-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("dump");
     let dump = dir.join("traj.xyz");
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"));
+    let mut cmd = common::bin();
     cmd.args([
         "run",
         "--engine",

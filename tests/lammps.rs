@@ -5,6 +5,8 @@
 //! skipped, unless BELTSIM_REQUIRE_LAMMPS=1 (which `.ci/run` sets): then it fails, so CI can
 //! never pass by skipping.
 
+mod common;
+
 use beltsim::engine::EngineKind;
 use beltsim::lammps::{self, deck};
 use beltsim::physics::units;
@@ -17,10 +19,9 @@ fn scenario(sets: &[&str]) -> Scenario {
     Scenario::from_json_str("{}", "test", &sets).unwrap()
 }
 
+/// A fresh, empty directory for one LAMMPS case.
 fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("beltsim-lammps-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::scratch(&format!("lammps-{name}"))
 }
 
 #[test]

@@ -8,12 +8,11 @@
 //! runs is good to about 15 %; the bands below are about three times that, and still exclude
 //! the other regime.
 
+mod common;
+
 use serde_json::Value;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
 
 const COMMON: &str = r#""disks.count": 300, "run.max_exits": null, "run.max_time": 300.0,
     "measure.transient_exits": 15, "measure.min_pile": 100, "measure.batches": 6"#;
@@ -22,7 +21,7 @@ fn sweep(dir: &Path, name: &str, grid: &str) -> PathBuf {
     let file = dir.join(format!("{name}.json"));
     std::fs::write(&file, format!(r#"{{ "name": "{name}", "engine": "reference", "set": {{ {COMMON} }}, "grid": {grid} }}"#)).unwrap();
     let out = dir.join(name);
-    let run = Command::new(BIN)
+    let run = common::bin()
         .args([
             "sweep",
             file.to_str().unwrap(),
@@ -75,7 +74,7 @@ fn ratio(num: (f64, f64), den: (f64, f64), lo: f64, hi: f64, what: &str) {
 
 /// Runs `analyze` or `plot` on the results files, writing into `out`.
 fn read_out(command: &str, files: &[&str], out: &Path) {
-    let run = Command::new(BIN)
+    let run = common::bin()
         .arg(command)
         .args(files)
         .args(["--out", out.to_str().unwrap()])
@@ -90,9 +89,7 @@ fn read_out(command: &str, files: &[&str], out: &Path) {
 
 #[test]
 fn sweep_analyze_plot_show_the_two_regimes() {
-    let dir = std::env::temp_dir().join(format!("beltsim-pipeline-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("pipeline");
     let by_a = sweep(
         &dir,
         "aperture",

@@ -2,10 +2,11 @@
 //! output name is one error line. (How long a render takes is measured, not tested: 0.03 to
 //! 0.04 s, validation/geometries/README.md.)
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+use std::path::Path;
+
+
 
 fn examples() -> Vec<std::path::PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
@@ -20,8 +21,7 @@ fn examples() -> Vec<std::path::PathBuf> {
 
 #[test]
 fn every_example_renders() {
-    let out = std::env::temp_dir().join(format!("beltsim-render-{}", std::process::id()));
-    std::fs::create_dir_all(&out).unwrap();
+    let out = common::scratch("render");
     let configs = examples();
     for kind in [
         "flat", "funnel", "slanted", "double", "obstacle", "polyline",
@@ -37,7 +37,7 @@ fn every_example_renders() {
                 "{}.{ext}",
                 config.file_stem().unwrap().to_string_lossy()
             ));
-            let r = Command::new(BIN)
+            let r = common::bin()
                 .args(["render", config.to_str().unwrap(), "--out"])
                 .arg(&file)
                 .output()
@@ -63,7 +63,7 @@ fn every_example_renders() {
 #[test]
 fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
     let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
-    let r = Command::new(BIN)
+    let r = common::bin()
         .args(["render", flat.to_str().unwrap(), "--set"])
         .arg(r#"barrier.extra=[{"type":"circle","name":"post","center":[0,0],"radius":5}]"#)
         .output()
@@ -75,7 +75,7 @@ fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
         err.starts_with("error:") && err.contains("circle \"post\""),
         "{err}"
     );
-    let r = Command::new(BIN)
+    let r = common::bin()
         .args(["render", flat.to_str().unwrap(), "--out", "x.gif"])
         .output()
         .unwrap();

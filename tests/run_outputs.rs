@@ -1,9 +1,10 @@
 //! `run` end to end: the JSON summary, the files under --out, and the continuous feed.
 
+mod common;
+
 use beltsim::engine::EngineKind;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use std::process::Command;
 
 const SMALL: [&str; 10] = [
     "--set",
@@ -20,7 +21,7 @@ const SMALL: [&str; 10] = [
 
 #[test]
 fn json_summary_and_output_files_agree() {
-    let dir = std::env::temp_dir().join(format!("beltsim-run-out-{}", std::process::id()));
+    let dir = common::scratch("run-out");
     let mut args = vec![
         "run",
         "--engine",
@@ -30,10 +31,7 @@ fn json_summary_and_output_files_agree() {
         dir.to_str().unwrap(),
     ];
     args.extend(SMALL);
-    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
-        .args(&args)
-        .output()
-        .unwrap();
+    let out = common::bin().args(&args).output().unwrap();
     assert!(
         out.status.success(),
         "{}",

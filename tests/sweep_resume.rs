@@ -1,19 +1,11 @@
 //! `sweep`: a killed sweep resumes without losing or duplicating a point; bad sweeps are refused.
 
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("beltsim-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{bin, scratch};
 
 const TINY: &str = r#"{ "name": "tiny", "engine": "reference",
   "set": { "disks.count": 120, "run.max_exits": 40, "measure.transient_exits": 5, "measure.min_pile": 20, "measure.batches": 4 },
@@ -49,7 +41,7 @@ fn sweep(dir: &Path, file: &Path) -> std::process::Output {
 
 #[test]
 fn killed_and_truncated_sweeps_resume_exactly() {
-    let dir = scratch("resume");
+    let dir = scratch("sweep-resume");
     let file = dir.join("tiny.json");
     std::fs::write(&file, TINY).unwrap();
     let results = dir.join("out/results.jsonl");
@@ -107,7 +99,7 @@ fn killed_and_truncated_sweeps_resume_exactly() {
 }
 
 fn refused(sweep_text: &str, must_name: &[&str]) {
-    let dir = scratch("bad");
+    let dir = scratch("sweep-bad");
     let file = dir.join("bad.json");
     std::fs::write(&file, sweep_text).unwrap();
     let out = sweep(&dir, &file);
@@ -143,7 +135,7 @@ fn bad_sweeps_are_refused_with_the_key() {
 
 #[test]
 fn results_of_another_sweep_are_refused() {
-    let dir = scratch("other");
+    let dir = scratch("sweep-other");
     let file = dir.join("s.json");
     std::fs::write(
         &file,

@@ -1,9 +1,11 @@
 //! `validate --quick`: every analytic case and the seeded discharge cross-check, on both engines.
 
+mod common;
+
 #[test]
 fn validate_quick_passes_on_both_engines() {
-    let out_file = std::env::temp_dir().join(format!("beltsim-validate-{}.md", std::process::id()));
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+    let out_file = common::scratch("validate").join("engines.md");
+    let out = common::bin()
         .args(["validate", "--quick", "--out", out_file.to_str().unwrap()])
         .output()
         .unwrap();

@@ -5,6 +5,7 @@
 //! - [`regimes`]: per series, v_c, the low-v slope, the plateau Q_sat, P at low v (the criteria
 //!   are documented there);
 //! - [`fits`]: least squares and Levenberg-Marquardt with nalgebra;
+//! - [`report`]: the analysis as a text table;
 //! - [`global`]: the Beverloo fit, the free-exponent fit, the v_c fit, the slope spread over mu,
 //!   each beside the paper's value.
 //!
@@ -13,6 +14,7 @@
 pub mod fits;
 pub mod global;
 pub mod regimes;
+pub mod report;
 pub mod results;
 pub mod series;
 
@@ -78,6 +80,29 @@ pub fn analyze(records: &[results::Record], inputs: Vec<String>) -> Analysis {
         groups,
         fits,
     }
+}
+
+/// Reads, groups and analyses results files (JSON lines of `sweep`, shards or several sweeps).
+pub fn analyze_files(files: &[std::path::PathBuf]) -> anyhow::Result<Analysis> {
+    let records = results::read_results(files)?;
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    if records.is_empty() {
+        anyhow::bail!("no results in {}", names.join(", "));
+    }
+    Ok(analyze(&records, names))
+}
+
+/// Writes the analysis as `DIR/fits.json` (atomically); returns the path.
+pub fn write_fits(a: &Analysis, dir: &std::path::Path) -> anyhow::Result<std::path::PathBuf> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
+    let path = dir.join("fits.json");
+    let mut json = serde_json::to_string_pretty(a)?;
+    json.push('\n');
+    crate::output::write_atomic(&path, json.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
 }
 
 #[cfg(test)]

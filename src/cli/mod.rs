@@ -3,7 +3,6 @@
 pub mod analyze;
 pub mod bench;
 pub mod export;
-pub mod frames;
 pub mod import;
 pub mod plot;
 pub mod render;

@@ -1,7 +1,8 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
+use crate::draw::snapshots::{write_frames, Snapshots};
 use crate::engine::EngineKind;
-use crate::output::{summary, write_atomic};
+use crate::output::{summary, xyz::Dump};
 use crate::protocol::{self, Progress};
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -80,9 +81,9 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let bar = progress_bar(&scenario);
     let plan = scenario.geometry_plan();
-    let mut snaps = args.frames.map(super::frames::Snapshots::new);
+    let mut snaps = args.frames.map(Snapshots::new);
     let mut dump = match &args.dump {
-        Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
+        Some(p) => Some(Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
     let record = protocol::run_observed(
@@ -107,7 +108,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| PathBuf::from("."))
             .join("frames");
-        let written = super::frames::write_frames(&dir, &scenario, &plan, s, args.gif)?;
+        let written = write_frames(&dir, &scenario, &plan, s, args.gif)?;
         eprintln!(
             "{} files (snapshots{}) in {}",
             written.len(),
@@ -117,18 +118,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
-        write_atomic(
-            &dir.join("crossings.csv"),
-            summary::crossings_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("flow.csv"),
-            summary::flow_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("summary.json"),
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
+        summary::write_run(dir, &record.crossings, &summary)?;
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);

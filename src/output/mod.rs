@@ -36,3 +36,18 @@ pub fn digest(text: &str) -> String {
     }
     format!("{h:016x}")
 }
+
+/// The directory results go to: `out` if given, else the directory of the first input.
+pub fn out_dir_or_inputs(
+    out: &Option<std::path::PathBuf>,
+    inputs: &[std::path::PathBuf],
+) -> std::path::PathBuf {
+    out.clone().unwrap_or_else(|| {
+        inputs
+            .first()
+            .and_then(|f| f.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf()
+    })
+}

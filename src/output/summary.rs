@@ -198,3 +198,23 @@ pub fn flow_csv(crossings: &[Crossing]) -> String {
     }
     o
 }
+
+/// Writes a run's records into `dir`: `crossings.csv`, `flow.csv`, then `summary.json` (each
+/// atomically, the summary last: a directory without it holds no finished run).
+pub fn write_run(
+    dir: &std::path::Path,
+    crossings: &[Crossing],
+    summary: &Summary,
+) -> anyhow::Result<()> {
+    use super::write_atomic;
+    write_atomic(
+        &dir.join("crossings.csv"),
+        crossings_csv(crossings).as_bytes(),
+    )?;
+    write_atomic(&dir.join("flow.csv"), flow_csv(crossings).as_bytes())?;
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(summary)?.as_bytes(),
+    )?;
+    Ok(())
+}

@@ -6,7 +6,9 @@
 use crate::engine::Bodies;
 use crate::geometry::Rect;
 use crate::physics::units;
+use anyhow::Context;
 use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// Writes one frame at time `t` [sqrt(d/g)]; `box_` is the region shown as the cell [d].
 pub fn write_frame(w: &mut impl Write, t: f64, bodies: &Bodies, box_: Rect) -> std::io::Result<()> {
@@ -31,6 +33,60 @@ pub fn write_frame(w: &mut impl Write, t: f64, bodies: &Bodies, box_: Rect) -> s
         )?;
     }
     Ok(())
+}
+
+/// A trajectory file being written: extended XYZ frames every `every` steps of the discharge
+/// (`run --dump`).
+pub struct Dump {
+    file: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+    every: u64,
+    steps: u64,
+    box_: Rect,
+}
+
+impl Dump {
+    pub fn create(
+        path: &Path,
+        every: u64,
+        plan: &crate::geometry::builders::Plan,
+    ) -> anyhow::Result<Self> {
+        anyhow::ensure!(every >= 1, "--dump-every = 0: must be at least 1 step");
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("cannot create --dump file {}", path.display()))?;
+        let g = &plan.geometry;
+        let mut box_ = g.placement;
+        for w in &g.open {
+            for p in w.outline(1e-2) {
+                box_.min = box_.min.inf(&p);
+                box_.max = box_.max.sup(&p);
+            }
+        }
+        box_.min.y = box_.min.y.min(-g.removal_distance);
+        Ok(Dump {
+            file: std::io::BufWriter::new(file),
+            path: path.to_path_buf(),
+            every,
+            steps: 0,
+            box_,
+        })
+    }
+
+    pub fn observe(&mut self, t: f64, b: &Bodies) -> Result<(), String> {
+        let due = self.steps % self.every == 0;
+        self.steps += 1;
+        if due {
+            write_frame(&mut self.file, t, b, self.box_)
+                .map_err(|e| format!("writing --dump {}: {e}", self.path.display()))?;
+        }
+        Ok(())
+    }
+
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        self.file
+            .flush()
+            .with_context(|| format!("writing --dump {}", self.path.display()))
+    }
 }
 
 /// One frame read back: time and (id, x, y, vx, vy) per disk.

@@ -11,6 +11,8 @@
 
 pub mod packs;
 pub mod results;
+pub mod run;
+pub mod slurm;
 
 use crate::engine::EngineKind;
 use crate::scenario::{ConfigError, Scenario};

@@ -20,7 +20,8 @@ pub struct PackCache {
 }
 
 /// How a point got its pack.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Source {
     Settled,
     Reused,

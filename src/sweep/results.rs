@@ -139,7 +139,7 @@ impl Appender {
         })
     }
 
-    pub fn append(&mut self, line: &Value) -> Result<(), ResultsError> {
+    pub fn append(&mut self, line: &impl serde::Serialize) -> Result<(), ResultsError> {
         let mut text = serde_json::to_string(line).expect("a results line serializes");
         text.push('\n');
         let io = |source| ResultsError::Io {

@@ -1,16 +1,13 @@
-//! What `run` can watch while it runs: `--frames N` snapshots of the disks coloured by their
-//! speed relative to the belt (PNG, drawn like `render`), and `--dump FILE` trajectories as
-//! extended XYZ every `--dump-every` steps.
+//! Snapshots of a run: at most 2 N states kept while it goes, N of them drawn afterwards as PNG
+//! frames (disks coloured by their speed relative to the belt) and, if asked, one GIF.
 
-use super::render::{self, Scene};
+use super::scene::{self, Scene};
 use crate::engine::Bodies;
 use crate::geometry::builders::Plan;
-use crate::output::xyz;
 use crate::physics::Vec2;
 use crate::scenario::Scenario;
 use anyhow::Context;
 use plotters::style::RGBColor;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Snapshots kept while the run goes: at most 2 N, thinned by half (and the interval doubled)
@@ -97,7 +94,7 @@ fn scenes<'a>(s: &Scenario, plan: &'a Plan, snaps: &Snapshots) -> Vec<Scene<'a>>
                 .iter()
                 .map(|(p, v)| (*p, speed_colour(*v, belt)))
                 .collect(),
-            title: render::title(s),
+            title: scene::title(s),
             note: Some(format!(
                 "v = {} sqrt(d g)   t = {t:.1} sqrt(d/g)   {} disks\n\
                  colour: |v - v_belt| / v — blue 0 (with the belt), yellow 0.5, red 1 (at rest)",
@@ -123,12 +120,12 @@ pub fn write_frames(
     let mut out = Vec::new();
     for (k, scene) in scenes.iter().enumerate() {
         let path = dir.join(format!("frame_{:04}.png", k + 1));
-        render::write_scene(&path, scene)?;
+        scene::write_scene(&path, scene)?;
         out.push(path);
     }
     if gif {
         let path = dir.join("animation.gif");
-        render::write_animation(&path, &scenes, GIF_FRAME_DELAY_MS)?;
+        scene::write_animation(&path, &scenes, GIF_FRAME_DELAY_MS)?;
         out.push(path);
     }
     Ok(out)
@@ -137,52 +134,3 @@ pub fn write_frames(
 /// Time each frame of the animation stays on screen [ms]: 10 frames per second reads as motion
 /// without hiding a jam.
 const GIF_FRAME_DELAY_MS: u32 = 100;
-
-/// Extended XYZ frames every `every` steps of the discharge.
-pub struct Dump {
-    file: std::io::BufWriter<std::fs::File>,
-    path: PathBuf,
-    every: u64,
-    steps: u64,
-    box_: crate::geometry::Rect,
-}
-
-impl Dump {
-    pub fn create(path: &Path, every: u64, plan: &Plan) -> anyhow::Result<Self> {
-        anyhow::ensure!(every >= 1, "--dump-every = 0: must be at least 1 step");
-        let file = std::fs::File::create(path)
-            .with_context(|| format!("cannot create --dump file {}", path.display()))?;
-        let g = &plan.geometry;
-        let mut box_ = g.placement;
-        for w in &g.open {
-            for p in w.outline(1e-2) {
-                box_.min = box_.min.inf(&p);
-                box_.max = box_.max.sup(&p);
-            }
-        }
-        box_.min.y = box_.min.y.min(-g.removal_distance);
-        Ok(Dump {
-            file: std::io::BufWriter::new(file),
-            path: path.to_path_buf(),
-            every,
-            steps: 0,
-            box_,
-        })
-    }
-
-    pub fn observe(&mut self, t: f64, b: &Bodies) -> Result<(), String> {
-        let due = self.steps % self.every == 0;
-        self.steps += 1;
-        if due {
-            xyz::write_frame(&mut self.file, t, b, self.box_)
-                .map_err(|e| format!("writing --dump {}: {e}", self.path.display()))?;
-        }
-        Ok(())
-    }
-
-    pub fn finish(mut self) -> anyhow::Result<()> {
-        self.file
-            .flush()
-            .with_context(|| format!("writing --dump {}", self.path.display()))
-    }
-}

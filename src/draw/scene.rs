@@ -1,0 +1,308 @@
+//! A picture of a geometry: the frame, the barrier, the obstacles, the outlets (with their
+//! names and the line where disks are removed), disks in any colours and a scale bar in d.
+//! `render` draws the initial placement with it; run snapshots colour the disks by speed.
+
+use super::font::register_fonts;
+use crate::geometry::builders::Plan;
+use crate::geometry::Wall;
+use crate::output::write_atomic;
+use crate::physics::{units, Vec2};
+use crate::scenario::Scenario;
+use anyhow::Context;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// What one picture shows.
+pub struct Scene<'a> {
+    pub plan: &'a Plan,
+    /// Disk centres and their fill colours.
+    pub disks: Vec<(Vec2, RGBColor)>,
+    pub title: String,
+    /// Up to two lines of text under the title (e.g. the time and the colour scale).
+    pub note: Option<String>,
+}
+
+const WALL: RGBColor = RGBColor(30, 30, 30);
+const SOLID: RGBColor = RGBColor(150, 150, 150);
+const EXIT: RGBColor = RGBColor(200, 30, 30);
+pub const DISK: RGBColor = RGBColor(120, 160, 220);
+/// Room above the frame for the title and two lines of note [px].
+const TOP: u32 = 72;
+const MARGIN: u32 = 12;
+
+/// The data rectangle a scene shows [d]: every wall and outlet, the removal lines, a margin.
+fn extent(plan: &Plan) -> (Vec2, Vec2) {
+    let g = &plan.geometry;
+    let (mut lo, mut hi) = (g.placement.min, g.placement.max);
+    for w in &g.open {
+        for p in w.outline(1e-2) {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+    }
+    for e in &g.exits {
+        for p in [e.span.a, e.span.b] {
+            let q = p - e.inward * g.removal_distance;
+            lo = lo.inf(&q);
+            hi = hi.sup(&p);
+        }
+    }
+    (lo.add_scalar(-1.5), hi + Vec2::new(3.0, 1.0))
+}
+
+/// Pixels per d and the image size for a scene.
+pub fn layout(plan: &Plan) -> (f64, (u32, u32)) {
+    let (lo, hi) = extent(plan);
+    let size = hi - lo;
+    let scale = (700.0 / size.x).min(950.0 / size.y).clamp(4.0, 40.0);
+    let w = (size.x * scale).round() as u32 + 2 * MARGIN;
+    let h = (size.y * scale).round() as u32 + TOP + MARGIN;
+    (scale, (w.max(420), h))
+}
+
+type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// Draws a scene on a drawing area of the size [`layout`] gives.
+pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> DrawResult<DB> {
+    let plan = scene.plan;
+    let g = &plan.geometry;
+    let (lo, hi) = extent(plan);
+    let (scale, (w_px, _)) = layout(plan);
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        scene.title.clone(),
+        (MARGIN as i32, 8),
+        ("sans-serif", 17).into_font().color(&BLACK),
+    ))?;
+    if let Some(note) = &scene.note {
+        for (k, line) in note.lines().take(2).enumerate() {
+            root.draw(&Text::new(
+                line.to_string(),
+                (MARGIN as i32, 32 + 16 * k as i32),
+                ("sans-serif", 13).into_font().color(&BLACK),
+            ))?;
+        }
+    }
+    // Equal scales: the plotting area is exactly the data rectangle at `scale` px per d.
+    let data_w = ((hi.x - lo.x) * scale).round() as u32;
+    let left = (w_px - data_w) / 2;
+    let area = root.margin(TOP, MARGIN, left, left);
+    let mut chart = ChartBuilder::on(&area).build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
+    let pt = |p: Vec2| (p.x, p.y);
+    // Disks first, so the walls stay visible on top.
+    let r_px = (units::RADIUS * scale).max(1.0) as i32;
+    chart.draw_series(
+        scene
+            .disks
+            .iter()
+            .map(|(p, c)| Circle::new(pt(*p), r_px, ShapeStyle::from(c).filled())),
+    )?;
+    if scene.disks.len() < 5000 && r_px >= 3 {
+        chart.draw_series(scene.disks.iter().map(|(p, _)| {
+            Circle::new(
+                pt(*p),
+                r_px,
+                ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(1),
+            )
+        }))?;
+    }
+    // Outlets: the counting line in red, the removal line in light grey.
+    for e in &g.exits {
+        let off = e.inward * g.removal_distance;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![pt(e.span.a - off), pt(e.span.b - off)],
+            ShapeStyle::from(&RGBColor(190, 190, 190)).stroke_width(1),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![pt(e.span.a), pt(e.span.b)],
+            ShapeStyle::from(&EXIT).stroke_width(3),
+        )))?;
+        let mid = (e.span.a + e.span.b) * 0.5 - e.inward * 1.2;
+        chart.draw_series(std::iter::once(Text::new(
+            format!("outlet \"{}\"", e.name),
+            pt(mid - Vec2::new(0.25 * e.name.len() as f64 + 1.5, 0.0)),
+            ("sans-serif", 13).into_font().color(&EXIT),
+        )))?;
+    }
+    for (k, w) in g.open.iter().enumerate() {
+        let outline: Vec<(f64, f64)> = w.outline(0.02).into_iter().map(pt).collect();
+        match w {
+            Wall::Circle(_) | Wall::Polygon(_) => {
+                chart.draw_series(std::iter::once(Polygon::new(
+                    outline.clone(),
+                    ShapeStyle::from(&SOLID).filled(),
+                )))?;
+            }
+            Wall::Segment(_) | Wall::Arc(_) => {}
+        }
+        chart.draw_series(std::iter::once(PathElement::new(
+            outline,
+            ShapeStyle::from(&WALL).stroke_width(3),
+        )))?;
+        // Named primitives and obstacles carry their name.
+        let o = &plan.origins[k];
+        let named = o.label.contains('"') && !o.label.contains("(segment ")
+            || o.label.contains("(segment 0)");
+        if named || o.key == "barrier.obstacle_diameter" {
+            let pts = w.outline(0.05);
+            let c = pts.iter().fold(Vec2::zeros(), |a, p| a + p) / pts.len() as f64;
+            let right = pts.iter().map(|p| p.x).fold(f64::MIN, f64::max);
+            let c = Vec2::new(right, c.y);
+            let text = match o.label.split_once('"') {
+                Some((_, rest)) => rest.split('"').next().unwrap_or("").to_string(),
+                None => "obstacle".to_string(),
+            };
+            chart.draw_series(std::iter::once(Text::new(
+                text,
+                pt(c + Vec2::new(0.3, 0.4)),
+                ("sans-serif", 13).into_font().color(&RGBColor(20, 90, 20)),
+            )))?;
+        }
+    }
+    // Scale bar: 5 d, bottom left.
+    let bar = if hi.x - lo.x > 12.0 { 5.0 } else { 2.0 };
+    let y = lo.y + 0.6;
+    let x0 = lo.x + 0.5;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(x0, y), (x0 + bar, y)],
+        ShapeStyle::from(&BLACK).stroke_width(4),
+    )))?;
+    chart.draw_series(std::iter::once(Text::new(
+        format!("{bar} d"),
+        (x0 + bar + 0.4, y + 0.45),
+        ("sans-serif", 14).into_font().color(&BLACK),
+    )))?;
+    // The belt's direction.
+    let xa = hi.x - 1.2;
+    let ya = g.placement.max.y.min(hi.y) - 1.0;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(xa, ya), (xa, ya - 4.0)],
+        ShapeStyle::from(&BLUE).stroke_width(2),
+    )))?;
+    chart.draw_series(std::iter::once(Polygon::new(
+        vec![(xa - 0.4, ya - 3.4), (xa + 0.4, ya - 3.4), (xa, ya - 4.3)],
+        ShapeStyle::from(&BLUE).filled(),
+    )))?;
+    chart.draw_series(std::iter::once(Text::new(
+        "belt",
+        (xa - 1.0, ya + 1.0),
+        ("sans-serif", 13).into_font().color(&BLUE),
+    )))?;
+    root.present()?;
+    Ok(())
+}
+
+/// Writes a scene to `path`, PNG or SVG by its extension (atomically).
+pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
+    register_fonts()?;
+    let (_, size) = layout(scene.plan);
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("svg") => {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                draw(root, scene)
+                    .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+            }
+            write_atomic(path, text.as_bytes())
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        Some("png") => {
+            let dir = path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("image");
+            // The bitmap backend picks the format from the extension: the temporary name ends in .png.
+            let tmp = dir.join(format!(".{name}.tmp.{}.png", std::process::id()));
+            {
+                let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+                draw(root, scene)
+                    .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+            }
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        _ => anyhow::bail!(
+            "--out {}: the image must end in .png or .svg",
+            path.display()
+        ),
+    }
+    Ok(())
+}
+
+/// Writes scenes as the frames of one GIF animation, `delay_ms` per frame (atomically).
+pub fn write_animation(path: &Path, scenes: &[Scene], delay_ms: u32) -> anyhow::Result<()> {
+    register_fonts()?;
+    anyhow::ensure!(
+        !scenes.is_empty(),
+        "{}: no snapshots to animate (the run was shorter than one snapshot interval)",
+        path.display()
+    );
+    let (_, size) = layout(scenes[0].plan);
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("animation");
+    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
+    {
+        let root = BitMapBackend::gif(&tmp, size, delay_ms)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?
+            .into_drawing_area();
+        for scene in scenes {
+            // Each present() of the GIF backend appends one frame.
+            draw(root.clone(), scene)
+                .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+        }
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// The title line of a scenario's picture.
+pub fn title(s: &Scenario) -> String {
+    let outlets = if s.barrier.kind == crate::geometry::config::BarrierKind::Custom {
+        s.geometry()
+            .exits
+            .iter()
+            .map(|e| format!("{} {:.3} d", e.name, e.span.length()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    } else {
+        format!("A = {} d", s.barrier.aperture)
+    };
+    format!(
+        "barrier.kind = {}   {outlets}   L = {} d   N = {}",
+        s.barrier.kind.name(),
+        s.frame.width,
+        s.disks.count
+    )
+}
+
+/// The scene `render` draws: the scenario's initial placement for its seed.
+pub fn write_initial_placement(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
+    let plan = scenario.geometry_plan();
+    let g = &plan.geometry;
+    let disks = crate::placement::place(
+        scenario.disks.count as usize,
+        g.placement,
+        &g.closed,
+        scenario.seed,
+    )?;
+    let scene = Scene {
+        plan: &plan,
+        disks: disks.iter().map(|d| (d.pos, DISK)).collect(),
+        title: title(scenario),
+        note: Some("initial placement; red: outlets (counting line), grey: removal line".into()),
+    };
+    write_scene(out, &scene)
+}

@@ -1,0 +1,4 @@
+//! Figures: a small chart model ([`chart`]) and the paper's figures drawn with it ([`paper`]).
+
+pub mod chart;
+pub mod paper;

@@ -1,0 +1,199 @@
+//! Running a sweep: the points of one shard on a pool of threads, each finished point appended
+//! to the results file as one line, points already there skipped (resume).
+
+use super::packs::{PackCache, Source};
+use super::results::{self, Appender};
+use super::{Point, Shard, Sweep};
+use crate::engine::EngineKind;
+use crate::output::summary::Summary;
+use crate::protocol;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// Where a point's settled pack came from.
+#[derive(Clone, Debug, Serialize)]
+pub struct PackInfo {
+    pub key: String,
+    pub source: Source,
+    /// [sqrt(d/g)]
+    pub settle_time: f64,
+    pub settle_steps: u64,
+}
+
+/// One line of a results file: the point and its run's summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct ResultLine<'a> {
+    pub sweep: &'a str,
+    pub index: usize,
+    pub point: &'a Map<String, Value>,
+    pub pack: PackInfo,
+    pub summary: Summary,
+}
+
+/// How a sweep is run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub engine: EngineKind,
+    pub shard: Shard,
+    /// Points run at once.
+    pub jobs: usize,
+    /// The results directory (results file, packs/).
+    pub out: PathBuf,
+}
+
+/// What one run of a shard did.
+#[derive(Clone, Debug)]
+pub struct Done {
+    pub results: PathBuf,
+    /// Points of the shard, and how many were run now (the others were already done).
+    pub points: usize,
+    pub ran: usize,
+    pub failures: Vec<String>,
+}
+
+/// Counters shared by the workers: the pack cache's savings and the points running.
+#[derive(Default)]
+struct Tally {
+    reused: AtomicUsize,
+    /// What the cache saved, in particle-steps (machine-independent; a pack read from disk has
+    /// no settling time measured here, but its step count is recorded).
+    saved_particle_steps: AtomicU64,
+    running: AtomicUsize,
+}
+
+fn progress_bar(len: usize, done: usize) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} points  {msg}  ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_position(done as u64);
+    bar
+}
+
+/// Runs the points of `opts.shard` not yet in its results file.
+pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
+    if opts.jobs == 0 {
+        anyhow::bail!("--jobs = 0: out of range, allowed [1, ...]");
+    }
+    let results_path = opts.out.join(opts.shard.results_name());
+    let resume = results::resume(&results_path, &sweep.id)?;
+    if let Some(msg) = &resume.repaired {
+        eprintln!("warning: {msg}");
+    }
+    let mine: Vec<&Point> = sweep
+        .points
+        .iter()
+        .filter(|p| opts.shard.contains(p.index))
+        .collect();
+    let todo: Vec<&Point> = mine
+        .iter()
+        .copied()
+        .filter(|p| !resume.done.contains(&p.index))
+        .collect();
+    eprintln!(
+        "sweep `{}` ({}): {} points in this shard, {} already done, {} to run on the {} engine",
+        sweep.name,
+        sweep.id,
+        mine.len(),
+        mine.len() - todo.len(),
+        todo.len(),
+        opts.engine.name()
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs)
+        .build()?;
+    let appender = Mutex::new(Appender::open(&results_path)?);
+    let failures = Mutex::new(Vec::<String>::new());
+    let cache = PackCache::new(Some(opts.out.join("packs")));
+    let tally = Tally::default();
+    let bar = progress_bar(mine.len(), mine.len() - todo.len());
+    pool.install(|| {
+        todo.par_iter().with_max_len(1).for_each(|point| {
+            let now = tally.running.fetch_add(1, Ordering::SeqCst) + 1;
+            bar.set_message(format!("{now} running"));
+            let recorded = run_point(sweep, point, opts.engine, &cache).and_then(|line| {
+                if line.pack.source == Source::Reused {
+                    tally.reused.fetch_add(1, Ordering::SeqCst);
+                    let disks = point.scenario.disks.count as u64;
+                    tally
+                        .saved_particle_steps
+                        .fetch_add(line.pack.settle_steps * disks, Ordering::SeqCst);
+                }
+                Ok(appender.lock().unwrap().append(&line)?)
+            });
+            if let Err(e) = recorded {
+                let label = point.label();
+                failures
+                    .lock()
+                    .unwrap()
+                    .push(format!("point {} ({label}): {e}", point.index));
+            }
+            let left = tally.running.fetch_sub(1, Ordering::SeqCst) - 1;
+            bar.set_message(format!("{left} running"));
+            bar.inc(1);
+        })
+    });
+    bar.finish_and_clear();
+    report_packs(&cache, &tally);
+    Ok(Done {
+        results: results_path,
+        points: mine.len(),
+        ran: todo.len(),
+        failures: failures.into_inner().unwrap(),
+    })
+}
+
+/// What the pack cache saved, on stderr.
+fn report_packs(cache: &PackCache, tally: &Tally) {
+    let (settled, settle_seconds) = cache.settled();
+    let reused = tally.reused.load(Ordering::SeqCst);
+    let saved = tally.saved_particle_steps.load(Ordering::SeqCst) as f64;
+    let time_saved = if settled > 0 {
+        format!(
+            ", about {:.0} s at this run's settling rate",
+            reused as f64 * settle_seconds / settled as f64
+        )
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "packs: {settled} settled here in {settle_seconds:.1} s; {reused} points reused a cached pack, saving {saved:.3e} particle-steps of settling{time_saved}"
+    );
+}
+
+/// Runs one point: its pack from the cache, then the discharge; returns the results line.
+pub fn run_point<'a>(
+    sweep: &'a Sweep,
+    point: &'a Point,
+    engine: EngineKind,
+    cache: &PackCache,
+) -> anyhow::Result<ResultLine<'a>> {
+    let s = &point.scenario;
+    let (pack, source) = cache.get(s, engine).map_err(anyhow::Error::msg)?;
+    let record = protocol::discharge(s, engine, &pack, &mut |_| {})?;
+    Ok(ResultLine {
+        sweep: &sweep.id,
+        index: point.index,
+        point: &point.values,
+        pack: PackInfo {
+            key: protocol::pack_key(s, engine),
+            source,
+            settle_time: pack.settle_time,
+            settle_steps: pack.settle_steps,
+        },
+        summary: Summary::new(s, &record),
+    })
+}
+
+/// The default results directory of a sweep.
+pub fn default_out(sweep: &Sweep) -> PathBuf {
+    Path::new("sweeps").join(&sweep.name)
+}
