@@ -1,7 +1,8 @@
 //! One run of the paper's protocol, for any engine: place, settle against the closed barrier,
 //! open the aperture, step and record until a stop condition, measure.
 
-use crate::engine::{self, EngineKind, EngineParams, NewDisk, SimError};
+use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError, Simulator};
+use crate::geometry::Geometry;
 use crate::physics::Vec2;
 use crate::placement::{self, PlacementError};
 use crate::scenario::{FeedMode, Scenario};
@@ -61,8 +62,8 @@ pub struct Progress {
 /// The whole record of one run.
 #[derive(Clone, Debug)]
 pub struct RunRecord {
-    /// The engine's name (`reference`, `rapier`, or `lammps` for an imported run).
-    pub engine: &'static str,
+    /// The engine that ran it (LAMMPS for an imported run).
+    pub engine: Simulator,
     pub measurement: FlowMeasurement,
     pub crossings: Vec<Crossing>,
     pub stop: StopReason,
@@ -87,8 +88,21 @@ pub fn engine_params(s: &Scenario, belt_speed: f64) -> EngineParams {
     }
 }
 
-/// How often the protocol looks at the whole system (settling check, progress) [sqrt(d/g)].
-const CHECK_INTERVAL: f64 = 0.1;
+/// How often the protocol looks at the whole system (settling check, removal past the line,
+/// progress) [sqrt(d/g)]. The LAMMPS deck checks on the same interval.
+pub const CHECK_INTERVAL: f64 = 0.1;
+
+/// [`CHECK_INTERVAL`] in steps of `dt` (at least one).
+pub fn check_every(dt: f64) -> u64 {
+    ((CHECK_INTERVAL / dt).round() as u64).max(1)
+}
+
+/// The shortest settling [sqrt(d/g)]: the time a free disk needs to cross the frame, v_s/(mu g)
+/// to reach the settling belt speed v_s, then H/v_s to ride it across the height H.
+pub fn min_settle_time(s: &Scenario) -> f64 {
+    let v_s = s.settle.velocity;
+    v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s
+}
 
 /// A settled pack: the disks at rest against the closed barrier, ready to be opened.
 ///
@@ -158,10 +172,8 @@ pub fn settle(
     let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
     let mut engine = engine::build(kind, engine_params(s, s.settle.velocity), &g.closed, &disks);
     let dt = s.time.dt;
-    let v_s = s.settle.velocity;
-    let crossing_time =
-        v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s;
-    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let crossing_time = min_settle_time(s);
+    let every = check_every(dt);
     let start = Instant::now();
     let mut particle_steps = 0u64;
     loop {
@@ -249,6 +261,79 @@ pub fn discharge(
     discharge_observed(s, kind, pack, progress, &mut |_, _| Ok(()))
 }
 
+/// The continuous feed's bookkeeping: disks removed and not yet put back, and where new ones
+/// come from.
+struct Feed {
+    rng: rand_chacha::ChaCha8Rng,
+    next_id: u32,
+    waiting: usize,
+    gone: Vec<u32>,
+}
+
+impl Feed {
+    fn new(s: &Scenario) -> Self {
+        Feed {
+            rng: rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15),
+            next_id: s.disks.count,
+            waiting: 0,
+            gone: Vec::new(),
+        }
+    }
+
+    /// Removes the disks past the removal line; in continuous mode puts as many back at the back
+    /// of the frame as fit there now (the rest wait for the next check).
+    fn remove_and_refill(&mut self, s: &Scenario, g: &Geometry, engine: &mut dyn Engine) {
+        self.gone.clear();
+        let b = engine.bodies();
+        self.gone.extend(
+            (0..b.len())
+                .filter(|&i| g.is_removed(b.pos[i]))
+                .map(|i| b.id[i]),
+        );
+        if !self.gone.is_empty() {
+            engine.remove(&self.gone);
+            if s.run.mode == FeedMode::Continuous {
+                self.waiting += self.gone.len();
+            }
+        }
+        if self.waiting == 0 {
+            return;
+        }
+        let back = crate::geometry::Rect {
+            min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
+            max: g.placement.max,
+        };
+        while self.waiting > 0 {
+            let Some(pos) =
+                placement::free_spot(back, &g.open, &engine.bodies().pos, &mut self.rng)
+            else {
+                break;
+            };
+            engine.insert(NewDisk {
+                id: self.next_id,
+                pos,
+                vel: Vec2::zeros(),
+                omega: 0.0,
+            });
+            self.next_id += 1;
+            self.waiting -= 1;
+        }
+    }
+}
+
+/// Whether the discharge stops after this step, and why.
+fn stop_reason(s: &Scenario, crossings: usize, pile: u32, t: f64) -> Option<StopReason> {
+    if s.run.max_exits.is_some_and(|m| crossings >= m as usize) {
+        Some(StopReason::MaxExits)
+    } else if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
+        Some(StopReason::PileExhausted)
+    } else if t >= s.run.max_time {
+        Some(StopReason::MaxTime)
+    } else {
+        None
+    }
+}
+
 /// [`discharge`], with `observe` called after every step.
 pub fn discharge_observed(
     s: &Scenario,
@@ -266,59 +351,21 @@ pub fn discharge_observed(
         &g.open,
         &pack.new_disks(),
     );
-    let settle_time = pack.settle_time;
     let mut particle_steps = 0u64;
     let open_step = engine.steps();
     let mut sensor = Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
-    let mut next_id = s.disks.count;
-    let mut waiting = 0usize; // continuous feed: disks removed but not yet put back
-    let mut gone: Vec<u32> = Vec::new();
-    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let mut feed = Feed::new(s);
+    let every = check_every(dt);
     let mut last_report = Instant::now();
     let stop = loop {
         engine.step().map_err(RunError::BlowUp)?;
-        let n = engine.bodies().len() as u64;
-        particle_steps += n;
-        let t = (engine.steps() - open_step) as f64 * dt;
+        particle_steps += engine.bodies().len() as u64;
+        let step_in_run = engine.steps() - open_step;
+        let t = step_in_run as f64 * dt;
         let pile = sensor.observe(t, engine.bodies(), &g);
         observe(t, engine.bodies()).map_err(RunError::Observer)?;
-        let step_in_run = engine.steps() - open_step;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
-            gone.clear();
-            let b = engine.bodies();
-            gone.extend(
-                (0..b.len())
-                    .filter(|&i| g.is_removed(b.pos[i]))
-                    .map(|i| b.id[i]),
-            );
-            if !gone.is_empty() {
-                engine.remove(&gone);
-                if s.run.mode == FeedMode::Continuous {
-                    waiting += gone.len();
-                }
-            }
-            if waiting > 0 {
-                let back = crate::geometry::Rect {
-                    min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
-                    max: g.placement.max,
-                };
-                while waiting > 0 {
-                    match placement::free_spot(back, &g.open, &engine.bodies().pos, &mut rng) {
-                        Some(pos) => {
-                            engine.insert(NewDisk {
-                                id: next_id,
-                                pos,
-                                vel: Vec2::zeros(),
-                                omega: 0.0,
-                            });
-                            next_id += 1;
-                            waiting -= 1;
-                        }
-                        None => break,
-                    }
-                }
-            }
+            feed.remove_and_refill(s, &g, engine.as_mut());
             if last_report.elapsed().as_secs_f64() > 0.2 {
                 last_report = Instant::now();
                 progress(Progress {
@@ -332,17 +379,8 @@ pub fn discharge_observed(
                 });
             }
         }
-        if s.run
-            .max_exits
-            .is_some_and(|m| sensor.crossings.len() >= m as usize)
-        {
-            break StopReason::MaxExits;
-        }
-        if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
-            break StopReason::PileExhausted;
-        }
-        if t >= s.run.max_time {
-            break StopReason::MaxTime;
+        if let Some(stop) = stop_reason(s, sensor.crossings.len(), pile, t) {
+            break stop;
         }
     };
     let discharge_time = (engine.steps() - open_step) as f64 * dt;
@@ -353,11 +391,11 @@ pub fn discharge_observed(
         s.measure.batches as usize,
     )?;
     Ok(RunRecord {
-        engine: kind.name(),
+        engine: kind.into(),
         measurement,
         crossings: sensor.crossings,
         stop,
-        settle_time,
+        settle_time: pack.settle_time,
         discharge_time,
         steps: engine.steps(),
         particle_steps,

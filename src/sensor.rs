@@ -3,7 +3,7 @@
 
 use crate::engine::Bodies;
 use crate::geometry::Geometry;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a crossing disk's speed along the belt compares with the belt speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -113,35 +113,44 @@ impl Sensor {
     }
 }
 
-/// What the sensor measured over the steady window.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// What the sensor measured over the steady window: the head of every run's summary and of
+/// every results line (the field order is the summary's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FlowMeasurement {
     /// Steady flow rate Q [disks / sqrt(d/g)].
     pub flow_rate: f64,
     /// Standard error of Q from batch means [disks / sqrt(d/g)].
     pub flow_rate_err: f64,
-    /// The steady window [t0, t1] [sqrt(d/g)].
-    pub steady_window: [f64; 2],
-    /// Crossings counted inside the window.
-    pub window_exits: usize,
-    /// Disks in the frame at the start and end of the window (the pile depth).
-    pub pile_window: [u32; 2],
     /// Fraction of window crossings that reached the belt velocity (at or faster).
     pub p_belt_velocity: f64,
     pub p_slower: f64,
     pub p_at: f64,
     pub p_faster: f64,
-    /// Q of each outlet over the same window and batches, by exit index.
-    pub per_exit: Vec<ExitFlow>,
+    /// All crossings recorded (the key keeps its first name, `exits`, so that existing results
+    /// files read back).
+    #[serde(rename = "exits")]
+    pub crossings: usize,
+    /// Crossings counted inside the window.
+    #[serde(rename = "window_exits")]
+    pub window_crossings: usize,
+    /// The steady window [t0, t1] [sqrt(d/g)].
+    pub steady_window: [f64; 2],
+    /// Disks in the frame at the start and end of the window (the pile depth).
+    pub pile_window: [u32; 2],
+    /// Q of each outlet over the same window and batches, by outlet index (the summary gives
+    /// them by name).
+    #[serde(skip)]
+    pub per_outlet: Vec<OutletFlow>,
 }
 
 /// The flow through one outlet over the steady window.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ExitFlow {
-    pub exit: usize,
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutletFlow {
+    /// [disks / sqrt(d/g)]
     pub flow_rate: f64,
     pub flow_rate_err: f64,
-    pub window_exits: usize,
+    #[serde(rename = "window_exits")]
+    pub window_crossings: usize,
 }
 
 /// Q and its batch-means standard error for the crossings of `window` that `keep` selects.
@@ -219,15 +228,14 @@ pub fn measure(
     let window = &crossings[transient + 1..=end.unwrap()];
     let flow_rate = window.len() as f64 / span;
     let (_, flow_rate_err, _) = rate_and_error(window, t0, span, batches, |_| true);
-    let exits = crossings.iter().map(|c| c.exit + 1).max().unwrap_or(1);
-    let per_exit = (0..exits)
+    let outlets = crossings.iter().map(|c| c.exit + 1).max().unwrap_or(1);
+    let per_outlet = (0..outlets)
         .map(|k| {
             let (q, e, n) = rate_and_error(window, t0, span, batches, |c| c.exit == k);
-            ExitFlow {
-                exit: k,
+            OutletFlow {
                 flow_rate: q,
                 flow_rate_err: e,
-                window_exits: n,
+                window_crossings: n,
             }
         })
         .collect();
@@ -241,14 +249,15 @@ pub fn measure(
     Ok(FlowMeasurement {
         flow_rate,
         flow_rate_err,
-        steady_window: [t0, t1],
-        window_exits: window.len(),
-        pile_window: [first.pile, last.pile],
         p_belt_velocity: p_at + p_faster,
         p_slower,
         p_at,
         p_faster,
-        per_exit,
+        crossings: crossings.len(),
+        window_crossings: window.len(),
+        steady_window: [t0, t1],
+        pile_window: [first.pile, last.pile],
+        per_outlet,
     })
 }
 
@@ -293,15 +302,15 @@ mod tests {
             x.exit = usize::from(k % 4 == 0);
         }
         let m = measure(&c, 50, 600, 10).unwrap();
-        assert_eq!(m.per_exit.len(), 2);
-        let n: usize = m.per_exit.iter().map(|e| e.window_exits).sum();
-        assert_eq!(n, m.window_exits);
-        let q: f64 = m.per_exit.iter().map(|e| e.flow_rate).sum();
+        assert_eq!(m.per_outlet.len(), 2);
+        let n: usize = m.per_outlet.iter().map(|e| e.window_crossings).sum();
+        assert_eq!(n, m.window_crossings);
+        let q: f64 = m.per_outlet.iter().map(|e| e.flow_rate).sum();
         assert!((q - m.flow_rate).abs() < 1e-9 * m.flow_rate);
         assert!(
-            (m.per_exit[1].flow_rate - 1.0).abs() < 0.05,
+            (m.per_outlet[1].flow_rate - 1.0).abs() < 0.05,
             "{:?}",
-            m.per_exit
+            m.per_outlet
         );
     }
 

@@ -400,9 +400,9 @@ fn every_example_discharges_on_both_engines() {
             let total: usize = summary
                 .flow_per_outlet
                 .values()
-                .map(|f| f.window_exits)
+                .map(|f| f.window_crossings)
                 .sum();
-            assert_eq!(total, summary.window_exits, "{}", config.display());
+            assert_eq!(total, summary.flow.window_crossings, "{}", config.display());
             assert!(names
                 .iter()
                 .all(|n| summary.flow_per_outlet.contains_key(n)));

@@ -6,8 +6,6 @@ mod common;
 
 use std::path::Path;
 
-
-
 fn examples() -> Vec<std::path::PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
     let mut v: Vec<_> = std::fs::read_dir(&dir)

@@ -127,7 +127,7 @@ pub struct GroupAnalysis {
     pub slope: Outcome<RegimeFit>,
     pub q_sat: Outcome<Plateau>,
     pub p_low: Outcome<RegimeFit>,
-    pub engines: Vec<String>,
+    pub engines: Vec<crate::engine::Simulator>,
     pub disks: Vec<u32>,
 }
 
@@ -356,7 +356,7 @@ mod tests {
             aperture: 8.0,
             friction: 0.5,
             points,
-            engines: vec!["reference".into()],
+            engines: vec![crate::engine::Simulator::Reference],
             disks: vec![1000],
         };
         let g = analyze_series(&s);

@@ -1,41 +1,26 @@
 //! Reading sweep results: JSON lines, one finished point per line,
 //! `{"sweep": ..., "index": ..., "point": {...}, "summary": <Summary>}`.
 
+use crate::engine::Simulator;
+use crate::output::summary::System;
+use crate::sensor::FlowMeasurement;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-/// The fields of a run's [`crate::output::summary::Summary`] that the analysis uses (the others
-/// are ignored).
+/// The part of a run's [`Summary`](crate::output::summary::Summary) the analysis reads back:
+/// the same types the summary is made of (the other fields are ignored).
 #[derive(Clone, Debug, Deserialize)]
 pub struct RunResult {
-    pub aperture: f64,
-    pub belt_friction: f64,
-    pub belt_velocity: f64,
-    pub flow_rate: f64,
-    pub flow_rate_err: f64,
-    pub p_belt_velocity: f64,
-    #[serde(default)]
-    pub p_slower: f64,
-    #[serde(default)]
-    pub p_at: f64,
-    #[serde(default)]
-    pub p_faster: f64,
-    /// Crossings in the steady window (for the binomial error of P with one seed).
-    #[serde(default)]
-    pub window_exits: Option<u64>,
-    pub disks: u32,
-    pub seed: u64,
-    pub engine: String,
+    pub engine: Simulator,
+    #[serde(flatten)]
+    pub flow: FlowMeasurement,
+    #[serde(flatten)]
+    pub system: System,
 }
 
+/// A results line ([`crate::sweep::run::ResultLine`]) as read back: only its summary matters here.
 #[derive(Clone, Debug, Deserialize)]
 struct Line {
-    #[allow(dead_code)]
-    sweep: String,
-    #[allow(dead_code)]
-    index: u64,
-    #[allow(dead_code)]
-    point: serde_json::Value,
     summary: RunResult,
 }
 
@@ -77,14 +62,14 @@ pub fn parse_results(file: &Path, text: &str) -> Result<Vec<Record>, ReadError> 
         }
         let parsed: Line =
             serde_json::from_str(raw).map_err(|e| err(format!("not a results line ({e})")))?;
-        let r = &parsed.summary;
+        let (r, m) = (&parsed.summary.system, &parsed.summary.flow);
         for (name, x) in [
             ("aperture", r.aperture),
             ("belt_friction", r.belt_friction),
             ("belt_velocity", r.belt_velocity),
-            ("flow_rate", r.flow_rate),
-            ("flow_rate_err", r.flow_rate_err),
-            ("p_belt_velocity", r.p_belt_velocity),
+            ("flow_rate", m.flow_rate),
+            ("flow_rate_err", m.flow_rate_err),
+            ("p_belt_velocity", m.p_belt_velocity),
         ] {
             if !x.is_finite() {
                 return Err(err(format!("summary.{name} is not a finite number")));
@@ -121,13 +106,13 @@ pub fn read_results(files: &[PathBuf]) -> Result<Vec<Record>, ReadError> {
 mod tests {
     use super::*;
 
-    const GOOD: &str = r#"{"sweep":"s","index":0,"point":{"belt.velocity":0.5},"summary":{"engine":"reference","flow_rate":2.0,"flow_rate_err":0.1,"p_belt_velocity":0.8,"p_slower":0.2,"p_at":0.7,"p_faster":0.1,"window_exits":550,"disks":1000,"belt_velocity":0.5,"belt_friction":0.5,"aperture":8.0,"seed":1,"extra":{"ignored":true}}}"#;
+    const GOOD: &str = r#"{"sweep":"s","index":0,"point":{"belt.velocity":0.5},"summary":{"engine":"reference","flow_rate":2.0,"flow_rate_err":0.1,"p_belt_velocity":0.8,"p_slower":0.2,"p_at":0.7,"p_faster":0.1,"exits":600,"window_exits":550,"steady_window":[10.0,100.0],"pile_window":[950,400],"disks":1000,"belt_velocity":0.5,"belt_friction":0.5,"aperture":8.0,"seed":1,"extra":{"ignored":true}}}"#;
 
     #[test]
     fn parses_a_line_and_names_bad_lines() {
         let r = parse_results(Path::new("a.jsonl"), GOOD).unwrap();
         assert_eq!(r.len(), 1);
-        assert_eq!(r[0].result.flow_rate, 2.0);
+        assert_eq!(r[0].result.flow.flow_rate, 2.0);
         let text = format!("{GOOD}\n\n{GOOD}\n");
         let e = parse_results(Path::new("a.jsonl"), &text).unwrap_err();
         assert!(e.to_string().starts_with("a.jsonl:2: blank line"), "{e}");

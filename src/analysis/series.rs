@@ -42,7 +42,7 @@ pub struct Series {
     pub friction: f64,
     pub points: Vec<Point>,
     /// Engines and disk counts seen in this series (more than one of either is worth a warning).
-    pub engines: Vec<String>,
+    pub engines: Vec<crate::engine::Simulator>,
     pub disks: Vec<u32>,
 }
 
@@ -69,15 +69,15 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
     type Runs<'a> = Vec<&'a Record>;
     let mut map: BTreeMap<(i64, i64), BTreeMap<i64, Runs>> = BTreeMap::new();
     for r in records {
-        let s = &r.result;
+        let s = &r.result.system;
         let runs = map
             .entry((key(s.belt_friction), key(s.aperture)))
             .or_default()
             .entry(key(s.belt_velocity))
             .or_default();
         let dup = runs.iter().find(|o| {
-            let o = &o.result;
-            o.seed == s.seed && o.engine == s.engine && o.disks == s.disks
+            let (o, engine) = (&o.result.system, o.result.engine);
+            o.seed == s.seed && engine == r.result.engine && o.disks == s.disks
         });
         if let Some(o) = dup {
             warnings.push(format!(
@@ -97,7 +97,7 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
     }
     let mut out = Vec::new();
     for by_v in map.values() {
-        let first = &by_v.values().next().expect("non-empty")[0].result;
+        let first = &by_v.values().next().expect("non-empty")[0].result.system;
         let mut series = Series {
             aperture: first.aperture,
             friction: first.belt_friction,
@@ -106,18 +106,16 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
             disks: Vec::new(),
         };
         for runs in by_v.values() {
-            let q: Vec<f64> = runs.iter().map(|r| r.result.flow_rate).collect();
-            let qe: Vec<f64> = runs.iter().map(|r| r.result.flow_rate_err).collect();
-            let p: Vec<f64> = runs.iter().map(|r| r.result.p_belt_velocity).collect();
+            let q: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate).collect();
+            let qe: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate_err).collect();
+            let p: Vec<f64> = runs.iter().map(|r| r.result.flow.p_belt_velocity).collect();
             let pe: Vec<f64> = runs
                 .iter()
                 .map(|r| {
-                    let s = &r.result;
-                    match s.window_exits {
-                        Some(n) if n > 0 => {
-                            (s.p_belt_velocity * (1.0 - s.p_belt_velocity) / n as f64).sqrt()
-                        }
-                        _ => 0.0,
+                    let s = &r.result.flow;
+                    match s.window_crossings {
+                        0 => 0.0,
+                        n => (s.p_belt_velocity * (1.0 - s.p_belt_velocity) / n as f64).sqrt(),
                     }
                 })
                 .collect();
@@ -126,22 +124,22 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
             let (qm, qerr) = mean_over_runs_split(&q, &qe);
             let (pm, perr) = mean_over_runs_split(&p, &pe);
             series.points.push(Point {
-                v: runs[0].result.belt_velocity,
+                v: runs[0].result.system.belt_velocity,
                 q: qm,
                 q_err: qerr,
                 p: pm,
                 p_err: perr,
-                p_slower: avg(|r| r.result.p_slower),
-                p_at: avg(|r| r.result.p_at),
-                p_faster: avg(|r| r.result.p_faster),
+                p_slower: avg(|r| r.result.flow.p_slower),
+                p_at: avg(|r| r.result.flow.p_at),
+                p_faster: avg(|r| r.result.flow.p_faster),
                 seeds: runs.len(),
             });
             for r in runs {
                 if !series.engines.contains(&r.result.engine) {
-                    series.engines.push(r.result.engine.clone());
+                    series.engines.push(r.result.engine);
                 }
-                if !series.disks.contains(&r.result.disks) {
-                    series.disks.push(r.result.disks);
+                if !series.disks.contains(&r.result.system.disks) {
+                    series.disks.push(r.result.system.disks);
                 }
             }
         }
@@ -150,7 +148,12 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
                 "A = {}, mu = {}: results of several engines ({}) averaged together",
                 series.aperture,
                 series.friction,
-                series.engines.join(", ")
+                series
+                    .engines
+                    .iter()
+                    .map(|e| e.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ));
         }
         if series.disks.len() > 1 {
@@ -168,25 +171,36 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
 mod tests {
     use super::*;
     use crate::analysis::results::{Record, RunResult};
+    use crate::engine::Simulator;
+    use crate::output::summary::System;
+    use crate::sensor::FlowMeasurement;
 
     fn rec(a: f64, mu: f64, v: f64, q: f64, seed: u64) -> Record {
         Record {
             file: "t.jsonl".into(),
             line: 1,
             result: RunResult {
-                aperture: a,
-                belt_friction: mu,
-                belt_velocity: v,
-                flow_rate: q,
-                flow_rate_err: 0.1,
-                p_belt_velocity: 0.5,
-                p_slower: 0.5,
-                p_at: 0.5,
-                p_faster: 0.0,
-                window_exits: Some(100),
-                disks: 1000,
-                seed,
-                engine: "reference".into(),
+                engine: Simulator::Reference,
+                flow: FlowMeasurement {
+                    flow_rate: q,
+                    flow_rate_err: 0.1,
+                    p_belt_velocity: 0.5,
+                    p_slower: 0.5,
+                    p_at: 0.5,
+                    p_faster: 0.0,
+                    crossings: 150,
+                    window_crossings: 100,
+                    steady_window: [10.0, 60.0],
+                    pile_window: [950, 850],
+                    per_outlet: Vec::new(),
+                },
+                system: System {
+                    aperture: a,
+                    belt_friction: mu,
+                    belt_velocity: v,
+                    disks: 1000,
+                    seed,
+                },
             },
         }
     }

@@ -76,7 +76,7 @@ fn groups(t: &Truth, eps: f64, seed: u64) -> Vec<GroupAnalysis> {
                 aperture: a,
                 friction: mu,
                 points,
-                engines: vec!["synthetic".into()],
+                engines: vec![crate::engine::Simulator::Reference],
                 disks: vec![1000],
             })
         })

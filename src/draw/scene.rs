@@ -9,6 +9,7 @@ use crate::output::write_atomic;
 use crate::physics::{units, Vec2};
 use crate::scenario::Scenario;
 use anyhow::Context;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -63,13 +64,38 @@ pub fn layout(plan: &Plan) -> (f64, (u32, u32)) {
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn pt(p: Vec2) -> (f64, f64) {
+    (p.x, p.y)
+}
+
 /// Draws a scene on a drawing area of the size [`layout`] gives.
 pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> DrawResult<DB> {
     let plan = scene.plan;
-    let g = &plan.geometry;
     let (lo, hi) = extent(plan);
     let (scale, (w_px, _)) = layout(plan);
     root.fill(&WHITE)?;
+    draw_heading(&root, scene)?;
+    // Equal scales: the plotting area is exactly the data rectangle at `scale` px per d.
+    let data_w = ((hi.x - lo.x) * scale).round() as u32;
+    let left = (w_px - data_w) / 2;
+    let area = root.margin(TOP, MARGIN, left, left);
+    let mut chart = ChartBuilder::on(&area).build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
+    // Disks first, so the walls stay visible on top.
+    draw_disks(&mut chart, scene, scale)?;
+    draw_outlets(&mut chart, plan)?;
+    draw_walls(&mut chart, plan)?;
+    draw_scale_and_belt(&mut chart, plan, lo, hi)?;
+    root.present()?;
+    Ok(())
+}
+
+/// The title and up to two lines of note above the frame.
+fn draw_heading<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    scene: &Scene,
+) -> DrawResult<DB> {
     root.draw(&Text::new(
         scene.title.clone(),
         (MARGIN as i32, 8),
@@ -84,13 +110,15 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
             ))?;
         }
     }
-    // Equal scales: the plotting area is exactly the data rectangle at `scale` px per d.
-    let data_w = ((hi.x - lo.x) * scale).round() as u32;
-    let left = (w_px - data_w) / 2;
-    let area = root.margin(TOP, MARGIN, left, left);
-    let mut chart = ChartBuilder::on(&area).build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
-    let pt = |p: Vec2| (p.x, p.y);
-    // Disks first, so the walls stay visible on top.
+    Ok(())
+}
+
+/// The disks, filled, with a thin outline while they are few and large enough to show it.
+fn draw_disks<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    scene: &Scene,
+    scale: f64,
+) -> DrawResult<DB> {
     let r_px = (units::RADIUS * scale).max(1.0) as i32;
     chart.draw_series(
         scene
@@ -107,7 +135,12 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
             )
         }))?;
     }
-    // Outlets: the counting line in red, the removal line in light grey.
+    Ok(())
+}
+
+/// Outlets: the counting line in red with the outlet's name, the removal line in light grey.
+fn draw_outlets<DB: DrawingBackend>(chart: &mut Chart<DB>, plan: &Plan) -> DrawResult<DB> {
+    let g = &plan.geometry;
     for e in &g.exits {
         let off = e.inward * g.removal_distance;
         chart.draw_series(std::iter::once(PathElement::new(
@@ -125,7 +158,13 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
             ("sans-serif", 13).into_font().color(&EXIT),
         )))?;
     }
-    for (k, w) in g.open.iter().enumerate() {
+    Ok(())
+}
+
+/// The walls of the open geometry (solids filled grey); named primitives and obstacles carry
+/// their name.
+fn draw_walls<DB: DrawingBackend>(chart: &mut Chart<DB>, plan: &Plan) -> DrawResult<DB> {
+    for (k, w) in plan.geometry.open.iter().enumerate() {
         let outline: Vec<(f64, f64)> = w.outline(0.02).into_iter().map(pt).collect();
         match w {
             Wall::Circle(_) | Wall::Polygon(_) => {
@@ -140,7 +179,6 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
             outline,
             ShapeStyle::from(&WALL).stroke_width(3),
         )))?;
-        // Named primitives and obstacles carry their name.
         let o = &plan.origins[k];
         let named = o.label.contains('"') && !o.label.contains("(segment ")
             || o.label.contains("(segment 0)");
@@ -160,7 +198,16 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
             )))?;
         }
     }
-    // Scale bar: 5 d, bottom left.
+    Ok(())
+}
+
+/// A scale bar (5 d, or 2 d in a narrow picture) bottom left, and the belt's direction.
+fn draw_scale_and_belt<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    plan: &Plan,
+    lo: Vec2,
+    hi: Vec2,
+) -> DrawResult<DB> {
     let bar = if hi.x - lo.x > 12.0 { 5.0 } else { 2.0 };
     let y = lo.y + 0.6;
     let x0 = lo.x + 0.5;
@@ -173,9 +220,8 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
         (x0 + bar + 0.4, y + 0.45),
         ("sans-serif", 14).into_font().color(&BLACK),
     )))?;
-    // The belt's direction.
     let xa = hi.x - 1.2;
-    let ya = g.placement.max.y.min(hi.y) - 1.0;
+    let ya = plan.geometry.placement.max.y.min(hi.y) - 1.0;
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(xa, ya), (xa, ya - 4.0)],
         ShapeStyle::from(&BLUE).stroke_width(2),
@@ -189,7 +235,6 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
         (xa - 1.0, ya + 1.0),
         ("sans-serif", 13).into_font().color(&BLUE),
     )))?;
-    root.present()?;
     Ok(())
 }
 

@@ -33,6 +33,41 @@ impl EngineKind {
     }
 }
 
+/// Every engine a result can come from: ours, and LAMMPS (run through the exported deck and
+/// read back by `import lammps`). Only ours can be built here ([`EngineKind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Simulator {
+    Reference,
+    Rapier,
+    Lammps,
+}
+
+impl Simulator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Simulator::Reference => "reference",
+            Simulator::Rapier => "rapier",
+            Simulator::Lammps => "lammps",
+        }
+    }
+}
+
+impl std::fmt::Display for Simulator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl From<EngineKind> for Simulator {
+    fn from(k: EngineKind) -> Self {
+        match k {
+            EngineKind::Reference => Simulator::Reference,
+            EngineKind::Rapier => Simulator::Rapier,
+        }
+    }
+}
+
 /// The parameters every engine is built from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EngineParams {

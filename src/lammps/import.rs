@@ -398,7 +398,7 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
     )
     .map_err(|e| import_err(e.to_string()))?;
     let record = RunRecord {
-        engine: "lammps",
+        engine: crate::engine::Simulator::Lammps,
         measurement,
         crossings,
         stop,

@@ -1,9 +1,12 @@
 //! The summary of one run (what `--json` prints and `summary.json` holds) and its CSV records.
 
+use crate::engine::Simulator;
 use crate::protocol::{RunRecord, StopReason};
 use crate::scenario::Scenario;
 use crate::sensor::Crossing;
-use serde::Serialize;
+use crate::sensor::{FlowMeasurement, OutletFlow};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// The units of every quantity in the summary.
@@ -22,42 +25,35 @@ const UNITS: Units = Units {
     flow_rate: "disks per sqrt(d/g)",
 };
 
-/// The flow through one outlet over the steady window.
-#[derive(Clone, Debug, Serialize)]
-pub struct OutletFlow {
-    pub flow_rate: f64,
-    pub flow_rate_err: f64,
-    pub window_exits: usize,
+/// The system a run simulated, in the summary's words (what the analysis groups by).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct System {
+    pub disks: u32,
+    /// [sqrt(d g)]
+    pub belt_velocity: f64,
+    pub belt_friction: f64,
+    /// [d]
+    pub aperture: f64,
+    pub seed: u64,
 }
 
+/// The summary of one run: what `run --json` prints, `summary.json` holds and each results line
+/// of a sweep carries. One record from the sensor on: the measurement is flattened into it.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
-    pub engine: &'static str,
-    pub flow_rate: f64,
-    pub flow_rate_err: f64,
-    pub p_belt_velocity: f64,
-    pub p_slower: f64,
-    pub p_at: f64,
-    pub p_faster: f64,
-    /// All crossings recorded.
-    pub exits: usize,
-    /// Crossings inside the steady window.
-    pub window_exits: usize,
-    pub steady_window: [f64; 2],
-    pub pile_window: [u32; 2],
+    pub engine: Simulator,
+    #[serde(flatten)]
+    pub flow: FlowMeasurement,
     /// Q ± error of each outlet, by the outlet's name.
-    pub flow_per_outlet: std::collections::BTreeMap<String, OutletFlow>,
+    pub flow_per_outlet: BTreeMap<String, OutletFlow>,
     pub stop: StopReason,
     pub settle_time: f64,
     pub discharge_time: f64,
     pub steps: u64,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
-    pub disks: u32,
-    pub belt_velocity: f64,
-    pub belt_friction: f64,
-    pub aperture: f64,
-    pub seed: u64,
+    #[serde(flatten)]
+    pub system: System,
     pub units: Units,
     pub scenario: Scenario,
 }
@@ -65,47 +61,35 @@ pub struct Summary {
 impl Summary {
     pub fn new(s: &Scenario, r: &RunRecord) -> Self {
         let m = &r.measurement;
+        let flow_per_outlet = s
+            .geometry()
+            .exits
+            .iter()
+            .enumerate()
+            .map(|(k, e)| {
+                (
+                    e.name.clone(),
+                    m.per_outlet.get(k).cloned().unwrap_or_default(),
+                )
+            })
+            .collect();
         Summary {
             engine: r.engine,
-            flow_rate: m.flow_rate,
-            flow_rate_err: m.flow_rate_err,
-            p_belt_velocity: m.p_belt_velocity,
-            p_slower: m.p_slower,
-            p_at: m.p_at,
-            p_faster: m.p_faster,
-            exits: r.crossings.len(),
-            window_exits: m.window_exits,
-            steady_window: m.steady_window,
-            pile_window: m.pile_window,
-            flow_per_outlet: {
-                let exits = s.geometry().exits;
-                exits
-                    .iter()
-                    .enumerate()
-                    .map(|(k, e)| {
-                        let f = m.per_exit.iter().find(|f| f.exit == k);
-                        (
-                            e.name.clone(),
-                            OutletFlow {
-                                flow_rate: f.map_or(0.0, |f| f.flow_rate),
-                                flow_rate_err: f.map_or(0.0, |f| f.flow_rate_err),
-                                window_exits: f.map_or(0, |f| f.window_exits),
-                            },
-                        )
-                    })
-                    .collect()
-            },
+            flow: m.clone(),
+            flow_per_outlet,
             stop: r.stop,
             settle_time: r.settle_time,
             discharge_time: r.discharge_time,
             steps: r.steps,
             wall_seconds: r.wall_seconds,
             particle_steps_per_second: r.particle_steps as f64 / r.wall_seconds.max(1e-9),
-            disks: s.disks.count,
-            belt_velocity: s.belt.velocity,
-            belt_friction: s.belt.friction,
-            aperture: s.barrier.aperture,
-            seed: s.seed,
+            system: System {
+                disks: s.disks.count,
+                belt_velocity: s.belt.velocity,
+                belt_friction: s.belt.friction,
+                aperture: s.barrier.aperture,
+                seed: s.seed,
+            },
             units: UNITS,
             scenario: s.clone(),
         }
@@ -115,15 +99,16 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let mut o = String::new();
         let _ = writeln!(o, "engine            {}", self.engine);
+        let (y, m) = (&self.system, &self.flow);
         let _ = writeln!(
             o,
             "system            N = {} disks, A = {} d, mu = {}, v = {} sqrt(d g), seed {}",
-            self.disks, self.aperture, self.belt_friction, self.belt_velocity, self.seed
+            y.disks, y.aperture, y.belt_friction, y.belt_velocity, y.seed
         );
         let _ = writeln!(
             o,
             "flow rate Q       {:.4} ± {:.4} disks per sqrt(d/g)",
-            self.flow_rate, self.flow_rate_err
+            m.flow_rate, m.flow_rate_err
         );
         if self.flow_per_outlet.len() > 1 {
             for (name, f) in &self.flow_per_outlet {
@@ -137,21 +122,21 @@ impl Summary {
         let _ = writeln!(
             o,
             "P (reached v)     {:.3}   (slower {:.3}, at {:.3}, faster {:.3})",
-            self.p_belt_velocity, self.p_slower, self.p_at, self.p_faster
+            m.p_belt_velocity, m.p_slower, m.p_at, m.p_faster
         );
         let _ = writeln!(
             o,
             "steady window     t = {:.2} .. {:.2} sqrt(d/g), {} crossings, pile {} -> {} disks",
-            self.steady_window[0],
-            self.steady_window[1],
-            self.window_exits,
-            self.pile_window[0],
-            self.pile_window[1]
+            m.steady_window[0],
+            m.steady_window[1],
+            m.window_crossings,
+            m.pile_window[0],
+            m.pile_window[1]
         );
         let _ = writeln!(
             o,
             "exits             {} (stopped: {:?})",
-            self.exits, self.stop
+            m.crossings, self.stop
         );
         let _ = writeln!(
             o,

@@ -168,7 +168,7 @@ pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
             let m = r.measurement;
             // The binomial error of P over the window's crossings.
             let p_err =
-                (m.p_belt_velocity * (1.0 - m.p_belt_velocity) / m.window_exits as f64).sqrt();
+                (m.p_belt_velocity * (1.0 - m.p_belt_velocity) / m.window_crossings as f64).sqrt();
             (
                 (v, kind, seed),
                 (m.flow_rate, m.flow_rate_err),

@@ -37,7 +37,7 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
         .map(|&(kind, seed)| {
             let s = double_scenario(disks, v, seed);
             let r = protocol::run(&s, kind, &mut |_| {}).expect("the double-outlet discharge runs");
-            (kind, r.measurement.per_exit)
+            (kind, r.measurement.per_outlet)
         })
         .collect();
     let names = double_scenario(disks, v, 1).geometry().exits;
@@ -52,8 +52,7 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
                         .iter()
                         .filter(|r| r.0 == kind)
                         .map(|r| {
-                            r.1.iter()
-                                .find(|f| f.exit == k)
+                            r.1.get(k)
                                 .map_or((0.0, 0.0), |f| (f.flow_rate, f.flow_rate_err))
                         })
                         .collect();

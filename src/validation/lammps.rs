@@ -36,7 +36,7 @@ pub fn run_lammps(
 /// Q ± err and P ± err (binomial over the window's crossings) of one run.
 pub fn q_and_p(m: &FlowMeasurement) -> ((f64, f64), (f64, f64)) {
     let p = m.p_belt_velocity;
-    let p_err = (p * (1.0 - p) / m.window_exits.max(1) as f64).sqrt();
+    let p_err = (p * (1.0 - p) / m.window_crossings.max(1) as f64).sqrt();
     ((m.flow_rate, m.flow_rate_err), (p, p_err))
 }
 
