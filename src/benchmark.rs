@@ -1,7 +1,7 @@
 //! The benchmark behind `beltsim-rapier bench`: a settled, packed paper system (A = 8, mu = 0.5)
 //! with the aperture open and the belt at v = 1, stepped S times on one engine.
 
-use crate::engine::{self, Engine, EngineKind, NewDisk, StageSeconds};
+use crate::engine::{self, Engine, EngineKind, NewDisk, Simulator, StageSeconds};
 use crate::protocol::{self, engine_params, RunError};
 use crate::scenario::Scenario;
 use serde::Serialize;
@@ -27,7 +27,7 @@ pub fn settled_pack(s: &Scenario) -> Result<Vec<NewDisk>, RunError> {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
-    pub engine: &'static str,
+    pub engine: Simulator,
     pub disks: usize,
     pub steps: u64,
     pub seconds: f64,
@@ -72,7 +72,7 @@ pub fn time_engine(
     }
     let seconds = start.elapsed().as_secs_f64();
     Ok(BenchResult {
-        engine: kind.name(),
+        engine: kind.into(),
         disks: pack.len(),
         steps,
         seconds,
@@ -130,7 +130,7 @@ pub fn time_lammps(
         })
         .collect();
     Ok(BenchResult {
-        engine: "lammps",
+        engine: Simulator::Lammps,
         disks: pack.len(),
         steps: done,
         seconds,
@@ -139,4 +139,56 @@ pub fn time_lammps(
         stages: None,
         lammps_sections: Some(sections),
     })
+}
+
+impl BenchResult {
+    /// One line: the rate in particle-steps per second and what it was measured on.
+    pub fn text(&self) -> String {
+        match &self.lammps_sections {
+            None => format!(
+                "{:<9} N = {:>6} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
+                self.engine, self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts
+            ),
+            Some(_) => format!(
+                "{:<9} N = {:>6} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",
+                self.engine, self.disks, self.steps, self.seconds, self.particle_steps_per_second
+            ),
+        }
+    }
+
+    /// The split of the time over the stages (ours), or LAMMPS's own breakdown.
+    pub fn split_text(&self) -> Option<String> {
+        if let Some(sec) = &self.lammps_sections {
+            let parts: Vec<String> = sec.iter().map(|(k, p)| format!("{k} {p:.0} %")).collect();
+            return Some(format!(
+                "          LAMMPS's split: {} (Modify: the belt's atom-style variables, walls, integration)",
+                parts.join(", ")
+            ));
+        }
+        let st = self.stages?;
+        let total = st.total();
+        let parts: Vec<String> = st
+            .named()
+            .iter()
+            .filter(|(_, x)| *x > 0.0)
+            .map(|(name, x)| format!("{name} {:.0} %", 100.0 * x / total))
+            .collect();
+        Some(format!("          split: {}", parts.join(", ")))
+    }
+}
+
+/// "ratios    first / other = r, ...": how many times faster the first result is than each other.
+pub fn ratios_text(results: &[BenchResult]) -> Option<String> {
+    let (base, rest) = results.split_first()?;
+    if rest.is_empty() {
+        return None;
+    }
+    let ratios: Vec<String> = rest
+        .iter()
+        .map(|r| {
+            let ratio = base.particle_steps_per_second / r.particle_steps_per_second;
+            format!("{} / {} = {ratio:.2}", base.engine, r.engine)
+        })
+        .collect();
+    Some(format!("ratios    {}", ratios.join(", ")))
 }

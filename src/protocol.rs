@@ -97,11 +97,15 @@ pub fn check_every(dt: f64) -> u64 {
     ((CHECK_INTERVAL / dt).round() as u64).max(1)
 }
 
-/// The shortest settling [sqrt(d/g)]: the time a free disk needs to cross the frame, v_s/(mu g)
-/// to reach the settling belt speed v_s, then H/v_s to ride it across the height H.
-pub fn min_settle_time(s: &Scenario) -> f64 {
-    let v_s = s.settle.velocity;
+/// The time a free disk needs to cross the frame on a belt at `v_s` [sqrt(d/g)]: v_s/(mu g) to
+/// reach the belt speed, then H/v_s to ride it across the frame's height H.
+pub fn free_crossing_time(s: &Scenario, v_s: f64) -> f64 {
     v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s
+}
+
+/// The shortest settling [sqrt(d/g)]: [`free_crossing_time`] at `settle.velocity`.
+pub fn min_settle_time(s: &Scenario) -> f64 {
+    free_crossing_time(s, s.settle.velocity)
 }
 
 /// A settled pack: the disks at rest against the closed barrier, ready to be opened.

@@ -1,6 +1,7 @@
-//! `beltsim-rapier bench`: particle-steps per second of an engine on a settled, packed system.
+//! `beltsim-rapier bench`: particle-steps per second of an engine on a settled, packed system
+//! (the benchmark is `crate::benchmark`).
 
-use crate::benchmark;
+use crate::benchmark::{self, BenchResult};
 use crate::engine::EngineKind;
 
 #[derive(clap::Args, Debug)]
@@ -32,9 +33,10 @@ pub enum BenchEngine {
     All,
 }
 
-pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
+/// The engines asked for, each once, in the order given.
+fn engines(asked: &[BenchEngine]) -> Vec<EngineKind> {
     let mut kinds: Vec<EngineKind> = Vec::new();
-    for e in &args.engine {
+    for e in asked {
         let add: &[EngineKind] = match e {
             BenchEngine::Reference => &[EngineKind::Reference],
             BenchEngine::Rapier => &[EngineKind::Rapier],
@@ -46,14 +48,31 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
             }
         }
     }
+    kinds
+}
+
+fn print(r: &BenchResult, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_value(r)?);
+    } else {
+        println!("{}", r.text());
+        if let Some(split) = r.split_text() {
+            println!("{split}");
+        }
+    }
+    Ok(())
+}
+
+pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     if args.disks < 10 {
-        anyhow::bail!(
-            "--disks = {}: out of range, allowed [10, 4294967295]",
-            args.disks
-        );
+        let n = args.disks;
+        anyhow::bail!("--disks = {n}: out of range, allowed [10, 4294967295]");
     }
     if args.steps == 0 {
         anyhow::bail!("--steps = 0: out of range, allowed [1, ...]");
+    }
+    if args.lammps && args.lammps_procs == 0 {
+        anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
     }
     let s = benchmark::scenario(args.disks);
     eprintln!(
@@ -62,74 +81,22 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     );
     let pack = benchmark::settled_pack(&s)?;
     let mut results = Vec::new();
-    for kind in kinds {
-        let r = benchmark::time_engine(kind, &s, &pack, args.steps, false)?;
+    for kind in engines(&args.engine) {
+        let mut r = benchmark::time_engine(kind, &s, &pack, args.steps, false)?;
         // The stage split comes from a separate, shorter run, so that the timers do not tax
         // the headline figure.
         let split = benchmark::time_engine(kind, &s, &pack, (args.steps / 4).max(1), true)?;
-        results.push((r.engine, r.particle_steps_per_second));
-        if args.json {
-            let mut v = serde_json::to_value(&r)?;
-            v["stages"] = serde_json::to_value(split.stages)?;
-            println!("{v}");
-        } else {
-            println!(
-                "{:<9} N = {:>6} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
-                r.engine, r.disks, r.steps, r.seconds, r.particle_steps_per_second, r.contacts
-            );
-            if let Some(st) = split.stages {
-                let total = st.neighbors + st.forces + st.integration;
-                let pct = |x: f64| 100.0 * x / total;
-                // The stages an engine can separate differ: rapier's step holds its own
-                // integration, so its "rest" is the traffic into and out of rapier's bodies.
-                let (first, last) = match kind {
-                    EngineKind::Reference => ("neighbour list", "integration"),
-                    EngineKind::Rapier => (
-                        "rapier step (detection, bookkeeping, integration)",
-                        "contact graph and state transfer",
-                    ),
-                };
-                println!(
-                    "          split: {first} {:.0} %, shared force pass {:.0} %, {last} {:.0} %",
-                    pct(st.neighbors),
-                    pct(st.forces),
-                    pct(st.integration)
-                );
-            }
-        }
+        r.stages = split.stages;
+        print(&r, args.json)?;
+        results.push(r);
     }
     if args.lammps {
-        if args.lammps_procs == 0 {
-            anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
-        }
         let r = benchmark::time_lammps(&s, &pack, args.steps, args.lammps_procs)?;
-        results.push((r.engine, r.particle_steps_per_second));
-        if args.json {
-            println!("{}", serde_json::to_value(&r)?);
-        } else {
-            println!(
-                "{:<9} N = {:>6} disks, {} steps in {:.3} s (its loop time, {} MPI process{}): {:.3e} particle-steps/s",
-                r.engine,
-                r.disks,
-                r.steps,
-                r.seconds,
-                args.lammps_procs,
-                if args.lammps_procs == 1 { "" } else { "es" },
-                r.particle_steps_per_second
-            );
-            if let Some(sec) = &r.lammps_sections {
-                let parts: Vec<String> = sec.iter().map(|(k, p)| format!("{k} {p:.0} %")).collect();
-                println!("          LAMMPS's split: {} (Modify: the belt's atom-style variables, walls, integration)", parts.join(", "));
-            }
-        }
+        print(&r, args.json)?;
+        results.push(r);
     }
-    if results.len() > 1 && !args.json {
-        let (base, base_rate) = results[0];
-        let ratios: Vec<String> = results[1..]
-            .iter()
-            .map(|(e, r)| format!("{base} / {e} = {:.2}", base_rate / r))
-            .collect();
-        println!("ratios    {}", ratios.join(", "));
+    if let Some(line) = benchmark::ratios_text(&results).filter(|_| !args.json) {
+        println!("{line}");
     }
     Ok(())
 }

@@ -4,7 +4,7 @@
 //! A candidate pair carries its shear history; the history is reset to zero whenever the pair is
 //! found apart, so a contact that ends forgets it and a new one starts from zero.
 
-use super::{Bodies, SimError};
+use super::{Bodies, EngineParams, SimError};
 use crate::geometry::Wall;
 use crate::physics::{contact, units, BeltLaw, ContactLaw, Vec2};
 
@@ -70,6 +70,25 @@ impl OverlapWatch {
         }
         Ok(())
     }
+}
+
+/// The force pass of one step: clears the forces, then adds the contact law over the disk–disk
+/// and disk–wall candidates and the belt law on every disk. Returns the pass's overlap watch
+/// (largest overlap, contacts).
+pub fn force_pass(
+    p: &EngineParams,
+    dt: f64,
+    b: &mut Bodies,
+    walls: &[Wall],
+    disk_pairs: &mut [DiskPair],
+    wall_pairs: &mut [WallPair],
+) -> OverlapWatch {
+    let mut watch = OverlapWatch::default();
+    clear(b);
+    disk_disk(&p.contact, dt, b, disk_pairs, &mut watch);
+    disk_wall(&p.contact, dt, b, walls, wall_pairs, &mut watch);
+    belt(&p.belt, p.belt_velocity, dt, b);
+    watch
 }
 
 /// Sets every force and torque to zero.

@@ -8,11 +8,13 @@ pub mod bodies;
 pub mod forces;
 pub mod rapier;
 pub mod reference;
+pub mod timing;
 
 use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
 use serde::{Deserialize, Serialize};
+pub use timing::{StageSeconds, StageTimer};
 
 /// The engines this build offers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -113,12 +115,17 @@ pub enum SimError {
     },
 }
 
-/// Time spent per stage of a step, where an engine can tell [s].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct StageSeconds {
-    pub neighbors: f64,
-    pub forces: f64,
-    pub integration: f64,
+impl SimError {
+    /// Disk `i` of `bodies` has a non-finite state after `step` steps of `dt`.
+    pub fn non_finite(bodies: &Bodies, i: usize, step: u64, dt: f64) -> Self {
+        let p = bodies.pos[i];
+        SimError::NonFinite {
+            step,
+            time: step as f64 * dt,
+            id: bodies.id[i],
+            pos: (p.x, p.y),
+        }
+    }
 }
 
 /// A DEM engine as the protocol sees it.

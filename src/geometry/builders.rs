@@ -123,140 +123,138 @@ pub fn floor(b: &Barrier, width: f64) -> f64 {
     }
 }
 
-/// Builds the geometry of a barrier section in a frame of inner width `width` whose back wall is
-/// `height` above the barrier plane. The paper's flat barrier is [`flat::build`] unchanged.
-pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan {
-    let (l, a, h) = (0.5 * width, 0.5 * b.aperture, height);
-    let y0 = floor(b, width);
-    let placement = Rect {
-        min: Vec2::new(-l, y0),
-        max: Vec2::new(l, h),
-    };
-    let frame = |left_bottom: f64, right_bottom: f64| {
-        vec![
-            (
-                seg(Vec2::new(-l, left_bottom), Vec2::new(-l, h)),
-                origin("frame.width", "left side wall"),
-            ),
-            (
-                seg(Vec2::new(l, right_bottom), Vec2::new(l, h)),
-                origin("frame.width", "right side wall"),
-            ),
-            (
-                seg(Vec2::new(-l, h), Vec2::new(l, h)),
-                origin("frame.height", "back wall"),
-            ),
-        ]
-    };
-    let outlet = |name: &str, from: Vec2, to: Vec2, inward: Vec2| ExitPlane {
+/// The side walls (from their bottoms `left_bottom`, `right_bottom` up to `h`) and the back wall.
+fn frame_walls(l: f64, h: f64, left_bottom: f64, right_bottom: f64) -> Vec<(Wall, Origin)> {
+    vec![
+        (
+            seg(Vec2::new(-l, left_bottom), Vec2::new(-l, h)),
+            origin("frame.width", "left side wall"),
+        ),
+        (
+            seg(Vec2::new(l, right_bottom), Vec2::new(l, h)),
+            origin("frame.width", "right side wall"),
+        ),
+        (
+            seg(Vec2::new(-l, h), Vec2::new(l, h)),
+            origin("frame.height", "back wall"),
+        ),
+    ]
+}
+
+fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> ExitPlane {
+    ExitPlane {
         name: name.into(),
         span: Segment { a: from, b: to },
         inward,
-    };
-    let up = Vec2::new(0.0, 1.0);
-    // (open walls, closed walls when not "open + a segment across each outlet", outlets)
-    let (mut open, mut closed, mut exits): (Vec<(Wall, Origin)>, Option<Vec<Wall>>, _) =
-        match b.kind {
-            BarrierKind::Flat | BarrierKind::Obstacle => {
-                let g = flat::build(width, b.aperture, height, removal_distance);
-                let names = [
-                    origin("frame.width", "left side wall"),
-                    origin("frame.width", "right side wall"),
-                    origin("frame.height", "back wall"),
-                    origin("barrier.aperture", "barrier left of the aperture"),
-                    origin("barrier.aperture", "barrier right of the aperture"),
-                ];
-                let mut open: Vec<(Wall, Origin)> = g.open.into_iter().zip(names).collect();
-                let mut closed = g.closed;
-                if b.kind == BarrierKind::Obstacle {
-                    let c = Wall::Circle(Circle {
-                        center: Vec2::new(0.0, b.obstacle_distance),
-                        radius: 0.5 * b.obstacle_diameter,
-                    });
-                    closed.push(c.clone());
-                    open.push((
-                        c,
-                        origin(
-                            "barrier.obstacle_diameter",
-                            format!(
-                            "obstacle (circle of diameter {} d, centre {} d above the aperture)",
-                            b.obstacle_diameter, b.obstacle_distance
-                        ),
-                        ),
-                    ));
-                }
-                (open, Some(closed), g.exits)
-            }
-            BarrierKind::Funnel => {
-                let hf = y0;
-                let mut open = frame(hf, hf);
-                open.push((
-                    seg(Vec2::new(-l, hf), Vec2::new(-a, 0.0)),
-                    origin("barrier.half_angle", "left funnel wall"),
-                ));
-                open.push((
-                    seg(Vec2::new(a, 0.0), Vec2::new(l, hf)),
-                    origin("barrier.half_angle", "right funnel wall"),
-                ));
-                let e = outlet("aperture", Vec2::new(-a, 0.0), Vec2::new(a, 0.0), up);
-                (open, None, vec![e])
-            }
-            BarrierKind::Slanted => {
-                let t = b.angle.to_radians();
-                let dir = Vec2::new(t.cos(), t.sin());
-                let (yl, yr) = (-l * t.tan(), l * t.tan());
-                let mut open = frame(yl, yr);
-                open.push((
-                    seg(Vec2::new(-l, yl), -dir * a),
-                    origin("barrier.angle", "slanted barrier left of the aperture"),
-                ));
-                open.push((
-                    seg(dir * a, Vec2::new(l, yr)),
-                    origin("barrier.angle", "slanted barrier right of the aperture"),
-                ));
-                let e = outlet("aperture", -dir * a, dir * a, Vec2::new(-t.sin(), t.cos()));
-                (open, None, vec![e])
-            }
-            BarrierKind::Double => {
-                let g = 0.5 * b.gap;
-                let mut open = frame(0.0, 0.0);
-                let p = |x: f64| Vec2::new(x, 0.0);
-                open.push((
-                    seg(p(-l), p(-g - b.aperture)),
-                    origin("barrier.gap", "barrier left of the left aperture"),
-                ));
-                open.push((
-                    seg(p(-g), p(g)),
-                    origin("barrier.gap", "barrier between the apertures"),
-                ));
-                open.push((
-                    seg(p(g + b.aperture), p(l)),
-                    origin("barrier.gap", "barrier right of the right aperture"),
-                ));
-                let exits = vec![
-                    outlet("left", p(-g - b.aperture), p(-g), up),
-                    outlet("right", p(g), p(g + b.aperture), up),
-                ];
-                (open, None, exits)
-            }
-            BarrierKind::Custom => {
-                let bottom = b
-                    .extra
-                    .iter()
-                    .flat_map(primitive_walls)
-                    .flat_map(|w| w.outline(1e-3))
-                    .map(|p| p.y)
-                    .fold(0.0, f64::min);
-                (frame(bottom, bottom), None, Vec::new())
-            }
-        };
-    let mut exit_keys = vec![format!("barrier.kind = {}", b.kind.name()); exits.len()];
-    if b.kind == BarrierKind::Flat || b.kind == BarrierKind::Obstacle {
-        exit_keys.fill("barrier.aperture".into());
     }
-    if b.kind == BarrierKind::Double {
-        exit_keys.fill("barrier.gap".into());
+}
+
+const UP: Vec2 = Vec2::new(0.0, 1.0);
+
+/// What a builder makes: the open walls with their origins, the closed walls when they are not
+/// "open + a segment across each outlet", and the outlets.
+type Built = (Vec<(Wall, Origin)>, Option<Vec<Wall>>, Vec<ExitPlane>);
+
+/// `flat` (the paper's barrier, [`flat::build`] unchanged) and `obstacle` (flat plus a circle).
+fn build_flat(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Built {
+    let g = flat::build(width, b.aperture, height, removal_distance);
+    let names = [
+        origin("frame.width", "left side wall"),
+        origin("frame.width", "right side wall"),
+        origin("frame.height", "back wall"),
+        origin("barrier.aperture", "barrier left of the aperture"),
+        origin("barrier.aperture", "barrier right of the aperture"),
+    ];
+    let mut open: Vec<(Wall, Origin)> = g.open.into_iter().zip(names).collect();
+    let mut closed = g.closed;
+    if b.kind == BarrierKind::Obstacle {
+        let c = Wall::Circle(Circle {
+            center: Vec2::new(0.0, b.obstacle_distance),
+            radius: 0.5 * b.obstacle_diameter,
+        });
+        closed.push(c.clone());
+        let label = format!(
+            "obstacle (circle of diameter {} d, centre {} d above the aperture)",
+            b.obstacle_diameter, b.obstacle_distance
+        );
+        open.push((c, origin("barrier.obstacle_diameter", label)));
     }
+    (open, Some(closed), g.exits)
+}
+
+/// `funnel`: two walls from the aperture's edges up to the side walls at height `hf`.
+fn build_funnel(b: &Barrier, l: f64, h: f64, hf: f64) -> Built {
+    let a = 0.5 * b.aperture;
+    let mut open = frame_walls(l, h, hf, hf);
+    open.push((
+        seg(Vec2::new(-l, hf), Vec2::new(-a, 0.0)),
+        origin("barrier.half_angle", "left funnel wall"),
+    ));
+    open.push((
+        seg(Vec2::new(a, 0.0), Vec2::new(l, hf)),
+        origin("barrier.half_angle", "right funnel wall"),
+    ));
+    let e = outlet("aperture", Vec2::new(-a, 0.0), Vec2::new(a, 0.0), UP);
+    (open, None, vec![e])
+}
+
+/// `slanted`: the flat barrier turned by `angle` about the aperture's centre.
+fn build_slanted(b: &Barrier, l: f64, h: f64) -> Built {
+    let a = 0.5 * b.aperture;
+    let t = b.angle.to_radians();
+    let dir = Vec2::new(t.cos(), t.sin());
+    let (yl, yr) = (-l * t.tan(), l * t.tan());
+    let mut open = frame_walls(l, h, yl, yr);
+    open.push((
+        seg(Vec2::new(-l, yl), -dir * a),
+        origin("barrier.angle", "slanted barrier left of the aperture"),
+    ));
+    open.push((
+        seg(dir * a, Vec2::new(l, yr)),
+        origin("barrier.angle", "slanted barrier right of the aperture"),
+    ));
+    let e = outlet("aperture", -dir * a, dir * a, Vec2::new(-t.sin(), t.cos()));
+    (open, None, vec![e])
+}
+
+/// `double`: two apertures of width `aperture` with `gap` of barrier between them.
+fn build_double(b: &Barrier, l: f64, h: f64) -> Built {
+    let g = 0.5 * b.gap;
+    let mut open = frame_walls(l, h, 0.0, 0.0);
+    let p = |x: f64| Vec2::new(x, 0.0);
+    open.push((
+        seg(p(-l), p(-g - b.aperture)),
+        origin("barrier.gap", "barrier left of the left aperture"),
+    ));
+    open.push((
+        seg(p(-g), p(g)),
+        origin("barrier.gap", "barrier between the apertures"),
+    ));
+    open.push((
+        seg(p(g + b.aperture), p(l)),
+        origin("barrier.gap", "barrier right of the right aperture"),
+    ));
+    let exits = vec![
+        outlet("left", p(-g - b.aperture), p(-g), UP),
+        outlet("right", p(g), p(g + b.aperture), UP),
+    ];
+    (open, None, exits)
+}
+
+/// `custom`: the frame only, its side walls down to the lowest point of the `extra` walls.
+fn build_custom(b: &Barrier, l: f64, h: f64) -> Built {
+    let bottom = b
+        .extra
+        .iter()
+        .flat_map(primitive_walls)
+        .flat_map(|w| w.outline(1e-3))
+        .map(|p| p.y)
+        .fold(0.0, f64::min);
+    (frame_walls(l, h, bottom, bottom), None, Vec::new())
+}
+
+/// Adds the `extra` primitives to the open walls (and to the closed ones, when given).
+fn add_extra(b: &Barrier, open: &mut Vec<(Wall, Origin)>, closed: &mut Option<Vec<Wall>>) {
     for (i, p) in b.extra.iter().enumerate() {
         let key = format!("barrier.extra[{i}]");
         let walls = primitive_walls(p);
@@ -273,20 +271,49 @@ pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan
             open.push((w, origin(&key, label)));
         }
     }
+}
+
+/// The outlets named in `barrier.exits`, each with its normal pointing into the frame.
+fn named_outlets(list: &[super::config::ExitSpec], placement: Rect) -> Vec<ExitPlane> {
+    let centre = (placement.min + placement.max) * 0.5;
+    list.iter()
+        .map(|e| {
+            let (from, to) = (v(e.from), v(e.to));
+            let d = to - from;
+            let mut n = Vec2::new(-d.y, d.x) / d.norm().max(f64::MIN_POSITIVE);
+            if n.dot(&(centre - from)) < 0.0 {
+                n = -n;
+            }
+            outlet(&e.name, from, to, n)
+        })
+        .collect()
+}
+
+/// Builds the geometry of a barrier section in a frame of inner width `width` whose back wall is
+/// `height` above the barrier plane. The paper's flat barrier is [`flat::build`] unchanged.
+pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan {
+    let (l, h) = (0.5 * width, height);
+    let y0 = floor(b, width);
+    let placement = Rect {
+        min: Vec2::new(-l, y0),
+        max: Vec2::new(l, h),
+    };
+    let (mut open, mut closed, mut exits) = match b.kind {
+        BarrierKind::Flat | BarrierKind::Obstacle => build_flat(b, width, height, removal_distance),
+        BarrierKind::Funnel => build_funnel(b, l, h, y0),
+        BarrierKind::Slanted => build_slanted(b, l, h),
+        BarrierKind::Double => build_double(b, l, h),
+        BarrierKind::Custom => build_custom(b, l, h),
+    };
+    let key = match b.kind {
+        BarrierKind::Flat | BarrierKind::Obstacle => "barrier.aperture".to_string(),
+        BarrierKind::Double => "barrier.gap".to_string(),
+        _ => format!("barrier.kind = {}", b.kind.name()),
+    };
+    let mut exit_keys = vec![key; exits.len()];
+    add_extra(b, &mut open, &mut closed);
     if let Some(list) = &b.exits {
-        let centre = (placement.min + placement.max) * 0.5;
-        exits = list
-            .iter()
-            .map(|e| {
-                let (from, to) = (v(e.from), v(e.to));
-                let d = to - from;
-                let mut n = Vec2::new(-d.y, d.x) / d.norm().max(f64::MIN_POSITIVE);
-                if n.dot(&(centre - from)) < 0.0 {
-                    n = -n;
-                }
-                outlet(&e.name, from, to, n)
-            })
-            .collect();
+        exits = named_outlets(list, placement);
         exit_keys = (0..list.len())
             .map(|k| format!("barrier.exits[{k}]"))
             .collect();

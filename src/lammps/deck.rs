@@ -4,7 +4,7 @@
 //! [`placement::place`] with the same seed, written to a `read_data` file), settling against the
 //! closed barrier at `settle.velocity` for at least the time a free disk needs to cross the frame
 //! and then until the kinetic energy per disk is below `settle.kinetic_energy` (checked every
-//! 0.1 sqrt(d/g), as ours), opening, the discharge at `belt.velocity` with removal
+//! [`protocol::CHECK_INTERVAL`], as ours), opening, the discharge at `belt.velocity` with removal
 //! `run.exit_distance` below the barrier, and the stops (`measure.min_pile`, `run.max_exits`,
 //! `run.max_time`). A band dump around the barrier plane lets [`super::import`] rebuild the
 //! crossings.
@@ -13,6 +13,7 @@ use super::LammpsError;
 use crate::geometry::{Geometry, Wall};
 use crate::physics::{units, NormalDamping, TangentialModel};
 use crate::placement;
+use crate::protocol;
 use crate::scenario::{FeedMode, Scenario};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -29,9 +30,9 @@ pub const DUMP: &str = "dump.crossings";
 pub const LOG: &str = "log.lammps";
 
 /// Steps between two checks of the whole system (settling, removal, stops): our protocol's
-/// 0.1 sqrt(d/g).
+/// [`protocol::CHECK_INTERVAL`].
 pub fn check_every(dt: f64) -> u64 {
-    ((0.1 / dt).round() as u64).max(1)
+    protocol::check_every(dt)
 }
 
 /// Steps between two dump frames. A disk at belt speed moves at most 0.02 d between frames and
@@ -199,8 +200,43 @@ pub fn export_bench(s: &Scenario, dir: &Path, bench: Bench) -> Result<Export, La
     write_deck(s, dir, Some(bench))
 }
 
-fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, LammpsError> {
-    check_expressible(s)?;
+/// Everything the sections of a deck are written from: the scenario's numbers in LAMMPS's terms.
+struct Deck<'a> {
+    s: &'a Scenario,
+    bench: Option<Bench<'a>>,
+    /// Walls present throughout, walls that close the aperture, walls that appear when it opens.
+    common: Vec<RegionWall>,
+    closing: Vec<RegionWall>,
+    opening: Vec<RegionWall>,
+    disks: Vec<crate::engine::NewDisk>,
+    /// The barrier plane's y [d].
+    y0: f64,
+    dt: f64,
+    /// Steps between two checks of the whole system, and between two dump frames.
+    every: u64,
+    k_dump: u64,
+    /// Belt speed while settling (the discharge's in a timing deck) and while discharging.
+    v_s: f64,
+    v: f64,
+    min_settle_steps: u64,
+    max_settle_checks: u64,
+    max_steps: u64,
+    /// The box's lower edge, and the outlets' extent in x [d].
+    y_lo: f64,
+    x_lo: f64,
+    x_hi: f64,
+}
+
+// gran/hooke/history multiplies its damping coefficients by the pair's effective mass:
+// F_n = k_n xi - m_eff gamma_n v_n. Ours are per contact, so they are divided by m_eff:
+// m/2 between two disks, m against a wall (infinite mass).
+const M_EFF_DISK_DISK: f64 = 0.5 * units::MASS;
+const M_EFF_DISK_WALL: f64 = units::MASS;
+
+/// The walls as LAMMPS regions: (throughout, closing the aperture, appearing when it opens).
+type WallSets = (Vec<RegionWall>, Vec<RegionWall>, Vec<RegionWall>);
+
+fn wall_sets(s: &Scenario, bench: bool) -> Result<WallSets, LammpsError> {
     let geo = s.geometry();
     let plan = s.geometry_plan();
     let label_of = |w: &Wall| -> String {
@@ -212,8 +248,7 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
             None => "the wall that closes the aperture while settling".to_string(),
         }
     };
-    // Walls present throughout, walls that close the aperture, walls that appear when it opens.
-    let (common, closing, opening): (Vec<&Wall>, Vec<&Wall>, Vec<&Wall>) = if bench.is_some() {
+    let (common, closing, opening): (Vec<&Wall>, Vec<&Wall>, Vec<&Wall>) = if bench {
         (geo.open.iter().collect(), vec![], vec![])
     } else {
         (
@@ -231,101 +266,124 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
     let to_regions = |ws: &[&Wall]| -> Result<Vec<RegionWall>, LammpsError> {
         ws.iter().map(|w| region(w, &label_of(w))).collect()
     };
-    let (common, closing, opening) = (
+    Ok((
         to_regions(&common)?,
         to_regions(&closing)?,
         to_regions(&opening)?,
-    );
-    let y0 = exit_line(&geo)?;
+    ))
+}
 
-    let disks = match &bench {
-        Some(b) => b.pack.to_vec(),
-        None => placement::place(s.disks.count as usize, geo.placement, &geo.closed, s.seed)
-            .map_err(|e| LammpsError::Placement(e.to_string()))?,
-    };
-    std::fs::create_dir_all(dir).map_err(|e| LammpsError::Io {
-        path: dir.to_path_buf(),
-        reason: e.to_string(),
-    })?;
+impl<'a> Deck<'a> {
+    fn new(s: &'a Scenario, bench: Option<Bench<'a>>) -> Result<Self, LammpsError> {
+        check_expressible(s)?;
+        let geo = s.geometry();
+        let (common, closing, opening) = wall_sets(s, bench.is_some())?;
+        let y0 = exit_line(&geo)?;
+        let disks = match &bench {
+            Some(b) => b.pack.to_vec(),
+            None => placement::place(s.disks.count as usize, geo.placement, &geo.closed, s.seed)
+                .map_err(|e| LammpsError::Placement(e.to_string()))?,
+        };
+        let dt = s.time.dt;
+        let every = protocol::check_every(dt);
+        let v = s.belt.velocity;
+        let v_s = if bench.is_some() {
+            v
+        } else {
+            s.settle.velocity
+        };
+        // Our protocol checks at multiples of `every` steps, the first at or past the time a free
+        // disk needs to cross the frame.
+        let crossing_time = protocol::free_crossing_time(s, v_s);
+        let min_settle_steps = ((crossing_time / dt / every as f64).ceil() as u64).max(1) * every;
+        let max_settle_checks =
+            ((s.settle.max_time / dt) as u64).saturating_sub(min_settle_steps) / every;
+        // Disks travel at most ~2 v_max between removal checks below the barrier: the box reaches
+        // far enough below the removal line that none is lost before it is removed.
+        let y_lo = y0 - s.run.exit_distance - 2.0 - 2.0 * v.max(v_s) * every as f64 * dt;
+        let (x_lo, x_hi) =
+            geo.exits
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                    (
+                        lo.min(e.span.a.x.min(e.span.b.x)),
+                        hi.max(e.span.a.x.max(e.span.b.x)),
+                    )
+                });
+        Ok(Deck {
+            s,
+            bench,
+            common,
+            closing,
+            opening,
+            disks,
+            y0,
+            dt,
+            every,
+            k_dump: dump_every(s),
+            v_s,
+            v,
+            min_settle_steps,
+            max_settle_checks,
+            max_steps: (s.run.max_time / dt).ceil() as u64,
+            y_lo,
+            x_lo,
+            x_hi,
+        })
+    }
 
-    let dt = s.time.dt;
-    let every = check_every(dt);
-    let k_dump = dump_every(s);
-    let c = &s.contact;
-    // gran/hooke/history multiplies its damping coefficients by the pair's effective mass:
-    // F_n = k_n xi - m_eff gamma_n v_n. Ours are per contact, so they are divided by m_eff:
-    // m/2 between two disks, m against a wall (infinite mass).
-    let m_eff_dd = 0.5 * units::MASS;
-    let m_eff_dw = units::MASS;
-    let v_s = if bench.is_some() {
-        s.belt.velocity
-    } else {
-        s.settle.velocity
-    };
-    let v = s.belt.velocity;
-    let crossing_time = v_s / (s.belt.friction * units::GRAVITY) + s.frame_height() / v_s;
-    // Our protocol checks at multiples of `every` steps, the first at or past the crossing time.
-    let min_settle_steps = ((crossing_time / dt / every as f64).ceil() as u64).max(1) * every;
-    let max_settle_checks =
-        ((s.settle.max_time / dt) as u64).saturating_sub(min_settle_steps) / every;
-    let max_steps = (s.run.max_time / dt).ceil() as u64;
-    let half_w = 0.5 * s.frame.width;
-    let h = s.frame_height();
-    let v_max = v.max(v_s);
-    // Disks travel at most ~2 v_max between removal checks below the barrier: the box reaches far
-    // enough below the removal line that none is lost before it is removed.
-    let y_lo = y0 - s.run.exit_distance - 2.0 - 2.0 * v_max * every as f64 * dt;
-    let (x_lo, x_hi) = geo
-        .exits
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
-            (
-                lo.min(e.span.a.x.min(e.span.b.x)),
-                hi.max(e.span.a.x.max(e.span.b.x)),
-            )
-        });
-
-    // The data file: our placement, ids from 1 (LAMMPS's) = our id + 1.
-    let mut data = String::new();
-    let _ = writeln!(
-        data,
-        "beltsim-rapier placement: N = {}, seed {} (placement::place), d = m = g = 1\n",
-        disks.len(),
-        s.seed
-    );
-    let _ = writeln!(data, "{} atoms\n1 atom types\n", disks.len());
-    let _ = writeln!(data, "{} {} xlo xhi", g(-half_w - 1.0), g(half_w + 1.0));
-    let _ = writeln!(data, "{} {} ylo yhi", g(y_lo), g(h + 1.0));
-    let _ = writeln!(data, "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n");
-    for d in &disks {
-        // diameter, density (replaced by `set ... mass` below), x, y, z
+    /// The data file: our placement, ids from 1 (LAMMPS's) = our id + 1.
+    fn data_file(&self) -> String {
+        let (s, disks) = (self.s, &self.disks);
+        let half_w = 0.5 * s.frame.width;
+        let mut data = String::new();
         let _ = writeln!(
             data,
-            "{} 1 {} 1 {} {} 0",
-            d.id + 1,
-            g(units::DIAMETER),
-            g(d.pos.x),
-            g(d.pos.y)
+            "beltsim-rapier placement: N = {}, seed {} (placement::place), d = m = g = 1\n",
+            disks.len(),
+            s.seed
         );
-    }
-    if bench.is_some() {
-        let _ = writeln!(data, "\nVelocities\n");
-        for d in &disks {
+        let _ = writeln!(data, "{} atoms\n1 atom types\n", disks.len());
+        let _ = writeln!(data, "{} {} xlo xhi", g(-half_w - 1.0), g(half_w + 1.0));
+        let _ = writeln!(
+            data,
+            "{} {} ylo yhi",
+            g(self.y_lo),
+            g(s.frame_height() + 1.0)
+        );
+        let _ = writeln!(data, "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n");
+        for d in disks {
+            // diameter, density (replaced by `set ... mass` below), x, y, z
             let _ = writeln!(
                 data,
-                "{} {} {} 0 0 0 {}",
+                "{} 1 {} 1 {} {} 0",
                 d.id + 1,
-                g(d.vel.x),
-                g(d.vel.y),
-                g(d.omega)
+                g(units::DIAMETER),
+                g(d.pos.x),
+                g(d.pos.y)
             );
         }
+        if self.bench.is_some() {
+            let _ = writeln!(data, "\nVelocities\n");
+            for d in disks {
+                let _ = writeln!(
+                    data,
+                    "{} {} {} 0 0 0 {}",
+                    d.id + 1,
+                    g(d.vel.x),
+                    g(d.vel.y),
+                    g(d.omega)
+                );
+            }
+        }
+        data
     }
 
-    let mut o = String::new();
-    let _ = write!(
-        o,
-        "\
+    /// The header comment: every parameter, and what is and is not equivalent to our engines.
+    fn header_comment(&self) -> String {
+        let (s, c) = (self.s, &self.s.contact);
+        format!(
+            "\
 # beltsim-rapier LAMMPS deck: disks dragged by a conveyor belt against a barrier with an aperture.
 # Made by `beltsim-rapier export lammps` from {scenario_file} (the scenario, in full, beside this file).
 # Reduced units (units lj): d = m = g = 1; time in sqrt(d/g), velocity in sqrt(d g).
@@ -371,6 +429,42 @@ fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, 
 # Run:  lmp -in {input}     or    mpirun -np P lmp -in {input}
 # Then: beltsim-rapier import lammps . --out results
 
+",
+            scenario_file = SCENARIO,
+            n = s.disks.count,
+            a = g(s.barrier.aperture),
+            l = g(s.frame.width),
+            h = s.frame_height(),
+            mu = g(s.belt.friction),
+            v = g(self.v),
+            seed = s.seed,
+            gn_dd = g(c.gamma_n / M_EFF_DISK_DISK),
+            gt_dd = g(c.gamma_t / M_EFF_DISK_DISK),
+            gn_dw = g(c.gamma_n / M_EFF_DISK_WALL),
+            gt_dw = g(c.gamma_t / M_EFF_DISK_WALL),
+            kn = g(c.kn),
+            kt = g(c.kt),
+            xmu = g(c.friction),
+            dt = g(self.dt),
+            v_s = g(self.v_s),
+            min_settle_steps = self.min_settle_steps,
+            ke_thr = s.settle.kinetic_energy,
+            every = self.every,
+            exit_d = g(s.run.exit_distance),
+            min_pile = s.measure.min_pile,
+            max_exits_note = s.run.max_exits.map(|m| format!(", after {m} crossings")).unwrap_or_default(),
+            max_time = g(s.run.max_time),
+            k_dump = self.k_dump,
+            band = g(BAND),
+            input = INPUT,
+        )
+    }
+
+    /// Units, atoms, the pair style, the integrator, the belt and the computes the protocol reads.
+    fn setup_commands(&self) -> String {
+        let (s, c) = (self.s, &self.s.contact);
+        format!(
+            "\
 units           lj
 dimension       2
 atom_style      sphere
@@ -411,36 +505,25 @@ variable        exits equal {n}-v_pile
 variable        t equal step*dt
 
 ",
-        scenario_file = SCENARIO,
-        n = s.disks.count,
-        a = g(s.barrier.aperture),
-        l = g(s.frame.width),
-        mu = g(s.belt.friction),
-        v = g(v),
-        seed = s.seed,
-        gn_dd = g(c.gamma_n / m_eff_dd),
-        gt_dd = g(c.gamma_t / m_eff_dd),
-        gn_dw = g(c.gamma_n / m_eff_dw),
-        gt_dw = g(c.gamma_t / m_eff_dw),
-        kn = g(c.kn),
-        kt = g(c.kt),
-        xmu = g(c.friction),
-        dt = g(dt),
-        v_s = g(v_s),
-        ke_thr = s.settle.kinetic_energy,
-        exit_d = g(s.run.exit_distance),
-        min_pile = s.measure.min_pile,
-        max_exits_note = s.run.max_exits.map(|m| format!(", after {m} crossings")).unwrap_or_default(),
-        max_time = g(s.run.max_time),
-        band = g(BAND),
-        input = INPUT,
-        data = DATA,
-        skin = g(s.neighbor.skin),
-        gt = g(c.gamma_t),
-        cap = g(s.belt.friction * units::MASS * units::GRAVITY),
-        y0 = g(y0),
-    );
-    let wall_fix = |o: &mut String, id: &str, r: &RegionWall| {
+            n = s.disks.count,
+            data = DATA,
+            skin = g(s.neighbor.skin),
+            dt = g(self.dt),
+            kn = g(c.kn),
+            kt = g(c.kt),
+            gn_dd = g(c.gamma_n / M_EFF_DISK_DISK),
+            gt_dd = g(c.gamma_t / M_EFF_DISK_DISK),
+            xmu = g(c.friction),
+            v_s = g(self.v_s),
+            gt = g(c.gamma_t),
+            cap = g(s.belt.friction * units::MASS * units::GRAVITY),
+            y0 = g(self.y0),
+        )
+    }
+
+    /// One wall: its region and its `wall/gran/region` fix.
+    fn wall_fix(&self, o: &mut String, id: &str, r: &RegionWall) {
+        let c = &self.s.contact;
         let _ = writeln!(o, "# {}: {}", id, r.label);
         let _ = writeln!(o, "region          {id} {}", r.spec);
         let _ = writeln!(
@@ -448,36 +531,17 @@ variable        t equal step*dt
             "fix             {id} all wall/gran/region hooke/history {} {} {} {} {} 1 region {id}",
             g(c.kn),
             g(c.kt),
-            g(c.gamma_n / m_eff_dw),
-            g(c.gamma_t / m_eff_dw),
+            g(c.gamma_n / M_EFF_DISK_WALL),
+            g(c.gamma_t / M_EFF_DISK_WALL),
             g(c.friction)
         );
-    };
-    let _ = writeln!(o, "# Walls throughout");
-    for (k, r) in common.iter().enumerate() {
-        wall_fix(&mut o, &format!("wall{k}"), r);
     }
-    let _ = writeln!(o, "# Walls that close the aperture while settling");
-    for (k, r) in closing.iter().enumerate() {
-        wall_fix(&mut o, &format!("close{k}"), r);
-    }
-    if let Some(b) = &bench {
-        let _ = write!(
-            o,
+
+    /// Settling with the aperture closed, until the protocol's settled criterion holds.
+    fn settle_section(&self) -> String {
+        let s = self.s;
+        format!(
             "
-fix             2d all enforce2d
-thermo          {every}
-thermo_style    custom step atoms ke
-# Timing only: the settled pack, aperture open, belt at v.
-run             {steps}
-",
-            steps = b.steps
-        );
-        return finish(s, dir, &data, &o, common.len(), 0);
-    }
-    let _ = write!(
-        o,
-        "
 fix             2d all enforce2d
 
 thermo          {every}
@@ -500,24 +564,30 @@ print           \"beltsim: settled t = $(step*dt:%.10g) steps $(step) ke_per_dis
 
 # Open the aperture: t = 0 of the discharge.
 ",
-        every = every,
-        min_settle_steps = min_settle_steps,
-        max_settle_checks = max_settle_checks.max(1),
-        ke_thr = s.settle.kinetic_energy,
-        settle_max = g(s.settle.max_time),
-    );
-    for k in 0..closing.len() {
-        let _ = writeln!(
+            every = self.every,
+            min_settle_steps = self.min_settle_steps,
+            max_settle_checks = self.max_settle_checks.max(1),
+            ke_thr = s.settle.kinetic_energy,
+            settle_max = g(s.settle.max_time),
+        )
+    }
+
+    /// Opening: the closing walls go, the barrier's halves come, the clock restarts.
+    fn open_section(&self, o: &mut String) {
+        let s = self.s;
+        let every = self.every;
+        for k in 0..self.closing.len() {
+            let _ = writeln!(
+                o,
+                "unfix           close{k}\nregion          close{k} delete"
+            );
+        }
+        for (k, r) in self.opening.iter().enumerate() {
+            self.wall_fix(o, &format!("open{k}"), r);
+        }
+        let _ = write!(
             o,
-            "unfix           close{k}\nregion          close{k} delete"
-        );
-    }
-    for (k, r) in opening.iter().enumerate() {
-        wall_fix(&mut o, &format!("open{k}"), r);
-    }
-    let _ = write!(
-        o,
-        "\
+            "\
 unfix           2d
 fix             2d all enforce2d
 variable        vb equal {v}
@@ -526,42 +596,81 @@ region          gone block INF INF INF {y_rm} INF INF units box
 fix             remove all evaporate {every} {n} gone {seed_evap}
 fix             stop_pile all halt {every} v_pile < {min_pile} error continue
 ",
-        v = g(v),
-        y_rm = g(y0 - s.run.exit_distance),
-        n = s.disks.count,
-        seed_evap = 1 + s.seed % 900_000_000,
-        min_pile = s.measure.min_pile,
-    );
-    if let Some(m) = s.run.max_exits {
-        let _ = writeln!(
-            o,
-            "fix             stop_exits all halt {every} v_exits >= {m} error continue"
+            v = g(self.v),
+            y_rm = g(self.y0 - s.run.exit_distance),
+            n = s.disks.count,
+            seed_evap = 1 + s.seed % 900_000_000,
+            min_pile = s.measure.min_pile,
         );
+        if let Some(m) = s.run.max_exits {
+            let _ = writeln!(
+                o,
+                "fix             stop_exits all halt {every} v_exits >= {m} error continue"
+            );
+        }
     }
-    let _ = write!(
-        o,
-        "\
+
+    /// The discharge: the band dump around the barrier plane and the run itself.
+    fn discharge_section(&self) -> String {
+        let k_dump = self.k_dump;
+        format!(
+            "\
 dump            cross all custom {k_dump} {DUMP} id x y vx vy
 dump_modify     cross thresh y > {yb_lo} thresh y < {yb_hi} thresh x > {xb_lo} thresh x < {xb_hi} format float %.10g
 print           \"beltsim: open t = 0 belt {v} dump_every {k_dump}\"
 run             {max_steps}
 print           \"beltsim: done t = $(step*dt:%.10g) steps $(step) pile ${{pile}} exits ${{exits}}\"
 ",
-        yb_lo = g(y0 - BAND),
-        yb_hi = g(y0 + BAND),
-        xb_lo = g(x_lo - units::RADIUS),
-        xb_hi = g(x_hi + units::RADIUS),
-        v = g(v),
-    );
+            yb_lo = g(self.y0 - BAND),
+            yb_hi = g(self.y0 + BAND),
+            xb_lo = g(self.x_lo - units::RADIUS),
+            xb_hi = g(self.x_hi + units::RADIUS),
+            v = g(self.v),
+            max_steps = self.max_steps,
+        )
+    }
 
-    finish(
-        s,
-        dir,
-        &data,
-        &o,
-        common.len() + closing.len() + opening.len(),
-        k_dump,
-    )
+    /// The timing deck's end: the settled pack stepped with the aperture open.
+    fn bench_section(&self, steps: u64) -> String {
+        format!(
+            "
+fix             2d all enforce2d
+thermo          {every}
+thermo_style    custom step atoms ke
+# Timing only: the settled pack, aperture open, belt at v.
+run             {steps}
+",
+            every = self.every,
+        )
+    }
+}
+
+fn write_deck(s: &Scenario, dir: &Path, bench: Option<Bench>) -> Result<Export, LammpsError> {
+    let deck = Deck::new(s, bench)?;
+    std::fs::create_dir_all(dir).map_err(|e| LammpsError::Io {
+        path: dir.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let data = deck.data_file();
+    let mut o = deck.header_comment();
+    o.push_str(&deck.setup_commands());
+    let _ = writeln!(o, "# Walls throughout");
+    for (k, r) in deck.common.iter().enumerate() {
+        deck.wall_fix(&mut o, &format!("wall{k}"), r);
+    }
+    let _ = writeln!(o, "# Walls that close the aperture while settling");
+    for (k, r) in deck.closing.iter().enumerate() {
+        deck.wall_fix(&mut o, &format!("close{k}"), r);
+    }
+    if let Some(b) = &deck.bench {
+        o.push_str(&deck.bench_section(b.steps));
+        return finish(s, dir, &data, &o, deck.common.len(), 0);
+    }
+    o.push_str(&deck.settle_section());
+    deck.open_section(&mut o);
+    o.push_str(&deck.discharge_section());
+    let walls = deck.common.len() + deck.closing.len() + deck.opening.len();
+    finish(s, dir, &data, &o, walls, deck.k_dump)
 }
 
 /// Writes the data file, the scenario and the input script (last) into `dir`.

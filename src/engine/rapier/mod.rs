@@ -39,7 +39,8 @@
 pub mod hooks;
 
 use super::forces::{self, DiskPair, OverlapWatch, WallPair};
-use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
+use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError};
+use super::{StageSeconds, StageTimer};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use hooks::NoResponse;
@@ -52,7 +53,6 @@ use rapier2d_f64::geometry::{
 };
 use rapier2d_f64::math::Vector as RVec;
 use rapier2d_f64::pipeline::{ActiveHooks, PhysicsPipeline};
-use std::time::Instant;
 
 /// `owner` entry of a collider slot that holds nothing of ours.
 const NONE: u32 = u32::MAX;
@@ -246,7 +246,7 @@ pub struct RapierEngine {
     refreshes: u64,
     steps: u64,
     contacts: usize,
-    timing: Option<StageSeconds>,
+    timer: StageTimer,
 }
 
 impl RapierEngine {
@@ -285,7 +285,7 @@ impl RapierEngine {
             refreshes: 0,
             steps: 0,
             contacts: 0,
-            timing: None,
+            timer: StageTimer::default(),
         };
         for d in disks {
             e.add_disk(*d);
@@ -430,20 +430,14 @@ impl RapierEngine {
     }
 
     fn compute_forces(&mut self, dt: f64) -> OverlapWatch {
-        let p = &self.params;
-        let b = &mut self.bodies;
-        let mut watch = OverlapWatch::default();
-        forces::clear(b);
-        forces::disk_disk(&p.contact, dt, b, &mut self.disk_pairs, &mut watch);
-        forces::disk_wall(
-            &p.contact,
+        let watch = forces::force_pass(
+            &self.params,
             dt,
-            b,
+            &mut self.bodies,
             &self.walls,
+            &mut self.disk_pairs,
             &mut self.wall_pairs,
-            &mut watch,
         );
-        forces::belt(&p.belt, p.belt_velocity, dt, b);
         self.contacts = watch.contacts;
         watch
     }
@@ -478,22 +472,8 @@ impl RapierEngine {
         max2.sqrt()
     }
 
-    fn time_stage(&mut self, start: Instant, stage: fn(&mut StageSeconds) -> &mut f64) -> Instant {
-        let now = Instant::now();
-        if let Some(t) = self.timing.as_mut() {
-            *stage(t) += (now - start).as_secs_f64();
-        }
-        now
-    }
-
     fn non_finite(&self, i: usize) -> SimError {
-        let p = self.bodies.pos[i];
-        SimError::NonFinite {
-            step: self.steps,
-            time: self.steps as f64 * self.params.dt,
-            id: self.bodies.id[i],
-            pos: (p.x, p.y),
-        }
+        SimError::non_finite(&self.bodies, i, self.steps, self.params.dt)
     }
 }
 
@@ -504,15 +484,15 @@ impl Engine for RapierEngine {
 
     fn step(&mut self) -> Result<(), SimError> {
         let dt = self.params.dt;
-        let t0 = Instant::now();
+        self.timer.start();
         if self.graph_stale {
             self.refresh_graph();
         }
-        let t1 = self.time_stage(t0, |s| &mut s.neighbors);
+        self.timer.lap(|s| &mut s.library_step);
         self.gather_pairs();
-        let t2 = self.time_stage(t1, |s| &mut s.integration);
+        self.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
-        let t3 = self.time_stage(t2, |s| &mut s.forces);
+        self.timer.lap(|s| &mut s.forces);
         if !self.push_forces() {
             let b = &self.bodies;
             let i = (0..b.len())
@@ -525,9 +505,9 @@ impl Engine for RapierEngine {
                 .unwrap_or(0);
             return Err(self.non_finite(i));
         }
-        let t4 = self.time_stage(t3, |s| &mut s.integration);
+        self.timer.lap(|s| &mut s.transfer);
         self.world.step(&self.ip);
-        let t5 = self.time_stage(t4, |s| &mut s.neighbors);
+        self.timer.lap(|s| &mut s.library_step);
         let max_disp = self.pull_state();
         // Two disks may have closed their gap by twice the largest displacement: beyond the
         // prediction distance, the graph could miss a pair at the next force pass (a NaN
@@ -535,7 +515,7 @@ impl Engine for RapierEngine {
         let graph_safe = 2.0 * max_disp < self.ip.prediction_distance();
         self.graph_stale |= !graph_safe;
         self.steps += 1;
-        self.time_stage(t5, |s| &mut s.integration);
+        self.timer.lap(|s| &mut s.transfer);
         if let Some(i) = self.bodies.first_non_finite_fast() {
             return Err(self.non_finite(i));
         }
@@ -622,16 +602,16 @@ impl Engine for RapierEngine {
         self.contacts
     }
 
-    /// Turns on the per-stage timers: `neighbors` is the time in rapier's step (collision
-    /// detection and rapier's bookkeeping, the integration included), `forces` the shared force
-    /// pass, `integration` the rest (reading the contact graph, handing the forces over,
-    /// reading the state back).
+    /// Turns on the per-stage timers: `library_step` is the time in rapier's step (collision
+    /// detection, rapier's bookkeeping and integration, graph refreshes included), `neighbors`
+    /// reading the contact graph into the pair lists, `forces` the shared force pass,
+    /// `transfer` handing the forces over and reading the state back.
     fn enable_timing(&mut self) {
-        self.timing = Some(StageSeconds::default());
+        self.timer.enable();
     }
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
-        self.timing
+        self.timer.seconds()
     }
 }
 

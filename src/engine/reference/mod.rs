@@ -3,16 +3,16 @@
 //!
 //! One step: half kick v += F dt / 2m (and omega), drift x += v dt, forces at the new positions
 //! with the half-step velocities (the velocity-dependent damping sees v(t + dt/2), as in LAMMPS),
-//! second half kick. SPEC.md quantifies what that does to the restitution at the paper's dt.
+//! second half kick. docs/model.md quantifies what that does to the restitution at the paper's dt.
 
 pub mod neighbor;
 
 use super::forces::{self, OverlapWatch};
-use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
+use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError};
+use super::{StageSeconds, StageTimer};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use neighbor::NeighborList;
-use std::time::Instant;
 
 pub struct ReferenceEngine {
     params: EngineParams,
@@ -21,7 +21,7 @@ pub struct ReferenceEngine {
     list: NeighborList,
     steps: u64,
     contacts: usize,
-    timing: Option<StageSeconds>,
+    timer: StageTimer,
 }
 
 impl ReferenceEngine {
@@ -36,7 +36,7 @@ impl ReferenceEngine {
             list,
             steps: 0,
             contacts: 0,
-            timing: None,
+            timer: StageTimer::default(),
         };
         // The first half kick needs the forces of the initial configuration. Computing them
         // advances no history: dt = 0 leaves every shear displacement where it is.
@@ -50,20 +50,15 @@ impl ReferenceEngine {
     }
 
     fn compute_forces(&mut self, dt: f64) -> OverlapWatch {
-        let p = &self.params;
-        let b = &mut self.bodies;
-        let mut watch = OverlapWatch::default();
-        forces::clear(b);
-        forces::disk_disk(&p.contact, dt, b, &mut self.list.disk_pairs, &mut watch);
-        forces::disk_wall(
-            &p.contact,
+        let list = &mut self.list;
+        let watch = forces::force_pass(
+            &self.params,
             dt,
-            b,
+            &mut self.bodies,
             &self.walls,
-            &mut self.list.wall_pairs,
-            &mut watch,
+            &mut list.disk_pairs,
+            &mut list.wall_pairs,
         );
-        forces::belt(&p.belt, p.belt_velocity, dt, b);
         self.contacts = watch.contacts;
         watch
     }
@@ -84,14 +79,6 @@ impl ReferenceEngine {
             *x += v * dt;
         }
     }
-
-    fn time_stage(&mut self, start: Instant, stage: fn(&mut StageSeconds) -> &mut f64) -> Instant {
-        let now = Instant::now();
-        if let Some(t) = self.timing.as_mut() {
-            *stage(t) += (now - start).as_secs_f64();
-        }
-        now
-    }
 }
 
 impl Engine for ReferenceEngine {
@@ -101,29 +88,23 @@ impl Engine for ReferenceEngine {
 
     fn step(&mut self) -> Result<(), SimError> {
         let dt = self.params.dt;
-        let t0 = Instant::now();
+        self.timer.start();
         self.kick(0.5 * dt);
         self.drift(dt);
-        let t1 = self.time_stage(t0, |s| &mut s.integration);
+        self.timer.lap(|s| &mut s.integration);
         if self.list.is_stale(&self.bodies.pos) {
             self.list.build(&self.bodies, &self.walls, true);
         }
-        let t2 = self.time_stage(t1, |s| &mut s.neighbors);
+        self.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
-        let t3 = self.time_stage(t2, |s| &mut s.forces);
+        self.timer.lap(|s| &mut s.forces);
         self.kick(0.5 * dt);
         self.steps += 1;
-        self.time_stage(t3, |s| &mut s.integration);
-        let time = self.steps as f64 * dt;
+        self.timer.lap(|s| &mut s.integration);
         if let Some(i) = self.bodies.first_non_finite_fast() {
-            let p = self.bodies.pos[i];
-            return Err(SimError::NonFinite {
-                step: self.steps,
-                time,
-                id: self.bodies.id[i],
-                pos: (p.x, p.y),
-            });
+            return Err(SimError::non_finite(&self.bodies, i, self.steps, dt));
         }
+        let time = self.steps as f64 * dt;
         watch.check(self.params.max_overlap, &self.bodies, self.steps, time)
     }
 
@@ -160,10 +141,10 @@ impl Engine for ReferenceEngine {
     }
 
     fn enable_timing(&mut self) {
-        self.timing = Some(StageSeconds::default());
+        self.timer.enable();
     }
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
-        self.timing
+        self.timer.seconds()
     }
 }
