@@ -1,5 +1,5 @@
-//! Both engines against the physics: the analytic results of SPEC.md (run through the same
-//! cases as `validate`), persistence of the shear history, no missed contacts, determinism and
+//! Both engines against the physics: the analytic results of docs/model.md (the cases and
+//! tolerances `validate` uses, from `beltsim::validation::cases`), persistence of the shear history, no missed contacts, determinism and
 //! blow-up detection. Every test runs on every engine.
 
 use beltsim::engine::{self, Bodies, EngineKind, EngineParams, NewDisk};
@@ -7,8 +7,8 @@ use beltsim::geometry::{Segment, Wall};
 use beltsim::physics::{units, ContactLaw, Vec2};
 use beltsim::protocol::engine_params;
 use beltsim::scenario::Scenario;
-use beltsim::validation::analytic;
 use beltsim::validation::engines::ENGINES;
+use beltsim::validation::{analytic, cases};
 
 fn law() -> ContactLaw {
     engine_params(&Scenario::default(), 0.0).contact
@@ -21,37 +21,39 @@ fn within(measured: f64, expected: f64, rel: f64, what: &str) {
     );
 }
 
-// SPEC.md: e = 0.0583, t_c = 0.00947 (disk–disk); e = 0.184, t_c = 0.01128 (disk–wall). At
-// dt = 1e-5 the integrator must be within 1 %; at the paper's dt = 1e-4 the half-step damping
-// is visibly off (an established code gives 0.0554, 5 % low), so 6 % is allowed there.
+/// Asserts every case of a group on every engine (the cases and their tolerances are
+/// `beltsim::validation::cases`, the same `validate` tabulates).
+fn assert_cases(group: impl Fn(EngineKind) -> Vec<cases::Checked>) {
+    for kind in ENGINES {
+        for c in group(kind) {
+            eprintln!("{}: {}", kind.name(), c.describe());
+            assert!(c.pass(), "{}: {}", kind.name(), c.describe());
+        }
+    }
+}
+
+// The model's head-on values (docs/model.md): e = 0.0583, t_c = 0.00947 sqrt(d/g) disk–disk;
+// e = 0.184, t_c = 0.01128 sqrt(d/g) disk–wall. The law's closed form must give them to the
+// digits quoted: 1e-3 relative is one unit in the last digit of 0.0583 and 0.00947, 2e-3 of 0.184,
+// 1e-3 about two units of 0.01128 (the quoted value is rounded from 0.011285).
+#[test]
+fn the_contact_law_gives_the_model_s_head_on_values() {
+    let (e, tc) = law().head_on(0.5).unwrap();
+    within(e, 0.0583, 1e-3, "analytic disk-disk restitution");
+    within(tc, 0.00947, 1e-3, "analytic disk-disk contact time");
+    let (e, tc) = law().head_on(1.0).unwrap();
+    within(e, 0.184, 2e-3, "analytic disk-wall restitution");
+    within(tc, 0.01128, 1e-3, "analytic disk-wall contact time");
+}
+
 #[test]
 fn disk_disk_restitution_and_contact_time() {
-    for kind in ENGINES {
-        eprintln!("engine {}", kind.name());
-        let (e, tc) = law().head_on(0.5).unwrap();
-        within(e, 0.0583, 1e-3, "analytic disk-disk restitution");
-        let fine = analytic::head_on_disk_disk(kind, 1e-5);
-        within(fine.restitution, e, 0.01, "disk-disk e at dt=1e-5");
-        within(fine.contact_time, tc, 0.01, "disk-disk t_c at dt=1e-5");
-        let paper = analytic::head_on_disk_disk(kind, 1e-4);
-        within(paper.restitution, e, 0.06, "disk-disk e at dt=1e-4");
-        within(paper.contact_time, tc, 0.06, "disk-disk t_c at dt=1e-4");
-    }
+    assert_cases(|k| cases::head_on(k, false));
 }
 
 #[test]
 fn disk_wall_restitution_and_contact_time() {
-    for kind in ENGINES {
-        eprintln!("engine {}", kind.name());
-        let (e, tc) = law().head_on(1.0).unwrap();
-        within(e, 0.184, 2e-3, "analytic disk-wall restitution");
-        let fine = analytic::head_on_disk_wall(kind, 1e-5);
-        within(fine.restitution, e, 0.01, "disk-wall e at dt=1e-5");
-        within(fine.contact_time, tc, 0.01, "disk-wall t_c at dt=1e-5");
-        let paper = analytic::head_on_disk_wall(kind, 1e-4);
-        within(paper.restitution, e, 0.06, "disk-wall e at dt=1e-4");
-        within(paper.contact_time, tc, 0.06, "disk-wall t_c at dt=1e-4");
-    }
+    assert_cases(|k| cases::head_on(k, true));
 }
 
 // Where a contact begins within a step moves the discrete restitution: if the first step in
@@ -95,68 +97,12 @@ fn disk_wall_restitution_moves_with_the_onset_phase_by_at_most_one_step_of_dampi
 // then it rides with the belt (static friction regime).
 #[test]
 fn disk_on_belt_reaches_belt_speed_after_v_over_mu_g() {
-    for kind in ENGINES {
-        eprintln!("engine {}", kind.name());
-        for (v, mu) in [(1.0, 0.5), (2.0, 0.2)] {
-            let r = analytic::belt_start(kind, v, mu, 1e-4);
-            within(r.reach_time, v / mu, 0.01, "time to belt speed");
-            within(
-                r.distance,
-                v * v / (2.0 * mu),
-                0.01,
-                "distance to belt speed",
-            );
-            assert!(
-                r.max_slip_after < 1e-6,
-                "slip after reaching the belt speed: {}",
-                r.max_slip_after
-            );
-        }
-    }
+    assert_cases(cases::belt);
 }
 
-// A spinning disk pressed onto a wall by the belt (F_n = mu m g): while it slides, the friction
-// is exactly the Coulomb cap mu_p F_n (never above), so it accelerates at mu_p F_n / m; it rolls
-// from v_x = omega0 r / 3 on, and keeps that speed: the rescaled history stores no spring that
-// would snap back once sliding stops.
 #[test]
 fn coulomb_cap_holds_for_a_spinning_disk_on_a_wall() {
-    for kind in ENGINES {
-        eprintln!("engine {}", kind.name());
-        let omega0 = 6.0;
-        let r = analytic::spinning_disk_on_wall(kind, omega0, 1e-4);
-        let mu_p = law().friction;
-        assert!(
-            r.max_friction_ratio <= 1.0 + 1e-6,
-            "|F_t| / (mu_p F_n) reached {}",
-            r.max_friction_ratio
-        );
-        // The normal load fluctuates with the spring's oscillation about mu m g; 2 % covers it.
-        within(
-            r.max_friction_ratio,
-            1.0,
-            0.02,
-            "friction at the cap while sliding",
-        );
-        within(
-            r.sliding_acceleration,
-            mu_p * r.normal_load,
-            0.02,
-            "sliding acceleration",
-        );
-        within(
-            r.rolling_speed,
-            omega0 * 0.5 / 3.0,
-            0.01,
-            "speed when rolling starts",
-        );
-        within(
-            r.rolling_speed_later,
-            r.rolling_speed,
-            1e-3,
-            "rolling speed 2 time units later",
-        );
-    }
+    assert_cases(cases::coulomb_cap);
 }
 
 fn disk(id: u32, pos: (f64, f64), vel: (f64, f64)) -> NewDisk {

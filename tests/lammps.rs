@@ -119,10 +119,18 @@ fn lammps_or_skip() -> bool {
     false
 }
 
+/// One seed's batch-means error underestimates the seed-to-seed scatter of Q and P (the batches
+/// of one run are correlated through the pile they share): the scatter over seeds was measured at
+/// about twice the batch-means error at high v in this project, so each run's error is multiplied
+/// by this before the 3-sigma comparison of one seed per engine.
+const SCATTER_PER_BATCH_ERROR: f64 = 2.0;
+
+/// The floor of P's tolerance: P's binomial error sqrt(P (1 - P) / n) vanishes as P -> 0 (at
+/// v = 6, above v_c), where a few crossings at the belt speed (2 % of the window) are chance.
+const P_TOLERANCE_FLOOR: f64 = 0.02;
+
 // The CI-sized `validate --lammps`: 250 disks, one seed, v = 1 and 6, LAMMPS against both
-// engines (spring-free belt on all three). One seed's batch-means error underestimates the
-// seed-to-seed scatter (about twice it at high v, measured in this project), so each run's
-// error is doubled before the 3-sigma comparison.
+// engines (spring-free belt on all three).
 #[test]
 fn lammps_discharges_like_both_engines() {
     if !lammps_or_skip() {
@@ -184,12 +192,13 @@ fn lammps_discharges_like_both_engines() {
         let ((ql, ql_err), (pl, pl_err)) = get(v, "lammps");
         for e in ["reference", "rapier"] {
             let ((q, q_err), (p, p_err)) = get(v, e);
-            let tol_q = 3.0 * 2.0 * (q_err.powi(2) + ql_err.powi(2)).sqrt();
+            let tol_q = 3.0 * SCATTER_PER_BATCH_ERROR * (q_err.powi(2) + ql_err.powi(2)).sqrt();
             assert!(
                 (q - ql).abs() <= tol_q,
                 "v = {v}: Q {e} {q:.3} ± {q_err:.3}, LAMMPS {ql:.3} ± {ql_err:.3}, allowed {tol_q:.3}"
             );
-            let tol_p = (3.0 * 2.0 * (p_err.powi(2) + pl_err.powi(2)).sqrt()).max(0.02);
+            let tol_p = (3.0 * SCATTER_PER_BATCH_ERROR * (p_err.powi(2) + pl_err.powi(2)).sqrt())
+                .max(P_TOLERANCE_FLOOR);
             assert!(
                 (p - pl).abs() <= tol_p,
                 "v = {v}: P {e} {p:.3} ± {p_err:.3}, LAMMPS {pl:.3} ± {pl_err:.3}, allowed {tol_p:.3}"

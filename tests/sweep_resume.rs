@@ -77,23 +77,48 @@ fn killed_and_truncated_sweeps_resume_exactly() {
     // Same points, once each, and the re-run points give the same numbers (same seed, engine).
     assert_eq!(read(&results), complete);
 
-    // A process killed at an arbitrary moment, then started again.
+    // A process killed mid-sweep, then started again. One job, so that after the first point is
+    // recorded three remain: the kill lands while the sweep is still running, which the test
+    // checks (the process had not exited, and the file holds some but not all points).
     std::fs::remove_dir_all(dir.join("out")).unwrap();
     let mut child = bin()
         .args([
             "sweep",
             file.to_str().unwrap(),
             "--jobs",
-            "2",
+            "1",
             "--out",
             dir.join("out").to_str().unwrap(),
         ])
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let complete_lines = || {
+        std::fs::read_to_string(&results)
+            .map(|t| t.matches('\n').count())
+            .unwrap_or(0)
+    };
+    let start = std::time::Instant::now();
+    while complete_lines() == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep exited before recording a point"
+        );
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no point recorded in 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let still_running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
     let _ = child.wait();
+    assert!(still_running, "the sweep had finished before the kill");
+    let recorded = complete_lines();
+    assert!(
+        (1..4).contains(&recorded),
+        "the kill interrupted the sweep: {recorded} of 4 points recorded"
+    );
     assert!(sweep(&dir, &file).status.success());
     assert_eq!(read(&results), complete);
 }

@@ -183,12 +183,11 @@ fn regime_fit(fit: &fits::Fit, pts: &[&Point], criterion: String) -> RegimeFit {
     }
 }
 
-/// Analyses one series.
-pub fn analyze_series(s: &Series) -> GroupAnalysis {
-    let pts = &s.points;
-    let v_c = critical_velocity(pts);
+/// The v_c the criteria use, and where it came from: the measured one, or a stand-in when P does
+/// not change sign over the velocities run.
+fn reference_velocity(s: &Series, v_c: &CriticalVelocity) -> (f64, String) {
     let estimate = PAPER_CC * (s.friction * s.aperture).sqrt();
-    let (v_ref, source) = match &v_c {
+    match v_c {
         CriticalVelocity::Interpolated { value, .. }
         | CriticalVelocity::FirstZero { value, .. } => (*value, "measured".to_string()),
         CriticalVelocity::AboveRange { largest_v } => {
@@ -209,13 +208,15 @@ pub fn analyze_series(s: &Series) -> GroupAnalysis {
             *smallest_v,
             "P = 0 at every v: the smallest v (an upper bound)".to_string(),
         ),
-    };
+    }
+}
 
-    // Low v.
+/// The low-v regime (v <= LOW_V_FRACTION v_c): the slope of Q = s v, and P there.
+fn low_v_regime(pts: &[Point], v_ref: f64) -> (Outcome<RegimeFit>, Outcome<RegimeFit>) {
     let low_max = LOW_V_FRACTION * v_ref;
     let low: Vec<&Point> = pts.iter().filter(|p| p.v <= low_max).collect();
     let low_criterion = format!("v <= {LOW_V_FRACTION} v_c = {low_max:.4}");
-    let (slope, p_low) = if low.is_empty() {
+    if low.is_empty() {
         let r = format!("no point at {low_criterion}");
         (Outcome::na(r.clone()), Outcome::na(r))
     } else {
@@ -230,9 +231,12 @@ pub fn analyze_series(s: &Series) -> GroupAnalysis {
             None => Outcome::na("mean undetermined"),
         };
         (slope, p_low)
-    };
+    }
 
-    // Plateau.
+}
+
+/// The plateau (v >= max(PLATEAU_VC_FACTOR v_c, PLATEAU_MIN_V)): Q_sat and its drift with v.
+fn plateau_regime(pts: &[Point], v_ref: f64) -> Outcome<Plateau> {
     let high_min = (PLATEAU_VC_FACTOR * v_ref).max(PLATEAU_MIN_V);
     let mut high: Vec<&Point> = pts.iter().filter(|p| p.v >= high_min).collect();
     let mut criterion =
@@ -245,7 +249,7 @@ pub fn analyze_series(s: &Series) -> GroupAnalysis {
             );
         }
     }
-    let q_sat = if high.is_empty() {
+    if high.is_empty() {
         Outcome::na(format!(
             "no point at {criterion}, nor a fastest point at v >= max(v_c, {FALLBACK_MIN_V})"
         ))
@@ -273,8 +277,16 @@ pub fn analyze_series(s: &Series) -> GroupAnalysis {
             }
             None => Outcome::na("mean undetermined"),
         }
-    };
+    }
+}
 
+/// Analyses one series.
+pub fn analyze_series(s: &Series) -> GroupAnalysis {
+    let pts = &s.points;
+    let v_c = critical_velocity(pts);
+    let (v_ref, source) = reference_velocity(s, &v_c);
+    let (slope, p_low) = low_v_regime(pts, v_ref);
+    let q_sat = plateau_regime(pts, v_ref);
     GroupAnalysis {
         aperture: s.aperture,
         friction: s.friction,

@@ -61,6 +61,38 @@ fn mean_over_runs_split(values: &[f64], errs: &[f64]) -> (f64, f64) {
     crate::stats::mean_over_runs(&runs)
 }
 
+/// The point of one (A, mu, v): the runs' seeds averaged.
+fn point_of(runs: &[&Record]) -> Point {
+    let q: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate).collect();
+    let qe: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate_err).collect();
+    let p: Vec<f64> = runs.iter().map(|r| r.result.flow.p_belt_velocity).collect();
+    let pe: Vec<f64> = runs
+        .iter()
+        .map(|r| {
+            let s = &r.result.flow;
+            match s.window_crossings {
+                0 => 0.0,
+                n => (s.p_belt_velocity * (1.0 - s.p_belt_velocity) / n as f64).sqrt(),
+            }
+        })
+        .collect();
+    let avg =
+        |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).sum::<f64>() / q.len() as f64;
+    let (qm, qerr) = mean_over_runs_split(&q, &qe);
+    let (pm, perr) = mean_over_runs_split(&p, &pe);
+    Point {
+        v: runs[0].result.system.belt_velocity,
+        q: qm,
+        q_err: qerr,
+        p: pm,
+        p_err: perr,
+        p_slower: avg(|r| r.result.flow.p_slower),
+        p_at: avg(|r| r.result.flow.p_at),
+        p_faster: avg(|r| r.result.flow.p_faster),
+        seeds: runs.len(),
+    }
+}
+
 /// Groups records into series per (A, mu), each sorted by v. Series are ordered by mu, then A.
 /// Returns the series and warnings (duplicated runs, mixed engines or disk counts).
 pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
@@ -106,34 +138,7 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
             disks: Vec::new(),
         };
         for runs in by_v.values() {
-            let q: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate).collect();
-            let qe: Vec<f64> = runs.iter().map(|r| r.result.flow.flow_rate_err).collect();
-            let p: Vec<f64> = runs.iter().map(|r| r.result.flow.p_belt_velocity).collect();
-            let pe: Vec<f64> = runs
-                .iter()
-                .map(|r| {
-                    let s = &r.result.flow;
-                    match s.window_crossings {
-                        0 => 0.0,
-                        n => (s.p_belt_velocity * (1.0 - s.p_belt_velocity) / n as f64).sqrt(),
-                    }
-                })
-                .collect();
-            let avg =
-                |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).sum::<f64>() / q.len() as f64;
-            let (qm, qerr) = mean_over_runs_split(&q, &qe);
-            let (pm, perr) = mean_over_runs_split(&p, &pe);
-            series.points.push(Point {
-                v: runs[0].result.system.belt_velocity,
-                q: qm,
-                q_err: qerr,
-                p: pm,
-                p_err: perr,
-                p_slower: avg(|r| r.result.flow.p_slower),
-                p_at: avg(|r| r.result.flow.p_at),
-                p_faster: avg(|r| r.result.flow.p_faster),
-                seeds: runs.len(),
-            });
+            series.points.push(point_of(runs));
             for r in runs {
                 if !series.engines.contains(&r.result.engine) {
                     series.engines.push(r.result.engine);

@@ -42,6 +42,91 @@ fn fmt_pt(p: Vec2) -> String {
     format!("({:.3}, {:.3})", p.x, p.y)
 }
 
+/// A polyline: at least two points, no two neighbours equal, no two segments crossing.
+fn check_polyline(key: &str, label: &str, pts: &[Vec2]) -> Result<(), GeometryError> {
+    if pts.len() < 2 {
+        return err(
+            key,
+            format!("{label} needs at least 2 points, has {}", pts.len()),
+        );
+    }
+    for k in 0..pts.len() - 1 {
+        if pts[k] == pts[k + 1] {
+            return err(key, format!("{label}: points {k} and {} coincide", k + 1));
+        }
+    }
+    let n = pts.len() - 1;
+    for i in 0..n {
+        for j in i + 1..n {
+            let (a, b, c, d) = (pts[i], pts[i + 1], pts[j], pts[j + 1]);
+            let hit = if j == i + 1 {
+                // Neighbours share a point; they cross only if one folds back on the other.
+                cross(b - a, d - c) == 0.0 && (b - a).dot(&(d - c)) < 0.0
+            } else {
+                segments_intersect(a, b, c, d)
+            };
+            if hit {
+                return err(
+                    key,
+                    format!(
+                        "{label} crosses itself: segment {i} {}-{} meets segment {j} {}-{}",
+                        fmt_pt(a),
+                        fmt_pt(b),
+                        fmt_pt(c),
+                        fmt_pt(d)
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A polygon: at least three points, convex, winding round once.
+fn check_polygon(key: &str, label: &str, pts: &[Vec2]) -> Result<(), GeometryError> {
+    let n = pts.len();
+    if n < 3 {
+        return err(key, format!("{label} needs at least 3 points, has {n}"));
+    }
+    // Convex: every turn has the same sense, and the edges go round once.
+    let mut sign = 0.0;
+    let mut turning = 0.0;
+    for k in 0..n {
+        let (a, b, c) = (pts[k], pts[(k + 1) % n], pts[(k + 2) % n]);
+        let (u, w) = (b - a, c - b);
+        if u.norm() == 0.0 {
+            return err(
+                key,
+                format!("{label}: points {k} and {} coincide", (k + 1) % n),
+            );
+        }
+        let t = cross(u, w);
+        if t == 0.0 {
+            continue;
+        }
+        if sign == 0.0 {
+            sign = t.signum();
+        } else if t.signum() != sign {
+            return err(
+                key,
+                format!(
+                    "{label} is not convex: it turns the other way at point {}  {}",
+                    (k + 1) % n,
+                    fmt_pt(b)
+                ),
+            );
+        }
+        turning += t.atan2(u.dot(&w));
+    }
+    if sign == 0.0 || (turning.abs() - std::f64::consts::TAU).abs() > 1e-6 {
+        return err(
+            key,
+            format!("{label} is not convex (it has no area, or winds round more than once)"),
+        );
+    }
+    Ok(())
+}
+
 /// The checks of one primitive on its own.
 fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
     let label = p.label();
@@ -66,43 +151,7 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
                 return err(key, format!("{label} has zero length"));
             }
         }
-        Primitive::Polyline { .. } => {
-            if pts.len() < 2 {
-                return err(
-                    key,
-                    format!("{label} needs at least 2 points, has {}", pts.len()),
-                );
-            }
-            for k in 0..pts.len() - 1 {
-                if pts[k] == pts[k + 1] {
-                    return err(key, format!("{label}: points {k} and {} coincide", k + 1));
-                }
-            }
-            let n = pts.len() - 1;
-            for i in 0..n {
-                for j in i + 1..n {
-                    let (a, b, c, d) = (pts[i], pts[i + 1], pts[j], pts[j + 1]);
-                    let hit = if j == i + 1 {
-                        // Neighbours share a point; they cross only if one folds back on the other.
-                        cross(b - a, d - c) == 0.0 && (b - a).dot(&(d - c)) < 0.0
-                    } else {
-                        segments_intersect(a, b, c, d)
-                    };
-                    if hit {
-                        return err(
-                            key,
-                            format!(
-                                "{label} crosses itself: segment {i} {}-{} meets segment {j} {}-{}",
-                                fmt_pt(a),
-                                fmt_pt(b),
-                                fmt_pt(c),
-                                fmt_pt(d)
-                            ),
-                        );
-                    }
-                }
-            }
-        }
+        Primitive::Polyline { .. } => check_polyline(key, &label, &pts)?,
         Primitive::Arc {
             radius, start, end, ..
         } => {
@@ -124,50 +173,7 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
                 );
             }
         }
-        Primitive::Polygon { .. } => {
-            let n = pts.len();
-            if n < 3 {
-                return err(key, format!("{label} needs at least 3 points, has {n}"));
-            }
-            // Convex: every turn has the same sense, and the edges go round once.
-            let mut sign = 0.0;
-            let mut turning = 0.0;
-            for k in 0..n {
-                let (a, b, c) = (pts[k], pts[(k + 1) % n], pts[(k + 2) % n]);
-                let (u, w) = (b - a, c - b);
-                if u.norm() == 0.0 {
-                    return err(
-                        key,
-                        format!("{label}: points {k} and {} coincide", (k + 1) % n),
-                    );
-                }
-                let t = cross(u, w);
-                if t == 0.0 {
-                    continue;
-                }
-                if sign == 0.0 {
-                    sign = t.signum();
-                } else if t.signum() != sign {
-                    return err(
-                        key,
-                        format!(
-                            "{label} is not convex: it turns the other way at point {}  {}",
-                            (k + 1) % n,
-                            fmt_pt(b)
-                        ),
-                    );
-                }
-                turning += t.atan2(u.dot(&w));
-            }
-            if sign == 0.0 || (turning.abs() - std::f64::consts::TAU).abs() > 1e-6 {
-                return err(
-                    key,
-                    format!(
-                        "{label} is not convex (it has no area, or winds round more than once)"
-                    ),
-                );
-            }
-        }
+        Primitive::Polygon { .. } => check_polygon(key, &label, &pts)?,
     }
     Ok(())
 }
@@ -343,89 +349,122 @@ fn outside_the_frame(plan: &Plan) -> Result<(), GeometryError> {
     Ok(())
 }
 
+/// The grid of possible disk centres the flood fill runs on, around every wall and outlet.
+struct FillGrid {
+    x0: f64,
+    y0: f64,
+    nx: usize,
+    ny: usize,
+}
+
+/// Grid spacing of the flood fill [d].
+const FILL_SPACING: f64 = 0.1;
+
+impl FillGrid {
+    /// The grid from 2 d below and beside everything up to 2 d above the barrier's highest point
+    /// (below the back wall); None when it would be too large to check cheaply.
+    fn around(plan: &Plan) -> Option<Self> {
+        let g = &plan.geometry;
+        let mut lo = g.placement.min;
+        let mut hi = g.placement.max;
+        let mut top = g.placement.min.y;
+        let mut bottom = g.placement.min.y;
+        for (k, w) in g.open.iter().enumerate() {
+            for p in w.outline(1e-2) {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
+                bottom = bottom.min(p.y);
+                if !plan.origins[k].key.starts_with("frame.") {
+                    top = top.max(p.y);
+                }
+            }
+        }
+        for e in &g.exits {
+            for p in [e.span.a, e.span.b] {
+                lo = lo.inf(&p);
+                hi = hi.sup(&p);
+                top = top.max(p.y);
+                bottom = bottom.min(p.y);
+            }
+        }
+        let y_top = (top + 2.0).min(g.placement.max.y - units::DIAMETER);
+        let (x0, y0) = (lo.x - 2.0, bottom - 2.0);
+        let nx = ((hi.x + 2.0 - x0) / FILL_SPACING).ceil() as usize + 1;
+        let ny = ((y_top - y0) / FILL_SPACING).ceil().max(1.0) as usize + 1;
+        (nx * ny <= 4_000_000).then_some(FillGrid { x0, y0, nx, ny })
+    }
+
+    fn at(&self, c: usize) -> Vec2 {
+        let (ix, iy) = (c % self.nx, c / self.nx);
+        Vec2::new(
+            self.x0 + ix as f64 * FILL_SPACING,
+            self.y0 + iy as f64 * FILL_SPACING,
+        )
+    }
+
+    /// The cells a disk centre reaches from the top row inside the frame without touching a
+    /// wall (a disk beyond an outlet has left: the fill does not come back in through another).
+    fn fill_from_pile(&self, g: &super::Geometry) -> Vec<bool> {
+        let (nx, ny) = (self.nx, self.ny);
+        let clear = units::RADIUS - 0.05;
+        let free: Vec<bool> = (0..nx * ny)
+            .map(|c| {
+                let p = self.at(c);
+                g.open
+                    .iter()
+                    .all(|w| !w.contains(p) && w.distance(p) >= clear)
+            })
+            .collect();
+        let mut seen = vec![false; nx * ny];
+        let mut stack: Vec<usize> = (0..nx)
+            .map(|ix| (ny - 1) * nx + ix)
+            .filter(|&c| {
+                let p = self.at(c);
+                free[c] && p.x > g.placement.min.x && p.x < g.placement.max.x
+            })
+            .collect();
+        for &c in &stack {
+            seen[c] = true;
+        }
+        while let Some(c) = stack.pop() {
+            let (ix, iy) = (c % nx, c / nx);
+            if g.exits.iter().any(|e| e.side(self.at(c)) < 0.0) {
+                continue;
+            }
+            let mut push = |n: usize| {
+                if free[n] && !seen[n] {
+                    seen[n] = true;
+                    stack.push(n);
+                }
+            };
+            if ix > 0 {
+                push(c - 1);
+            }
+            if ix + 1 < nx {
+                push(c + 1);
+            }
+            if iy > 0 {
+                push(c - nx);
+            }
+            if iy + 1 < ny {
+                push(c + nx);
+            }
+        }
+        seen
+    }
+}
+
 /// Flood-fills the places a disk centre can be (at least nearly a radius from every wall) from
 /// the top of the barrier region, and asks that each outlet be reached.
 fn reachable(plan: &Plan) -> Result<(), GeometryError> {
     let g = &plan.geometry;
-    let h = 0.1; // grid spacing [d]
-    let clear = units::RADIUS - 0.05;
-    let mut lo = g.placement.min;
-    let mut hi = g.placement.max;
-    let mut top = g.placement.min.y;
-    let mut bottom = g.placement.min.y;
-    for (k, w) in g.open.iter().enumerate() {
-        for p in w.outline(1e-2) {
-            lo = lo.inf(&p);
-            hi = hi.sup(&p);
-            bottom = bottom.min(p.y);
-            if !plan.origins[k].key.starts_with("frame.") {
-                top = top.max(p.y);
-            }
-        }
-    }
-    for e in &g.exits {
-        for p in [e.span.a, e.span.b] {
-            lo = lo.inf(&p);
-            hi = hi.sup(&p);
-            top = top.max(p.y);
-            bottom = bottom.min(p.y);
-        }
-    }
-    let y_top = (top + 2.0).min(g.placement.max.y - units::DIAMETER);
-    let (x0, y0) = (lo.x - 2.0, bottom - 2.0);
-    let nx = ((hi.x + 2.0 - x0) / h).ceil() as usize + 1;
-    let ny = ((y_top - y0) / h).ceil().max(1.0) as usize + 1;
-    if nx * ny > 4_000_000 {
+    let Some(grid) = FillGrid::around(plan) else {
         return Ok(()); // too large to check cheaply; the run will tell
-    }
-    let at = |ix: usize, iy: usize| Vec2::new(x0 + ix as f64 * h, y0 + iy as f64 * h);
-    let free: Vec<bool> = (0..nx * ny)
-        .map(|c| {
-            let p = at(c % nx, c / nx);
-            g.open
-                .iter()
-                .all(|w| !w.contains(p) && w.distance(p) >= clear)
-        })
-        .collect();
-    let mut seen = vec![false; nx * ny];
-    let mut stack: Vec<usize> = (0..nx)
-        .map(|ix| (ny - 1) * nx + ix)
-        .filter(|&c| {
-            let p = at(c % nx, c / nx);
-            free[c] && p.x > g.placement.min.x && p.x < g.placement.max.x
-        })
-        .collect();
-    for &c in &stack {
-        seen[c] = true;
-    }
-    while let Some(c) = stack.pop() {
-        let (ix, iy) = (c % nx, c / nx);
-        // A disk beyond an outlet has left: the fill does not come back in through another.
-        if g.exits.iter().any(|e| e.side(at(ix, iy)) < 0.0) {
-            continue;
-        }
-        let mut push = |n: usize| {
-            if free[n] && !seen[n] {
-                seen[n] = true;
-                stack.push(n);
-            }
-        };
-        if ix > 0 {
-            push(c - 1);
-        }
-        if ix + 1 < nx {
-            push(c + 1);
-        }
-        if iy > 0 {
-            push(c - nx);
-        }
-        if iy + 1 < ny {
-            push(c + nx);
-        }
-    }
+    };
+    let seen = grid.fill_from_pile(g);
     for (k, e) in g.exits.iter().enumerate() {
-        let out = (0..nx * ny).any(|c| {
-            let p = at(c % nx, c / nx);
+        let out = (0..seen.len()).any(|c| {
+            let p = grid.at(c);
             seen[c] && g.crossed_exit(p) == Some(k) && e.span_distance(p) < 1.0
         });
         if !out {

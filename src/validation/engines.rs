@@ -1,7 +1,7 @@
 //! The engine cross-check behind `validate`: every analytic case on every engine, and the same
 //! discharges on both engines compared within their statistical errors.
 
-use super::analytic;
+use super::cases;
 use crate::engine::EngineKind;
 use crate::protocol;
 use crate::scenario::Scenario;
@@ -22,129 +22,21 @@ pub struct Row {
     pub pass: bool,
 }
 
-fn analytic_row(case: &str, expected: f64, rel: f64, measure: impl Fn(EngineKind) -> f64) -> Row {
-    let measured: Vec<(f64, Option<f64>)> = ENGINES.iter().map(|&k| (measure(k), None)).collect();
-    let pass = measured
-        .iter()
-        .all(|(m, _)| ((m - expected) / expected).abs() <= rel);
-    Row {
-        case: case.into(),
-        analytic: Some(expected),
-        measured,
-        tolerance: format!("{} %", rel * 100.0),
-        pass,
-    }
-}
-
-/// The analytic cases of the reference engine's tests, on every engine.
+/// The analytic cases ([`super::cases`]) on every engine: one row per case.
 pub fn analytic_rows() -> Vec<Row> {
-    let law = protocol::engine_params(&Scenario::default(), 0.0).contact;
-    let (e_dd, t_dd) = law
-        .head_on(0.5)
-        .expect("the paper's contact is underdamped");
-    let (e_dw, t_dw) = law
-        .head_on(1.0)
-        .expect("the paper's contact is underdamped");
-    let mut rows = Vec::new();
-    for (dt, rel) in [(1e-5, 0.01), (1e-4, 0.06)] {
-        let dd: Vec<_> = ENGINES
-            .iter()
-            .map(|&k| (k, analytic::head_on_disk_disk(k, dt)))
-            .collect();
-        let dw: Vec<_> = ENGINES
-            .iter()
-            .map(|&k| (k, analytic::head_on_disk_wall(k, dt)))
-            .collect();
-        let pick = |v: &Vec<(EngineKind, analytic::Collision)>, k: EngineKind| {
-            *v.iter().find(|(e, _)| *e == k).map(|(_, c)| c).unwrap()
-        };
-        rows.push(analytic_row(
-            &format!("disk–disk restitution, dt = {dt:e}"),
-            e_dd,
-            rel,
-            |k| pick(&dd, k).restitution,
-        ));
-        rows.push(analytic_row(
-            &format!("disk–disk contact time [sqrt(d/g)], dt = {dt:e}"),
-            t_dd,
-            rel,
-            |k| pick(&dd, k).contact_time,
-        ));
-        rows.push(analytic_row(
-            &format!("disk–wall restitution, dt = {dt:e}"),
-            e_dw,
-            rel,
-            |k| pick(&dw, k).restitution,
-        ));
-        rows.push(analytic_row(
-            &format!("disk–wall contact time [sqrt(d/g)], dt = {dt:e}"),
-            t_dw,
-            rel,
-            |k| pick(&dw, k).contact_time,
-        ));
-    }
-    for (v, mu) in [(1.0, 0.5), (2.0, 0.2)] {
-        let runs: Vec<_> = ENGINES
-            .iter()
-            .map(|&k| (k, analytic::belt_start(k, v, mu, 1e-4)))
-            .collect();
-        let pick = |k: EngineKind| *runs.iter().find(|(e, _)| *e == k).map(|(_, r)| r).unwrap();
-        rows.push(analytic_row(
-            &format!("belt: time to v = {v}, mu = {mu} [sqrt(d/g)]"),
-            v / mu,
-            0.01,
-            |k| pick(k).reach_time,
-        ));
-        rows.push(analytic_row(
-            &format!("belt: stop distance v²/(2 mu g), v = {v}, mu = {mu} [d]"),
-            v * v / (2.0 * mu),
-            0.01,
-            |k| pick(k).distance,
-        ));
-        let measured: Vec<_> = ENGINES
-            .iter()
-            .map(|&k| (pick(k).max_slip_after, None))
-            .collect();
-        let pass = measured.iter().all(|(m, _)| *m < 1e-6);
-        rows.push(Row {
-            case: format!("belt: slip once at belt speed, v = {v}, mu = {mu}"),
-            analytic: Some(0.0),
-            measured,
-            tolerance: "< 1e-6".into(),
-            pass,
-        });
-    }
-    let omega0 = 6.0;
-    let spins: Vec<_> = ENGINES
-        .iter()
-        .map(|&k| (k, analytic::spinning_disk_on_wall(k, omega0, 1e-4)))
-        .collect();
-    let pick = |k: EngineKind| *spins.iter().find(|(e, _)| *e == k).map(|(_, r)| r).unwrap();
-    let measured: Vec<_> = ENGINES
-        .iter()
-        .map(|&k| (pick(k).max_friction_ratio, None))
-        .collect();
-    let pass = measured.iter().all(|(m, _)| *m <= 1.0 + 1e-6 && *m >= 0.98);
-    rows.push(Row {
-        case: "Coulomb cap: max |F_t| / (mu_p F_n) while sliding".into(),
-        analytic: Some(1.0),
-        measured,
-        tolerance: "[0.98, 1]".into(),
-        pass,
-    });
-    rows.push(analytic_row(
-        "Coulomb cap: sliding acceleration mu_p mu g [g]",
-        law.friction * 0.5,
-        0.02,
-        |k| pick(k).sliding_acceleration,
-    ));
-    rows.push(analytic_row(
-        "Coulomb cap: rolling speed omega0 r / 3 [sqrt(d g)]",
-        omega0 * 0.5 / 3.0,
-        0.01,
-        |k| pick(k).rolling_speed,
-    ));
-    rows
+    let per_engine: Vec<Vec<cases::Checked>> = ENGINES.iter().map(|&k| cases::all(k)).collect();
+    (0..per_engine[0].len())
+        .map(|i| {
+            let first = &per_engine[0][i];
+            Row {
+                case: first.case.clone(),
+                analytic: Some(first.analytic),
+                measured: per_engine.iter().map(|c| (c[i].measured, None)).collect(),
+                tolerance: first.tolerance.to_string(),
+                pass: per_engine.iter().all(|c| c[i].pass()),
+            }
+        })
+        .collect()
 }
 
 /// The statistical cross-check: the same discharge on each engine with `seeds` seeds (run in

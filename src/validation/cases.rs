@@ -1,0 +1,218 @@
+//! The analytic cases, defined once: what is measured on an engine, the exact value from the
+//! model (docs/model.md), the tolerance and why it is that wide. `validate` tabulates them over
+//! every engine; `tests/engines.rs` asserts them on every engine.
+
+use super::analytic;
+use crate::engine::EngineKind;
+use crate::protocol;
+use crate::scenario::Scenario;
+
+/// How close a measurement must come.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tolerance {
+    /// |measured - analytic| / analytic at most this.
+    Relative(f64),
+    /// measured below this (the analytic value is 0).
+    Below(f64),
+    /// measured in [lo, hi].
+    Within(f64, f64),
+}
+
+impl std::fmt::Display for Tolerance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Tolerance::Relative(r) => write!(f, "{} %", r * 100.0),
+            Tolerance::Below(b) => write!(f, "< {b:e}"),
+            Tolerance::Within(lo, hi) => write!(f, "[{lo}, {hi}]"),
+        }
+    }
+}
+
+/// One analytic case measured on one engine.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    pub case: String,
+    pub analytic: f64,
+    pub measured: f64,
+    pub tolerance: Tolerance,
+    /// Why the tolerance is what it is.
+    pub why: &'static str,
+}
+
+impl Checked {
+    pub fn pass(&self) -> bool {
+        let m = self.measured;
+        match self.tolerance {
+            Tolerance::Relative(r) => ((m - self.analytic) / self.analytic).abs() <= r,
+            Tolerance::Below(b) => m < b,
+            Tolerance::Within(lo, hi) => m >= lo && m <= hi,
+        }
+    }
+
+    /// The case, the numbers and the reason, for a failed assertion.
+    pub fn describe(&self) -> String {
+        format!(
+            "{}: measured {}, analytic {}, tolerance {} ({})",
+            self.case, self.measured, self.analytic, self.tolerance, self.why
+        )
+    }
+}
+
+fn checked(
+    case: String,
+    analytic: f64,
+    measured: f64,
+    tolerance: Tolerance,
+    why: &'static str,
+) -> Checked {
+    Checked {
+        case,
+        analytic,
+        measured,
+        tolerance,
+        why,
+    }
+}
+
+/// The time steps of the head-on collisions and their relative tolerances.
+pub const HEAD_ON_STEPS: [(f64, f64, &str); 2] = [
+    (
+        1e-5,
+        0.01,
+        "at dt = 1e-5 the contact spans about 1000 steps: the scheme's error is far below 1 %",
+    ),
+    (
+        1e-4,
+        0.06,
+        "at the paper's dt = 1e-4 the damping at the half-step velocity is visibly off: an \
+         established code (LAMMPS) gives 0.0554 against the analytic 0.0583, 5 % low",
+    ),
+];
+
+/// Head-on collision, disk–disk (`wall = false`) or disk–wall: restitution and contact time at
+/// each of [`HEAD_ON_STEPS`].
+pub fn head_on(kind: EngineKind, wall: bool) -> Vec<Checked> {
+    let law = protocol::engine_params(&Scenario::default(), 0.0).contact;
+    // The effective mass of the pair: m/2 between two disks, m against a wall.
+    let (e, tc) = law
+        .head_on(if wall { 1.0 } else { 0.5 })
+        .expect("the paper's contact is underdamped");
+    let what = if wall { "disk–wall" } else { "disk–disk" };
+    let mut out = Vec::new();
+    for (dt, rel, why) in HEAD_ON_STEPS {
+        let c = if wall {
+            analytic::head_on_disk_wall(kind, dt)
+        } else {
+            analytic::head_on_disk_disk(kind, dt)
+        };
+        let tol = Tolerance::Relative(rel);
+        out.push(checked(
+            format!("{what} restitution, dt = {dt:e}"),
+            e,
+            c.restitution,
+            tol,
+            why,
+        ));
+        out.push(checked(
+            format!("{what} contact time [sqrt(d/g)], dt = {dt:e}"),
+            tc,
+            c.contact_time,
+            tol,
+            why,
+        ));
+    }
+    out
+}
+
+/// The belt cases: (v, mu) of the disk started at rest on the belt.
+pub const BELT_CASES: [(f64, f64); 2] = [(1.0, 0.5), (2.0, 0.2)];
+
+/// A disk at rest on the belt reaches the belt speed after v/(mu g), having travelled
+/// v²/(2 mu g), and then rides with it (the static regime).
+pub fn belt(kind: EngineKind) -> Vec<Checked> {
+    let why_time = "the acceleration is mu g exactly while the disk slides; 1 % covers the last \
+                    step and the shear spring's loading as it sticks";
+    let why_slip = "once stuck, the belt's shear spring holds the disk: only rounding is left";
+    let mut out = Vec::new();
+    for (v, mu) in BELT_CASES {
+        let r = analytic::belt_start(kind, v, mu, 1e-4);
+        let rel = Tolerance::Relative(0.01);
+        out.push(checked(
+            format!("belt: time to v = {v}, mu = {mu} [sqrt(d/g)]"),
+            v / mu,
+            r.reach_time,
+            rel,
+            why_time,
+        ));
+        out.push(checked(
+            format!("belt: stop distance v²/(2 mu g), v = {v}, mu = {mu} [d]"),
+            v * v / (2.0 * mu),
+            r.distance,
+            rel,
+            why_time,
+        ));
+        out.push(checked(
+            format!("belt: slip once at belt speed, v = {v}, mu = {mu}"),
+            0.0,
+            r.max_slip_after,
+            Tolerance::Below(1e-6),
+            why_slip,
+        ));
+    }
+    out
+}
+
+/// The initial spin of the disk pressed onto a wall [sqrt(g/d)].
+pub const SPIN_OMEGA0: f64 = 6.0;
+
+/// A spinning disk pressed onto a wall by the belt (F_n = mu m g): while it slides the friction
+/// is the Coulomb cap mu_p F_n (never above), so it accelerates at mu_p F_n / m; it rolls from
+/// v_x = omega0 r / 3 on and keeps that speed (the rescaled history stores no spring that would
+/// snap back once sliding stops).
+pub fn coulomb_cap(kind: EngineKind) -> Vec<Checked> {
+    let mu_p = protocol::engine_params(&Scenario::default(), 0.0)
+        .contact
+        .friction;
+    let r = analytic::spinning_disk_on_wall(kind, SPIN_OMEGA0, 1e-4);
+    let why_load = "the normal load oscillates with the wall spring about mu m g; 2 % covers it";
+    vec![
+        checked(
+            "Coulomb cap: max |F_t| / (mu_p F_n) while sliding".into(),
+            1.0,
+            r.max_friction_ratio,
+            Tolerance::Within(0.98, 1.0 + 1e-6),
+            "the cap is exact (1 up to rounding, never above); the ratio is the largest seen \
+             while the load oscillates, 2 % below covers that",
+        ),
+        checked(
+            "Coulomb cap: sliding acceleration mu_p F_n / m [g]".into(),
+            mu_p * r.normal_load,
+            r.sliding_acceleration,
+            Tolerance::Relative(0.02),
+            why_load,
+        ),
+        checked(
+            "Coulomb cap: rolling speed omega0 r / 3 [sqrt(d g)]".into(),
+            SPIN_OMEGA0 * 0.5 / 3.0,
+            r.rolling_speed,
+            Tolerance::Relative(0.01),
+            "rolling starts within a step of the analytic time; 1 % covers the step and the load's oscillation",
+        ),
+        checked(
+            "Coulomb cap: rolling speed 2 sqrt(d/g) later [sqrt(d g)]".into(),
+            r.rolling_speed,
+            r.rolling_speed_later,
+            Tolerance::Relative(1e-3),
+            "a rolling disk on a wall keeps its speed; 0.1 % allows the belt's creep at rest",
+        ),
+    ]
+}
+
+/// Every analytic case on one engine, in table order.
+pub fn all(kind: EngineKind) -> Vec<Checked> {
+    let mut out = head_on(kind, false);
+    out.extend(head_on(kind, true));
+    out.extend(belt(kind));
+    out.extend(coulomb_cap(kind));
+    out
+}
