@@ -2,7 +2,8 @@
 //! open the aperture, step and record until a stop condition, measure.
 
 use crate::checkpoint::{scenario_json, Checkpoint, Control, Phase, StopError};
-use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError};
+use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError, Simulator};
+use crate::geometry::Geometry;
 use crate::physics::Vec2;
 use crate::placement::{self, PlacementError};
 use crate::scenario::{FeedMode, Scenario};
@@ -67,8 +68,8 @@ pub struct Progress {
 /// The whole record of one run.
 #[derive(Clone, Debug)]
 pub struct RunRecord {
-    /// The engine's name (`reference`, `rapier`, or `lammps` for an imported run).
-    pub engine: &'static str,
+    /// The engine that ran it (LAMMPS for an imported run).
+    pub engine: Simulator,
     pub measurement: FlowMeasurement,
     pub crossings: Vec<Crossing>,
     pub stop: StopReason,
@@ -93,8 +94,25 @@ pub fn engine_params(s: &Scenario, belt_speed: f64) -> EngineParams {
     }
 }
 
-/// How often the protocol looks at the whole system (settling check, progress) [sqrt(d/g)].
-const CHECK_INTERVAL: f64 = 0.1;
+/// How often the protocol looks at the whole system (settling check, removal past the line,
+/// progress) [sqrt(d/g)]. The LAMMPS deck checks on the same interval.
+pub const CHECK_INTERVAL: f64 = 0.1;
+
+/// [`CHECK_INTERVAL`] in steps of `dt` (at least one).
+pub fn check_every(dt: f64) -> u64 {
+    ((CHECK_INTERVAL / dt).round() as u64).max(1)
+}
+
+/// The time a free disk needs to cross the frame on a belt at `v_s` [sqrt(d/g)]: v_s/(mu g) to
+/// reach the belt speed, then H/v_s to ride it across the frame's height H.
+pub fn free_crossing_time(s: &Scenario, v_s: f64) -> f64 {
+    v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s
+}
+
+/// The shortest settling [sqrt(d/g)]: [`free_crossing_time`] at `settle.velocity`.
+pub fn min_settle_time(s: &Scenario) -> f64 {
+    free_crossing_time(s, s.settle.velocity)
+}
 
 /// A settled pack: the disks at rest against the closed barrier, ready to be opened.
 ///
@@ -205,10 +223,8 @@ pub fn settle_with(
     };
     engine.set_canonical_pair_order(ctl.checkpoints());
     let dt = s.time.dt;
-    let v_s = s.settle.velocity;
-    let crossing_time =
-        v_s / (s.belt.friction * crate::physics::units::GRAVITY) + s.frame_height() / v_s;
-    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let crossing_time = min_settle_time(s);
+    let every = check_every(dt);
     let start = Instant::now();
     let first_particle_steps = particle_steps;
     let mut next_save = ctl.next_after(engine.steps() as f64 * dt);
@@ -349,15 +365,84 @@ pub enum Start<'a> {
     Resume(&'a Checkpoint),
 }
 
+/// The continuous feed's bookkeeping: disks removed and not yet put back, and where new ones
+/// come from.
+struct Feed {
+    rng: ChaCha8Rng,
+    next_id: u32,
+    waiting: usize,
+    gone: Vec<u32>,
+}
+
+impl Feed {
+    fn new(s: &Scenario) -> Self {
+        Feed {
+            rng: ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15),
+            next_id: s.disks.count,
+            waiting: 0,
+            gone: Vec::new(),
+        }
+    }
+
+    /// Removes the disks past the removal line; in continuous mode puts as many back at the back
+    /// of the frame as fit there now (the rest wait for the next check).
+    fn remove_and_refill(&mut self, s: &Scenario, g: &Geometry, engine: &mut dyn Engine) {
+        self.gone.clear();
+        let b = engine.bodies();
+        self.gone.extend(
+            (0..b.len())
+                .filter(|&i| g.is_removed(b.pos[i]))
+                .map(|i| b.id[i]),
+        );
+        if !self.gone.is_empty() {
+            engine.remove(&self.gone);
+            if s.run.mode == FeedMode::Continuous {
+                self.waiting += self.gone.len();
+            }
+        }
+        if self.waiting == 0 {
+            return;
+        }
+        let back = crate::geometry::Rect {
+            min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
+            max: g.placement.max,
+        };
+        while self.waiting > 0 {
+            let Some(pos) =
+                placement::free_spot(back, &g.open, &engine.bodies().pos, &mut self.rng)
+            else {
+                break;
+            };
+            engine.insert(NewDisk {
+                id: self.next_id,
+                pos,
+                vel: Vec2::zeros(),
+                omega: 0.0,
+            });
+            self.next_id += 1;
+            self.waiting -= 1;
+        }
+    }
+}
+
+/// Whether the discharge stops after this step, and why.
+fn stop_reason(s: &Scenario, crossings: usize, pile: u32, t: f64) -> Option<StopReason> {
+    if s.run.max_exits.is_some_and(|m| crossings >= m as usize) {
+        Some(StopReason::MaxExits)
+    } else if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
+        Some(StopReason::PileExhausted)
+    } else if t >= s.run.max_time {
+        Some(StopReason::MaxTime)
+    } else {
+        None
+    }
+}
+
 /// The state of a discharge between two steps.
 struct Discharge {
     engine: Box<dyn Engine>,
     sensor: Sensor,
-    /// The continuous feed's generator, its next new id, and the disks removed but not yet put
-    /// back.
-    rng: ChaCha8Rng,
-    next_id: u32,
-    waiting: usize,
+    feed: Feed,
     particle_steps: u64,
     /// The settling this discharge started from: time [sqrt(d/g)], steps, disk-steps.
     settle: (f64, u64, u64),
@@ -367,26 +452,24 @@ impl Discharge {
     fn new(s: &Scenario, kind: EngineKind, start: Start, ctl: &Control) -> Result<Self, RunError> {
         let g = s.geometry();
         let params = engine_params(s, s.belt.velocity);
-        let mut rng = ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15);
+        let mut feed = Feed::new(s);
         let (belt, eps) = (s.belt.velocity, s.measure.belt_velocity_tolerance);
         let d = match start {
             Start::Pack(pack) => Discharge {
                 engine: engine::build(kind, params, &g.open, &pack.new_disks()),
                 sensor: Sensor::new(belt, eps),
-                rng,
-                next_id: s.disks.count,
-                waiting: 0,
+                feed,
                 particle_steps: 0,
                 settle: (pack.settle_time, pack.settle_steps, pack.particle_steps),
             },
             Start::Resume(c) => {
-                rng.set_word_pos(c.feed_word_pos);
+                feed.rng.set_word_pos(c.feed_word_pos);
+                feed.next_id = c.next_id;
+                feed.waiting = c.waiting as usize;
                 Discharge {
                     engine: engine::restore(kind, params, &g.open, &c.engine_state)?,
                     sensor: Sensor::resumed(belt, eps, &c.crossed, c.crossings.clone()),
-                    rng,
-                    next_id: c.next_id,
-                    waiting: c.waiting as usize,
+                    feed,
                     particle_steps: c.particle_steps,
                     settle: (c.settle_time, c.settle_steps, c.settle_particle_steps),
                 }
@@ -410,53 +493,9 @@ impl Discharge {
             engine_state: self.engine.export_state(),
             crossed: self.sensor.crossed_ids(),
             crossings: self.sensor.crossings.clone(),
-            feed_word_pos: self.rng.get_word_pos(),
-            next_id: self.next_id,
-            waiting: self.waiting as u64,
-        }
-    }
-
-    /// Removes the disks past the removal line; the continuous feed puts them back at the top.
-    fn remove_and_feed(
-        &mut self,
-        s: &Scenario,
-        g: &crate::geometry::Geometry,
-        gone: &mut Vec<u32>,
-    ) {
-        gone.clear();
-        let b = self.engine.bodies();
-        gone.extend(
-            (0..b.len())
-                .filter(|&i| g.is_removed(b.pos[i]))
-                .map(|i| b.id[i]),
-        );
-        if !gone.is_empty() {
-            self.engine.remove(gone);
-            if s.run.mode == FeedMode::Continuous {
-                self.waiting += gone.len();
-            }
-        }
-        if self.waiting == 0 {
-            return;
-        }
-        let back = crate::geometry::Rect {
-            min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
-            max: g.placement.max,
-        };
-        while self.waiting > 0 {
-            match placement::free_spot(back, &g.open, &self.engine.bodies().pos, &mut self.rng) {
-                Some(pos) => {
-                    self.engine.insert(NewDisk {
-                        id: self.next_id,
-                        pos,
-                        vel: Vec2::zeros(),
-                        omega: 0.0,
-                    });
-                    self.next_id += 1;
-                    self.waiting -= 1;
-                }
-                None => break,
-            }
+            feed_word_pos: self.feed.rng.get_word_pos(),
+            next_id: self.feed.next_id,
+            waiting: self.feed.waiting as u64,
         }
     }
 }
@@ -479,8 +518,7 @@ pub fn discharge_from(
         ctl.save_now(|| d.checkpoint(s, ctl))?;
     }
     let first_particle_steps = d.particle_steps;
-    let mut gone: Vec<u32> = Vec::new();
-    let every = ((CHECK_INTERVAL / dt).round() as u64).max(1);
+    let every = check_every(dt);
     let mut last_report = Instant::now();
     let mut next_save = ctl.next_after(d.engine.steps() as f64 * dt);
     let stop = loop {
@@ -491,7 +529,7 @@ pub fn discharge_from(
         let pile = d.sensor.observe(t, d.engine.bodies(), &g);
         observe(t, d.engine.bodies()).map_err(RunError::Observer)?;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
-            d.remove_and_feed(s, &g, &mut gone);
+            d.feed.remove_and_refill(s, &g, d.engine.as_mut());
             if last_report.elapsed().as_secs_f64() > 0.2 {
                 last_report = Instant::now();
                 progress(Progress {
@@ -505,17 +543,8 @@ pub fn discharge_from(
                 });
             }
         }
-        if s.run
-            .max_exits
-            .is_some_and(|m| d.sensor.crossings.len() >= m as usize)
-        {
-            break StopReason::MaxExits;
-        }
-        if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
-            break StopReason::PileExhausted;
-        }
-        if t >= s.run.max_time {
-            break StopReason::MaxTime;
+        if let Some(stop) = stop_reason(s, d.sensor.crossings.len(), pile, t) {
+            break stop;
         }
         ctl.boundary(t, &mut next_save, || d.checkpoint(s, ctl))?;
     };
@@ -527,7 +556,7 @@ pub fn discharge_from(
         s.measure.batches as usize,
     )?;
     Ok(RunRecord {
-        engine: kind.name(),
+        engine: kind.into(),
         measurement,
         crossings: d.sensor.crossings,
         stop,

@@ -1,19 +1,11 @@
 //! `sweep`: a killed sweep resumes without losing or duplicating a point; bad sweeps are refused.
 
+mod common;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("beltsim-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{bin, scratch};
 
 const TINY: &str = r#"{ "name": "tiny", "engine": "reference",
   "set": { "disks.count": 120, "run.max_exits": 40, "measure.transient_exits": 5, "measure.min_pile": 20, "measure.batches": 4 },
@@ -49,7 +41,7 @@ fn sweep(dir: &Path, file: &Path) -> std::process::Output {
 
 #[test]
 fn killed_and_truncated_sweeps_resume_exactly() {
-    let dir = scratch("resume");
+    let dir = scratch("sweep-resume");
     let file = dir.join("tiny.json");
     std::fs::write(&file, TINY).unwrap();
     let results = dir.join("out/results.jsonl");
@@ -85,29 +77,54 @@ fn killed_and_truncated_sweeps_resume_exactly() {
     // Same points, once each, and the re-run points give the same numbers (same seed, engine).
     assert_eq!(read(&results), complete);
 
-    // A process killed at an arbitrary moment, then started again.
+    // A process killed mid-sweep, then started again. One job, so that after the first point is
+    // recorded three remain: the kill lands while the sweep is still running, which the test
+    // checks (the process had not exited, and the file holds some but not all points).
     std::fs::remove_dir_all(dir.join("out")).unwrap();
     let mut child = bin()
         .args([
             "sweep",
             file.to_str().unwrap(),
             "--jobs",
-            "2",
+            "1",
             "--out",
             dir.join("out").to_str().unwrap(),
         ])
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let complete_lines = || {
+        std::fs::read_to_string(&results)
+            .map(|t| t.matches('\n').count())
+            .unwrap_or(0)
+    };
+    let start = std::time::Instant::now();
+    while complete_lines() == 0 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep exited before recording a point"
+        );
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no point recorded in 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let still_running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
     let _ = child.wait();
+    assert!(still_running, "the sweep had finished before the kill");
+    let recorded = complete_lines();
+    assert!(
+        (1..4).contains(&recorded),
+        "the kill interrupted the sweep: {recorded} of 4 points recorded"
+    );
     assert!(sweep(&dir, &file).status.success());
     assert_eq!(read(&results), complete);
 }
 
 fn refused(sweep_text: &str, must_name: &[&str]) {
-    let dir = scratch("bad");
+    let dir = scratch("sweep-bad");
     let file = dir.join("bad.json");
     std::fs::write(&file, sweep_text).unwrap();
     let out = sweep(&dir, &file);
@@ -143,7 +160,7 @@ fn bad_sweeps_are_refused_with_the_key() {
 
 #[test]
 fn results_of_another_sweep_are_refused() {
-    let dir = scratch("other");
+    let dir = scratch("sweep-other");
     let file = dir.join("s.json");
     std::fs::write(
         &file,

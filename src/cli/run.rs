@@ -1,8 +1,9 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
 use crate::checkpoint::{Control, Interrupted, StopError, Store};
+use crate::draw::snapshots::{write_frames, Snapshots};
 use crate::engine::EngineKind;
-use crate::output::summary;
+use crate::output::{summary, xyz::Dump};
 use crate::protocol::{self, RunError};
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -110,9 +111,9 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     };
     let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
-    let mut snaps = args.frames.map(super::frames::Snapshots::new);
+    let mut snaps = args.frames.map(Snapshots::new);
     let mut dump = match &args.dump {
-        Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
+        Some(p) => Some(Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
     let record = protocol::run_with(
@@ -142,7 +143,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| PathBuf::from("."))
             .join("frames");
-        let written = super::frames::write_frames(&dir, &scenario, &plan, s, args.gif)?;
+        let written = write_frames(&dir, &scenario, &plan, s, args.gif)?;
         let gif = if args.gif { ", animation.gif" } else { "" };
         eprintln!(
             "{} files (snapshots{gif}) in {}",
@@ -152,7 +153,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
-        summary::write_run(dir, &summary, &record)
+        summary::write_run(dir, &record.crossings, &summary)
             .with_context(|| format!("cannot write the results into --out {}", dir.display()))?;
     }
     if args.json {
