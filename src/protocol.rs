@@ -38,7 +38,7 @@ pub enum RunError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
-    /// `run.max_exits` crossings were recorded.
+    /// `run.max_crossings` crossings were recorded.
     MaxExits,
     /// `run.max_time` was reached.
     MaxTime,
@@ -52,7 +52,7 @@ pub struct Progress {
     pub settling: bool,
     /// Settling time, or discharge time once open [sqrt(d/g)].
     pub time: f64,
-    pub exits: usize,
+    pub crossings: usize,
     /// Disks inside the frame.
     pub pile: u32,
     pub steps: u64,
@@ -151,7 +151,7 @@ impl Pack {
 /// What a pack depends on: the scenario without the keys that only matter once the aperture
 /// opens (belt velocity, aperture, run and measurement settings), and the engine.
 pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
-    let mut v = serde_json::to_value(s).expect("a scenario serializes");
+    let mut v = crate::scenario::json_with_first_key_names(s);
     v["belt"]["velocity"] = serde_json::Value::Null;
     if s.barrier.is_plain_flat() {
         // The closed flat barrier does not depend on A; other barriers settle differently.
@@ -190,7 +190,7 @@ pub fn settle(
         progress(Progress {
             settling: true,
             time: t,
-            exits: 0,
+            crossings: 0,
             pile: engine.bodies().len() as u32,
             steps: engine.steps(),
             particle_steps_per_second: particle_steps as f64
@@ -327,7 +327,7 @@ impl Feed {
 
 /// Whether the discharge stops after this step, and why.
 fn stop_reason(s: &Scenario, crossings: usize, pile: u32, t: f64) -> Option<StopReason> {
-    if s.run.max_exits.is_some_and(|m| crossings >= m as usize) {
+    if s.run.max_crossings.is_some_and(|m| crossings >= m as usize) {
         Some(StopReason::MaxExits)
     } else if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
         Some(StopReason::PileExhausted)
@@ -375,7 +375,7 @@ pub fn discharge_observed(
                 progress(Progress {
                     settling: false,
                     time: t,
-                    exits: sensor.crossings.len(),
+                    crossings: sensor.crossings.len(),
                     pile,
                     steps: engine.steps(),
                     particle_steps_per_second: particle_steps as f64
@@ -390,7 +390,7 @@ pub fn discharge_observed(
     let discharge_time = (engine.steps() - open_step) as f64 * dt;
     let measurement = sensor::measure(
         &sensor.crossings,
-        s.measure.transient_exits as usize,
+        s.measure.transient_crossings as usize,
         s.measure.min_pile,
         s.measure.batches as usize,
     )?;

@@ -5,7 +5,7 @@
 
 use crate::physics::{units, BeltLaw, ContactLaw};
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
+use serde_json::{Map, Value};
 
 /// The paper's system, as embedded in the binary.
 pub const PAPER_JSON: &str = include_str!("../configs/paper.json");
@@ -125,11 +125,11 @@ pub struct Run {
     /// Stop the discharge after this long [sqrt(d/g)].
     pub max_time: f64,
     /// Stop after this many crossings; null: no limit.
-    pub max_exits: Option<u32>,
+    pub max_crossings: Option<u32>,
     /// `discharge` (paper) or `continuous` (re-insert leaving disks at the back).
     pub mode: FeedMode,
     /// Disks are removed once their centre is this far beyond the exit plane [d].
-    pub exit_distance: f64,
+    pub removal_distance: f64,
     /// Stop with an error if any overlap exceeds this [d].
     pub max_overlap: f64,
 }
@@ -138,7 +138,7 @@ pub struct Run {
 #[serde(deny_unknown_fields)]
 pub struct Measure {
     /// Crossings before the steady window opens (the start-up transient).
-    pub transient_exits: u32,
+    pub transient_crossings: u32,
     /// The steady window closes when fewer disks than this remain in the frame.
     pub min_pile: u32,
     /// Number of equal-time batches for the error of Q (batch means).
@@ -152,6 +152,88 @@ pub struct Measure {
 pub struct Neighbor {
     /// Verlet-list skin of the reference engine, and prediction distance of rapier's [d].
     pub skin: f64,
+}
+
+/// Config keys that were renamed: (old dotted key, new dotted key). The old names are still
+/// read, with a one-line notice naming the new key, so that existing configs and scripts keep
+/// working. ("crossing": a disk passing the counting line; "outlet": an opening.)
+pub const RENAMED_KEYS: [(&str, &str); 4] = [
+    ("run.max_exits", "run.max_crossings"),
+    ("run.exit_distance", "run.removal_distance"),
+    ("measure.transient_exits", "measure.transient_crossings"),
+    ("barrier.exits", "barrier.outlets"),
+];
+
+/// The current name of a dotted key (the key itself if it was not renamed), with a notice on
+/// stderr the first time an old name is seen in this process.
+fn current_key(key: &str) -> &str {
+    let Some(&(old, new)) = RENAMED_KEYS
+        .iter()
+        .find(|(old, _)| key == *old || key.starts_with(&format!("{old}[")))
+    else {
+        return key;
+    };
+    static SEEN: std::sync::Mutex<Vec<&str>> = std::sync::Mutex::new(Vec::new());
+    let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+    if !seen.contains(&old) {
+        seen.push(old);
+        eprintln!("notice: config key `{old}` is now `{new}` (the old name still works)");
+    }
+    new
+}
+
+/// Moves the values of renamed keys in a config object to their new names (see
+/// [`RENAMED_KEYS`]), keeping each section's key order.
+fn rename_old_keys(root: &mut Value) {
+    for (old, _) in RENAMED_KEYS {
+        let (section, leaf) = old.split_once('.').expect("dotted");
+        let Some(obj) = root.get_mut(section).and_then(Value::as_object_mut) else {
+            continue;
+        };
+        if !obj.contains_key(leaf) {
+            continue;
+        }
+        let new_leaf = current_key(old)
+            .split_once('.')
+            .expect("dotted")
+            .1
+            .to_string();
+        let renamed: Map<String, Value> = std::mem::take(obj)
+            .into_iter()
+            .map(|(k, v)| {
+                if k == leaf {
+                    (new_leaf.clone(), v)
+                } else {
+                    (k, v)
+                }
+            })
+            .collect();
+        *obj = renamed;
+    }
+}
+
+/// The scenario as JSON under the keys' first names: what sweep ids and pack keys digest, so
+/// that results files and packs written before the renaming keep their ids.
+pub fn json_with_first_key_names(s: &Scenario) -> Value {
+    let mut v = serde_json::to_value(s).expect("a scenario serializes");
+    for (old, new) in RENAMED_KEYS {
+        let (section, old_leaf) = old.split_once('.').expect("dotted");
+        let new_leaf = new.split_once('.').expect("dotted").1;
+        if let Some(obj) = v.get_mut(section).and_then(Value::as_object_mut) {
+            let renamed: Map<String, Value> = std::mem::take(obj)
+                .into_iter()
+                .map(|(k, x)| {
+                    if k == new_leaf {
+                        (old_leaf.to_string(), x)
+                    } else {
+                        (k, x)
+                    }
+                })
+                .collect();
+            *obj = renamed;
+        }
+    }
+    v
 }
 
 /// Deep-merges `patch` into `base`: objects key by key, anything else replaced.
@@ -176,7 +258,7 @@ fn set_dotted(root: &mut Value, arg: &str) -> Result<(), ConfigError> {
     let (key, raw) = arg
         .split_once('=')
         .ok_or_else(|| ConfigError::SetSyntax { arg: arg.into() })?;
-    let key = key.trim();
+    let key = current_key(key.trim());
     if key.is_empty() || key.split('.').any(str::is_empty) {
         return Err(ConfigError::SetSyntax { arg: arg.into() });
     }
@@ -253,6 +335,8 @@ impl Scenario {
                 reason: "the top level must be a JSON object".into(),
             });
         }
+        let mut patch = patch;
+        rename_old_keys(&mut patch);
         merge(&mut root, patch);
         for s in sets {
             set_dotted(&mut root, s)?;
@@ -345,16 +429,16 @@ impl Scenario {
         )?;
         check("settle.max_time", self.settle.max_time, 0.0, 1e9, false)?;
         check("run.max_time", self.run.max_time, 0.0, 1e9, false)?;
-        if self.run.max_exits == Some(0) {
+        if self.run.max_crossings == Some(0) {
             return Err(out_of_range(
-                "run.max_exits",
+                "run.max_crossings",
                 0,
                 "[1, 4294967295] or null (no limit)",
             ));
         }
         check(
-            "run.exit_distance",
-            self.run.exit_distance,
+            "run.removal_distance",
+            self.run.removal_distance,
             units::RADIUS,
             1e6,
             true,
@@ -425,7 +509,7 @@ impl Scenario {
             &self.barrier,
             self.frame.width,
             self.frame_height(),
-            self.run.exit_distance,
+            self.run.removal_distance,
         )
     }
 
@@ -436,7 +520,7 @@ impl Scenario {
                 self.frame.width,
                 self.barrier.aperture,
                 self.frame_height(),
-                self.run.exit_distance,
+                self.run.removal_distance,
             );
         }
         self.geometry_plan().geometry
@@ -463,5 +547,52 @@ impl Scenario {
             ));
         }
         check::check_plan(&self.geometry_plan()).map_err(to_config)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn old_key_names_are_read_as_the_new_ones() {
+        let old = Scenario::from_json_str(
+            r#"{"run": {"max_exits": 7, "exit_distance": 4.0}}"#,
+            "test",
+            &["measure.transient_exits=3".into()],
+        )
+        .unwrap();
+        let new = Scenario::from_json_str(
+            r#"{"run": {"max_crossings": 7, "removal_distance": 4.0}}"#,
+            "test",
+            &["measure.transient_crossings=3".into()],
+        )
+        .unwrap();
+        assert_eq!(old, new);
+        assert_eq!(new.run.max_crossings, Some(7));
+        assert_eq!(new.measure.transient_crossings, 3);
+    }
+
+    #[test]
+    fn ids_digest_the_first_key_names_in_their_first_order() {
+        let v = json_with_first_key_names(&Scenario::default());
+        let run: Vec<&str> = v["run"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        assert_eq!(
+            run,
+            [
+                "max_time",
+                "max_exits",
+                "mode",
+                "exit_distance",
+                "max_overlap"
+            ]
+        );
+        assert!(v["measure"].get("transient_exits").is_some());
+        assert!(v["barrier"].get("exits").is_some());
     }
 }

@@ -1,4 +1,4 @@
-//! The flow sensor (a "compute", in LAMMPS's terms): watches the exit planes, records every
+//! The flow sensor (a "compute", in LAMMPS's terms): watches the outlet planes, records every
 //! crossing of a disk centre, and turns the record into the steady flow rate Q and the fraction P.
 
 use crate::engine::Bodies;
@@ -34,14 +34,14 @@ impl SpeedClass {
     }
 }
 
-/// One disk centre crossing an exit plane.
+/// One disk centre crossing an outlet plane.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Crossing {
     /// Time since the aperture opened [sqrt(d/g)].
     pub t: f64,
     pub id: u32,
-    /// Index of the exit plane crossed.
-    pub exit: usize,
+    /// Index of the outlet plane crossed.
+    pub outlet: usize,
     /// Position of the centre [d].
     pub x: f64,
     pub y: f64,
@@ -86,16 +86,16 @@ impl Sensor {
                 continue;
             }
             let p = bodies.pos[i];
-            match geometry.crossed_exit(p) {
+            match geometry.crossed_outlet(p) {
                 None => inside += 1,
-                Some(exit) => {
+                Some(outlet) => {
                     self.crossed[id] = true;
                     let v = bodies.vel[i];
                     let along = v.dot(&geometry.belt_direction);
                     self.crossings.push(Crossing {
                         t,
                         id: id as u32,
-                        exit,
+                        outlet,
                         x: p.x,
                         y: p.y,
                         vx: v.x,
@@ -177,8 +177,8 @@ fn rate_and_error(
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error(
-    "too few crossings for a steady window: {total} crossings, {in_window} after the first measure.transient_exits = {transient} \
-     with at least measure.min_pile = {min_pile} disks left; need {needed}. Raise run.max_time or run.max_exits, or lower measure.transient_exits"
+    "too few crossings for a steady window: {total} crossings, {in_window} after the first measure.transient_crossings = {transient} \
+     with at least measure.min_pile = {min_pile} disks left; need {needed}. Raise run.max_time or run.max_crossings, or lower measure.transient_crossings"
 )]
 pub struct WindowError {
     pub total: usize,
@@ -228,10 +228,10 @@ pub fn measure(
     let window = &crossings[transient + 1..=end.unwrap()];
     let flow_rate = window.len() as f64 / span;
     let (_, flow_rate_err, _) = rate_and_error(window, t0, span, batches, |_| true);
-    let outlets = crossings.iter().map(|c| c.exit + 1).max().unwrap_or(1);
+    let outlets = crossings.iter().map(|c| c.outlet + 1).max().unwrap_or(1);
     let per_outlet = (0..outlets)
         .map(|k| {
-            let (q, e, n) = rate_and_error(window, t0, span, batches, |c| c.exit == k);
+            let (q, e, n) = rate_and_error(window, t0, span, batches, |c| c.outlet == k);
             OutletFlow {
                 flow_rate: q,
                 flow_rate_err: e,
@@ -270,7 +270,7 @@ mod tests {
             .map(|k| Crossing {
                 t: k as f64 / rate,
                 id: k as u32,
-                exit: 0,
+                outlet: 0,
                 x: 0.0,
                 y: 0.0,
                 vx: 0.0,
@@ -299,7 +299,7 @@ mod tests {
     fn flow_per_outlet_splits_the_crossings_by_their_exit() {
         let mut c = steady(4.0, 500);
         for (k, x) in c.iter_mut().enumerate() {
-            x.exit = usize::from(k % 4 == 0);
+            x.outlet = usize::from(k % 4 == 0);
         }
         let m = measure(&c, 50, 600, 10).unwrap();
         assert_eq!(m.per_outlet.len(), 2);

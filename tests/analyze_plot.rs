@@ -28,7 +28,7 @@ fn line(index: usize, a: f64, mu: f64, v: f64, seed: u64) -> String {
         "engine": "reference", "flow_rate": q, "flow_rate_err": 0.01 * q,
         "p_belt_velocity": p, "p_slower": 1.0 - p, "p_at": p, "p_faster": 0.0,
         "exits": 600, "window_exits": 550, "steady_window": [10.0, 100.0], "pile_window": [950, 400],
-        "stop": "max_exits", "settle_time": 40.0, "discharge_time": 100.0, "steps": 1000000,
+        "stop": "max_crossings", "settle_time": 40.0, "discharge_time": 100.0, "steps": 1000000,
         "wall_seconds": 30.0, "particle_steps_per_second": 3.0e7, "disks": 1000,
         "belt_velocity": v, "belt_friction": mu, "aperture": a, "seed": seed,
         "units": {"length": "d"}, "scenario": {"seed": seed}

@@ -14,8 +14,8 @@ use beltsim::scenario::Scenario;
 fn small(sets: &[&str]) -> Scenario {
     let mut all: Vec<String> = [
         "disks.count=550",
-        "run.max_exits=null",
-        "measure.transient_exits=30",
+        "run.max_crossings=null",
+        "measure.transient_crossings=30",
         "measure.min_pile=250",
         "measure.batches=8",
     ]
@@ -99,8 +99,8 @@ fn same_seed_gives_identical_crossings() {
         "test",
         &[
             "disks.count=150",
-            "run.max_exits=40",
-            "measure.transient_exits=5",
+            "run.max_crossings=40",
+            "measure.transient_crossings=5",
             "measure.min_pile=20",
             "measure.batches=4",
             "belt.velocity=2",

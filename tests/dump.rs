@@ -11,8 +11,8 @@ use beltsim::scenario::Scenario;
 const SMALL: [&str; 6] = [
     "disks.count=150",
     "belt.velocity=2",
-    "run.max_exits=60",
-    "measure.transient_exits=10",
+    "run.max_crossings=60",
+    "measure.transient_crossings=10",
     "measure.min_pile=40",
     "measure.batches=4",
 ];

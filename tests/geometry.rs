@@ -88,8 +88,8 @@ fn the_default_config_gives_the_flat_builders_walls_exactly() {
 /// at each outlet's centre in contact, the open one lets it through.
 fn outlets_open_and_close(s: &Scenario) {
     let g = s.geometry();
-    assert!(!g.exits.is_empty());
-    for e in &g.exits {
+    assert!(!g.outlets.is_empty());
+    for e in &g.outlets {
         let mid = (e.span.a + e.span.b) * 0.5 + e.inward * 0.3;
         assert!(
             g.closed.iter().any(|w| w.distance(mid) < units::RADIUS),
@@ -113,7 +113,7 @@ fn every_builder_builds_a_valid_geometry() {
     let double = scenario(&["barrier.kind=\"double\"", "barrier.aperture=5"]).unwrap();
     let names: Vec<_> = double
         .geometry()
-        .exits
+        .outlets
         .iter()
         .map(|e| e.name.clone())
         .collect();
@@ -135,9 +135,9 @@ fn a_crossing_is_counted_at_the_outlet_it_went_through() {
     ])
     .unwrap();
     let g = s.geometry();
-    assert_eq!(g.crossed_exit(Vec2::new(-5.5, -0.01)), Some(0));
-    assert_eq!(g.crossed_exit(Vec2::new(5.5, -0.01)), Some(1));
-    assert_eq!(g.crossed_exit(Vec2::new(5.5, 0.01)), None);
+    assert_eq!(g.crossed_outlet(Vec2::new(-5.5, -0.01)), Some(0));
+    assert_eq!(g.crossed_outlet(Vec2::new(5.5, -0.01)), Some(1));
+    assert_eq!(g.crossed_outlet(Vec2::new(5.5, 0.01)), None);
 }
 
 #[test]
@@ -189,17 +189,17 @@ fn invalid_geometries_are_refused_naming_the_primitive() {
     );
 
     let e = refused(&[
-        r#"barrier.exits=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
+        r#"barrier.outlets=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
         "barrier.aperture=0.8",
     ]);
     assert!(e.contains("barrier.aperture"), "{e}");
     let e = refused(&[
         r#"barrier.kind="custom""#,
         r#"barrier.extra=[{"type":"polyline","points":[[-12.5,0],[-0.4,0]]},{"type":"polyline","points":[[0.4,0],[12.5,0]]}]"#,
-        r#"barrier.exits=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
+        r#"barrier.outlets=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
     ]);
     assert!(
-        e.contains("barrier.exits[0]") && e.contains("narrower than a disk"),
+        e.contains("barrier.outlets[0]") && e.contains("narrower than a disk"),
         "{e}"
     );
 
@@ -238,7 +238,7 @@ fn invalid_geometries_are_refused_naming_the_primitive() {
     );
     let e = refused(&["barrier.kind=\"custom\""]);
     assert!(
-        e.contains("barrier.exits") && e.contains("no way out"),
+        e.contains("barrier.outlets") && e.contains("no way out"),
         "{e}"
     );
 
@@ -337,8 +337,8 @@ fn funnel_and_obstacle_discharge_on_both_engines() {
         let mut sets: Vec<&str> = vec![
             "disks.count=200",
             "belt.velocity=2",
-            "run.max_exits=120",
-            "measure.transient_exits=10",
+            "run.max_crossings=120",
+            "measure.transient_crossings=10",
             "measure.min_pile=60",
             "measure.batches=4",
         ];
@@ -382,8 +382,8 @@ fn every_example_discharges_on_both_engines() {
     let sets: Vec<String> = [
         "disks.count=200",
         "belt.velocity=2",
-        "run.max_exits=100",
-        "measure.transient_exits=10",
+        "run.max_crossings=100",
+        "measure.transient_crossings=10",
         "measure.min_pile=60",
         "measure.batches=4",
     ]
@@ -392,7 +392,12 @@ fn every_example_discharges_on_both_engines() {
     .collect();
     for config in &configs {
         let s = Scenario::load(Some(config), &sets).unwrap();
-        let names: Vec<String> = s.geometry().exits.iter().map(|e| e.name.clone()).collect();
+        let names: Vec<String> = s
+            .geometry()
+            .outlets
+            .iter()
+            .map(|e| e.name.clone())
+            .collect();
         for kind in ENGINES {
             let r = protocol::run(&s, kind, &mut |_| {})
                 .unwrap_or_else(|e| panic!("{} on {}: {e}", config.display(), kind.name()));

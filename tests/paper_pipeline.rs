@@ -14,8 +14,8 @@ use serde_json::Value;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-const COMMON: &str = r#""disks.count": 300, "run.max_exits": null, "run.max_time": 300.0,
-    "measure.transient_exits": 15, "measure.min_pile": 100, "measure.batches": 6"#;
+const COMMON: &str = r#""disks.count": 300, "run.max_crossings": null, "run.max_time": 300.0,
+    "measure.transient_crossings": 15, "measure.min_pile": 100, "measure.batches": 6"#;
 
 fn sweep(dir: &Path, name: &str, grid: &str) -> PathBuf {
     let file = dir.join(format!("{name}.json"));

@@ -80,3 +80,26 @@ fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains(".png or .svg"));
 }
+
+#[test]
+fn an_old_config_key_works_with_a_notice_naming_the_new_one() {
+    let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
+    let out = common::scratch("render-old-key").join("flat.png");
+    let r = common::bin()
+        .args([
+            "render",
+            flat.to_str().unwrap(),
+            "--set",
+            "run.max_exits=10",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert_eq!(
+        err.trim(),
+        "notice: config key `run.max_exits` is now `run.max_crossings` (the old name still works)"
+    );
+    assert!(out.exists());
+}

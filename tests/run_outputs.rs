@@ -10,9 +10,9 @@ const SMALL: [&str; 10] = [
     "--set",
     "disks.count=150",
     "--set",
-    "run.max_exits=60",
+    "run.max_crossings=60",
     "--set",
-    "measure.transient_exits=10",
+    "measure.transient_crossings=10",
     "--set",
     "measure.min_pile=20",
     "--set",
@@ -92,8 +92,8 @@ fn continuous_feed_keeps_the_pile_full() {
     let sets: Vec<String> = [
         "disks.count=150",
         "run.mode=continuous",
-        "run.max_exits=200",
-        "measure.transient_exits=10",
+        "run.max_crossings=200",
+        "measure.transient_crossings=10",
         "measure.min_pile=20",
         "belt.velocity=3",
     ]

@@ -8,7 +8,7 @@ use std::path::Path;
 use common::{bin, scratch};
 
 const TINY: &str = r#"{ "name": "tiny", "engine": "reference",
-  "set": { "disks.count": 120, "run.max_exits": 40, "measure.transient_exits": 5, "measure.min_pile": 20, "measure.batches": 4 },
+  "set": { "disks.count": 120, "run.max_crossings": 40, "measure.transient_crossings": 5, "measure.min_pile": 20, "measure.batches": 4 },
   "grid": { "belt.velocity": [1, 3], "barrier.aperture": [6, 9] } }"#;
 
 /// index -> flow rate, for every line of a results file (panics on a duplicate).

@@ -232,7 +232,6 @@ fn low_v_regime(pts: &[Point], v_ref: f64) -> (Outcome<RegimeFit>, Outcome<Regim
         };
         (slope, p_low)
     }
-
 }
 
 /// The plateau (v >= max(PLATEAU_VC_FACTOR v_c, PLATEAU_MIN_V)): Q_sat and its drift with v.

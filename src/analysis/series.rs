@@ -76,8 +76,7 @@ fn point_of(runs: &[&Record]) -> Point {
             }
         })
         .collect();
-    let avg =
-        |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).sum::<f64>() / q.len() as f64;
+    let avg = |f: fn(&Record) -> f64| runs.iter().map(|r| f(r)).sum::<f64>() / q.len() as f64;
     let (qm, qerr) = mean_over_runs_split(&q, &qe);
     let (pm, perr) = mean_over_runs_split(&p, &pe);
     Point {

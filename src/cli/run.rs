@@ -45,7 +45,7 @@ pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
     let bar = ProgressBar::new(
         scenario
             .run
-            .max_exits
+            .max_crossings
             .map(u64::from)
             .unwrap_or(scenario.disks.count as u64),
     );
@@ -65,7 +65,7 @@ pub fn report(bar: &ProgressBar, p: Progress) {
             p.time, p.particle_steps_per_second
         ));
     } else {
-        bar.set_position(p.exits as u64);
+        bar.set_position(p.crossings as u64);
         bar.set_message(format!(
             "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
             p.time, p.pile, p.particle_steps_per_second

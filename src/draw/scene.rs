@@ -42,7 +42,7 @@ fn extent(plan: &Plan) -> (Vec2, Vec2) {
             hi = hi.sup(&p);
         }
     }
-    for e in &g.exits {
+    for e in &g.outlets {
         for p in [e.span.a, e.span.b] {
             let q = p - e.inward * g.removal_distance;
             lo = lo.inf(&q);
@@ -141,7 +141,7 @@ fn draw_disks<DB: DrawingBackend>(
 /// Outlets: the counting line in red with the outlet's name, the removal line in light grey.
 fn draw_outlets<DB: DrawingBackend>(chart: &mut Chart<DB>, plan: &Plan) -> DrawResult<DB> {
     let g = &plan.geometry;
-    for e in &g.exits {
+    for e in &g.outlets {
         let off = e.inward * g.removal_distance;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![pt(e.span.a - off), pt(e.span.b - off)],
@@ -317,7 +317,7 @@ pub fn write_animation(path: &Path, scenes: &[Scene], delay_ms: u32) -> anyhow::
 pub fn title(s: &Scenario) -> String {
     let outlets = if s.barrier.kind == crate::geometry::config::BarrierKind::Custom {
         s.geometry()
-            .exits
+            .outlets
             .iter()
             .map(|e| format!("{} {:.3} d", e.name, e.span.length()))
             .collect::<Vec<_>>()

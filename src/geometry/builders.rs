@@ -4,7 +4,7 @@
 //! and drawings.
 
 use super::config::{Barrier, BarrierKind, Primitive};
-use super::{flat, Arc, Circle, ExitPlane, Geometry, Polygon, Rect, Segment, Wall};
+use super::{flat, Arc, Circle, Geometry, Outlet, Polygon, Rect, Segment, Wall};
 use crate::physics::Vec2;
 
 /// Where a wall came from: the config key that made it and a readable name.
@@ -20,8 +20,8 @@ pub struct Plan {
     pub geometry: Geometry,
     /// `origins[k]` made `geometry.open[k]`.
     pub origins: Vec<Origin>,
-    /// `exit_keys[k]` made `geometry.exits[k]`.
-    pub exit_keys: Vec<String>,
+    /// `outlet_keys[k]` made `geometry.outlets[k]`.
+    pub outlet_keys: Vec<String>,
 }
 
 fn v(p: [f64; 2]) -> Vec2 {
@@ -141,8 +141,8 @@ fn frame_walls(l: f64, h: f64, left_bottom: f64, right_bottom: f64) -> Vec<(Wall
     ]
 }
 
-fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> ExitPlane {
-    ExitPlane {
+fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> Outlet {
+    Outlet {
         name: name.into(),
         span: Segment { a: from, b: to },
         inward,
@@ -153,7 +153,7 @@ const UP: Vec2 = Vec2::new(0.0, 1.0);
 
 /// What a builder makes: the open walls with their origins, the closed walls when they are not
 /// "open + a segment across each outlet", and the outlets.
-type Built = (Vec<(Wall, Origin)>, Option<Vec<Wall>>, Vec<ExitPlane>);
+type Built = (Vec<(Wall, Origin)>, Option<Vec<Wall>>, Vec<Outlet>);
 
 /// `flat` (the paper's barrier, [`flat::build`] unchanged) and `obstacle` (flat plus a circle).
 fn build_flat(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Built {
@@ -179,7 +179,7 @@ fn build_flat(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Bu
         );
         open.push((c, origin("barrier.obstacle_diameter", label)));
     }
-    (open, Some(closed), g.exits)
+    (open, Some(closed), g.outlets)
 }
 
 /// `funnel`: two walls from the aperture's edges up to the side walls at height `hf`.
@@ -234,11 +234,11 @@ fn build_double(b: &Barrier, l: f64, h: f64) -> Built {
         seg(p(g + b.aperture), p(l)),
         origin("barrier.gap", "barrier right of the right aperture"),
     ));
-    let exits = vec![
+    let outlets = vec![
         outlet("left", p(-g - b.aperture), p(-g), UP),
         outlet("right", p(g), p(g + b.aperture), UP),
     ];
-    (open, None, exits)
+    (open, None, outlets)
 }
 
 /// `custom`: the frame only, its side walls down to the lowest point of the `extra` walls.
@@ -273,8 +273,8 @@ fn add_extra(b: &Barrier, open: &mut Vec<(Wall, Origin)>, closed: &mut Option<Ve
     }
 }
 
-/// The outlets named in `barrier.exits`, each with its normal pointing into the frame.
-fn named_outlets(list: &[super::config::ExitSpec], placement: Rect) -> Vec<ExitPlane> {
+/// The outlets named in `barrier.outlets`, each with its normal pointing into the frame.
+fn named_outlets(list: &[super::config::OutletSpec], placement: Rect) -> Vec<Outlet> {
     let centre = (placement.min + placement.max) * 0.5;
     list.iter()
         .map(|e| {
@@ -298,7 +298,7 @@ pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan
         min: Vec2::new(-l, y0),
         max: Vec2::new(l, h),
     };
-    let (mut open, mut closed, mut exits) = match b.kind {
+    let (mut open, mut closed, mut outlets) = match b.kind {
         BarrierKind::Flat | BarrierKind::Obstacle => build_flat(b, width, height, removal_distance),
         BarrierKind::Funnel => build_funnel(b, l, h, y0),
         BarrierKind::Slanted => build_slanted(b, l, h),
@@ -310,19 +310,19 @@ pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan
         BarrierKind::Double => "barrier.gap".to_string(),
         _ => format!("barrier.kind = {}", b.kind.name()),
     };
-    let mut exit_keys = vec![key; exits.len()];
+    let mut outlet_keys = vec![key; outlets.len()];
     add_extra(b, &mut open, &mut closed);
-    if let Some(list) = &b.exits {
-        exits = named_outlets(list, placement);
-        exit_keys = (0..list.len())
-            .map(|k| format!("barrier.exits[{k}]"))
+    if let Some(list) = &b.outlets {
+        outlets = named_outlets(list, placement);
+        outlet_keys = (0..list.len())
+            .map(|k| format!("barrier.outlets[{k}]"))
             .collect();
         closed = None;
     }
     let (walls, origins): (Vec<Wall>, Vec<Origin>) = open.into_iter().unzip();
     let closed = closed.unwrap_or_else(|| {
         let mut c = walls.clone();
-        c.extend(exits.iter().map(|e: &ExitPlane| Wall::Segment(e.span)));
+        c.extend(outlets.iter().map(|e: &Outlet| Wall::Segment(e.span)));
         c
     });
     Plan {
@@ -330,11 +330,11 @@ pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan
             closed,
             open: walls,
             placement,
-            exits,
+            outlets,
             removal_distance,
             belt_direction: Vec2::new(0.0, -1.0),
         },
         origins,
-        exit_keys,
+        outlet_keys,
     }
 }

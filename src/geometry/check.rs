@@ -226,8 +226,8 @@ fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
             )
         }
         BarrierKind::Custom => {
-            if b.exits.as_ref().is_none_or(|e| e.is_empty()) {
-                return err("barrier.exits", "no way out: barrier.kind = custom needs at least one outlet in barrier.exits ([{\"name\", \"from\", \"to\"}])");
+            if b.outlets.as_ref().is_none_or(|e| e.is_empty()) {
+                return err("barrier.outlets", "no way out: barrier.kind = custom needs at least one outlet in barrier.outlets ([{\"name\", \"from\", \"to\"}])");
             }
             Ok(())
         }
@@ -241,16 +241,16 @@ pub fn check_barrier(b: &Barrier, width: f64) -> Result<(), GeometryError> {
     for (i, p) in b.extra.iter().enumerate() {
         check_primitive(&format!("barrier.extra[{i}]"), p)?;
     }
-    if let Some(exits) = &b.exits {
-        for (k, e) in exits.iter().enumerate() {
-            let key = format!("barrier.exits[{k}]");
+    if let Some(outlets) = &b.outlets {
+        for (k, e) in outlets.iter().enumerate() {
+            let key = format!("barrier.outlets[{k}]");
             if !e.from.iter().chain(&e.to).all(|x| x.is_finite()) {
                 return err(
                     key,
                     format!("outlet \"{}\": a coordinate is not a finite number", e.name),
                 );
             }
-            if exits[..k].iter().any(|o| o.name == e.name) {
+            if outlets[..k].iter().any(|o| o.name == e.name) {
                 return err(key, format!("outlet name \"{}\" is used twice", e.name));
             }
         }
@@ -289,14 +289,14 @@ pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
         }
     }
     outside_the_frame(plan)?;
-    if g.exits.is_empty() {
-        return err("barrier.exits", "no way out: the geometry has no outlet");
+    if g.outlets.is_empty() {
+        return err("barrier.outlets", "no way out: the geometry has no outlet");
     }
-    for (k, e) in g.exits.iter().enumerate() {
+    for (k, e) in g.outlets.iter().enumerate() {
         let width = e.span.length();
         if width < units::DIAMETER {
             return err(
-                &plan.exit_keys[k],
+                &plan.outlet_keys[k],
                 format!(
                     "outlet \"{}\" is {width:.3} d wide, narrower than a disk (1 d)",
                     e.name
@@ -321,7 +321,7 @@ fn outside_the_frame(plan: &Plan) -> Result<(), GeometryError> {
             }
         }
     }
-    for e in &g.exits {
+    for e in &g.outlets {
         for p in [e.span.a, e.span.b] {
             lo.y = lo.y.min(p.y - g.removal_distance);
         }
@@ -379,7 +379,7 @@ impl FillGrid {
                 }
             }
         }
-        for e in &g.exits {
+        for e in &g.outlets {
             for p in [e.span.a, e.span.b] {
                 lo = lo.inf(&p);
                 hi = hi.sup(&p);
@@ -428,7 +428,7 @@ impl FillGrid {
         }
         while let Some(c) = stack.pop() {
             let (ix, iy) = (c % nx, c / nx);
-            if g.exits.iter().any(|e| e.side(self.at(c)) < 0.0) {
+            if g.outlets.iter().any(|e| e.side(self.at(c)) < 0.0) {
                 continue;
             }
             let mut push = |n: usize| {
@@ -462,10 +462,10 @@ fn reachable(plan: &Plan) -> Result<(), GeometryError> {
         return Ok(()); // too large to check cheaply; the run will tell
     };
     let seen = grid.fill_from_pile(g);
-    for (k, e) in g.exits.iter().enumerate() {
+    for (k, e) in g.outlets.iter().enumerate() {
         let out = (0..seen.len()).any(|c| {
             let p = grid.at(c);
-            seen[c] && g.crossed_exit(p) == Some(k) && e.span_distance(p) < 1.0
+            seen[c] && g.crossed_outlet(p) == Some(k) && e.span_distance(p) < 1.0
         });
         if !out {
             let mid = (e.span.a + e.span.b) * 0.5;
@@ -476,7 +476,7 @@ fn reachable(plan: &Plan) -> Result<(), GeometryError> {
                 .map(|(j, w)| (j, w.distance(mid)))
                 .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
             return err(
-                &plan.exit_keys[k],
+                &plan.outlet_keys[k],
                 format!(
                     "no way out through outlet \"{}\" {}-{}: no disk can reach it from the pile (nearest wall: {}, {})",
                     e.name,

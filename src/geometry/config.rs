@@ -20,7 +20,7 @@ pub enum BarrierKind {
     /// The flat barrier and a circle of `obstacle_diameter` centred `obstacle_distance` above the
     /// aperture's centre.
     Obstacle,
-    /// Only the side walls and the back wall: the barrier is `extra`, the outlets `exits`.
+    /// Only the side walls and the back wall: the barrier is `extra`, the outlets `outlets`.
     Custom,
 }
 
@@ -40,7 +40,7 @@ impl BarrierKind {
 /// One outlet: the sensor counts the disk centres crossing this segment's line, outward.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ExitSpec {
+pub struct OutletSpec {
     pub name: String,
     pub from: [f64; 2],
     pub to: [f64; 2],
@@ -158,7 +158,7 @@ pub struct Barrier {
     pub obstacle_distance: f64,
     /// The outlets the sensor counts on; null: the builder's.
     #[serde(default)]
-    pub exits: Option<Vec<ExitSpec>>,
+    pub outlets: Option<Vec<OutletSpec>>,
     /// Free-form walls and obstacles added to the builder's.
     #[serde(default)]
     pub extra: Vec<Primitive>,
@@ -167,6 +167,6 @@ pub struct Barrier {
 impl Barrier {
     /// True for the paper's geometry (flat, builder outlet, nothing added).
     pub fn is_plain_flat(&self) -> bool {
-        self.kind == BarrierKind::Flat && self.exits.is_none() && self.extra.is_empty()
+        self.kind == BarrierKind::Flat && self.outlets.is_none() && self.extra.is_empty()
     }
 }

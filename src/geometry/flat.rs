@@ -2,7 +2,7 @@
 //! motion, a flat barrier along y = 0 with one centred aperture x in [-A/2, A/2], and a back wall
 //! far enough that the random placement fits. The belt moves along -y.
 
-use super::{ExitPlane, Geometry, Rect, Segment, Wall};
+use super::{Geometry, Outlet, Rect, Segment, Wall};
 use crate::physics::Vec2;
 
 /// Builds the flat barrier geometry. `height` is the distance from the barrier to the back wall.
@@ -25,7 +25,7 @@ pub fn build(width: f64, aperture: f64, height: f64, removal_distance: f64) -> G
             min: Vec2::new(-l, 0.0),
             max: Vec2::new(l, h),
         },
-        exits: vec![ExitPlane {
+        outlets: vec![Outlet {
             name: "aperture".into(),
             span: Segment::new((-a, 0.0), (a, 0.0)),
             inward: Vec2::new(0.0, 1.0),

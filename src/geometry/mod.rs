@@ -227,7 +227,7 @@ impl Wall {
 /// An outlet: disks leave the frame through it, and the sensor records each disk centre that
 /// crosses its line from the inside (`inward` side) to the outside.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ExitPlane {
+pub struct Outlet {
     pub name: String,
     /// The outlet's extent across the opening.
     pub span: Segment,
@@ -235,7 +235,7 @@ pub struct ExitPlane {
     pub inward: Vec2,
 }
 
-impl ExitPlane {
+impl Outlet {
     /// Signed distance of `p` from the outlet's line: positive inside the frame [d].
     #[inline(always)]
     pub fn side(&self, p: Vec2) -> f64 {
@@ -265,7 +265,7 @@ pub struct Geometry {
     /// Where disks are placed at the start (disk centres stay inside).
     pub placement: Rect,
     /// The outlets the sensor counts on.
-    pub exits: Vec<ExitPlane>,
+    pub outlets: Vec<Outlet>,
     /// A disk is removed once its centre is this far beyond every exit plane [d].
     pub removal_distance: f64,
     /// The direction the belt moves (unit vector).
@@ -276,7 +276,7 @@ impl Geometry {
     /// True once a disk at `p` has left the system for good.
     #[inline(always)]
     pub fn is_removed(&self, p: Vec2) -> bool {
-        self.exits
+        self.outlets
             .iter()
             .any(|e| e.side(p) < -self.removal_distance)
     }
@@ -284,9 +284,9 @@ impl Geometry {
     /// The outlet a disk at `p` has crossed: of the exit lines it is beyond, the one whose span
     /// is nearest (two outlets on one line are told apart by their spans).
     #[inline]
-    pub fn crossed_exit(&self, p: Vec2) -> Option<usize> {
+    pub fn crossed_outlet(&self, p: Vec2) -> Option<usize> {
         let mut best: Option<(usize, f64)> = None;
-        for (k, e) in self.exits.iter().enumerate() {
+        for (k, e) in self.outlets.iter().enumerate() {
             if e.side(p) <= 0.0 {
                 let d = e.span_distance(p);
                 if best.is_none_or(|(_, bd)| d < bd) {

@@ -5,7 +5,7 @@
 //! closed barrier at `settle.velocity` for at least the time a free disk needs to cross the frame
 //! and then until the kinetic energy per disk is below `settle.kinetic_energy` (checked every
 //! [`protocol::CHECK_INTERVAL`], as ours), opening, the discharge at `belt.velocity` with removal
-//! `run.exit_distance` below the barrier, and the stops (`measure.min_pile`, `run.max_exits`,
+//! `run.removal_distance` below the barrier, and the stops (`measure.min_pile`, `run.max_crossings`,
 //! `run.max_time`). A band dump around the barrier plane lets [`super::import`] rebuild the
 //! crossings.
 
@@ -127,8 +127,8 @@ fn g(x: f64) -> String {
 
 /// Where the barrier line is: every outlet on one horizontal line with the frame above it.
 fn exit_line(geo: &Geometry) -> Result<f64, LammpsError> {
-    let y0 = geo.exits[0].span.a.y;
-    for e in &geo.exits {
+    let y0 = geo.outlets[0].span.a.y;
+    for e in &geo.outlets {
         let flat = (e.span.a.y - y0).abs() < 1e-12 && (e.span.b.y - y0).abs() < 1e-12;
         if !flat || (e.inward.y - 1.0).abs() > 1e-12 {
             return Err(LammpsError::Unsupported {
@@ -300,9 +300,9 @@ impl<'a> Deck<'a> {
             ((s.settle.max_time / dt) as u64).saturating_sub(min_settle_steps) / every;
         // Disks travel at most ~2 v_max between removal checks below the barrier: the box reaches
         // far enough below the removal line that none is lost before it is removed.
-        let y_lo = y0 - s.run.exit_distance - 2.0 - 2.0 * v.max(v_s) * every as f64 * dt;
+        let y_lo = y0 - s.run.removal_distance - 2.0 - 2.0 * v.max(v_s) * every as f64 * dt;
         let (x_lo, x_hi) =
-            geo.exits
+            geo.outlets
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
                     (
@@ -450,9 +450,9 @@ impl<'a> Deck<'a> {
             min_settle_steps = self.min_settle_steps,
             ke_thr = s.settle.kinetic_energy,
             every = self.every,
-            exit_d = g(s.run.exit_distance),
+            exit_d = g(s.run.removal_distance),
             min_pile = s.measure.min_pile,
-            max_exits_note = s.run.max_exits.map(|m| format!(", after {m} crossings")).unwrap_or_default(),
+            max_exits_note = s.run.max_crossings.map(|m| format!(", after {m} crossings")).unwrap_or_default(),
             max_time = g(s.run.max_time),
             k_dump = self.k_dump,
             band = g(BAND),
@@ -597,12 +597,12 @@ fix             remove all evaporate {every} {n} gone {seed_evap}
 fix             stop_pile all halt {every} v_pile < {min_pile} error continue
 ",
             v = g(self.v),
-            y_rm = g(self.y0 - s.run.exit_distance),
+            y_rm = g(self.y0 - s.run.removal_distance),
             n = s.disks.count,
             seed_evap = 1 + s.seed % 900_000_000,
             min_pile = s.measure.min_pile,
         );
-        if let Some(m) = s.run.max_exits {
+        if let Some(m) = s.run.max_crossings {
             let _ = writeln!(
                 o,
                 "fix             stop_exits all halt {every} v_exits >= {m} error continue"

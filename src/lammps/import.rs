@@ -6,7 +6,7 @@
 //! uniformly between the two frames and off by at most K dt otherwise (a collision between the
 //! frames), and the velocity that decides "reached v" is read within K dt of the crossing
 //! (see [`super::deck::dump_every`] for K). Then the crossings are cut at the protocol's stops
-//! (`run.max_exits`; the step at which fewer than `measure.min_pile` disks remain; `run.max_time`)
+//! (`run.max_crossings`; the step at which fewer than `measure.min_pile` disks remain; `run.max_time`)
 //! and measured by [`crate::sensor::measure`], the same window rules as our runs.
 
 use super::{deck, LammpsError};
@@ -263,7 +263,7 @@ pub fn crossings_from_dump(
             if crossed.contains(&id) {
                 continue;
             }
-            let Some(exit) = geo.crossed_exit(seen.p) else {
+            let Some(outlet) = geo.crossed_outlet(seen.p) else {
                 last_inside.insert(id, seen);
                 continue;
             };
@@ -273,7 +273,7 @@ pub fn crossings_from_dump(
                     if a.frame + 1 != frame {
                         info.gapped += 1;
                     }
-                    let e = &geo.exits[exit];
+                    let e = &geo.outlets[outlet];
                     let (s0, s1) = (e.side(a.p), e.side(seen.p));
                     let f = if s0 > s1 { s0 / (s0 - s1) } else { 1.0 };
                     (
@@ -291,7 +291,7 @@ pub fn crossings_from_dump(
                 t,
                 // LAMMPS ids are ours + 1 (the data file's).
                 id: id - 1,
-                exit,
+                outlet,
                 x: p.x,
                 y: p.y,
                 vx: v.x,
@@ -319,7 +319,7 @@ pub fn crossings_from_dump(
 /// Cuts the crossings where our protocol would have stopped, and says why it stopped.
 pub fn apply_stops(s: &Scenario, crossings: &mut Vec<Crossing>) -> StopReason {
     crossings.retain(|c| c.t <= s.run.max_time);
-    if let Some(m) = s.run.max_exits {
+    if let Some(m) = s.run.max_crossings {
         if crossings.len() >= m as usize {
             // Our protocol stops at the step of the m-th crossing: fewer than min_pile cannot
             // have come first unless it did at or before it, which the next cut catches.
@@ -335,7 +335,7 @@ pub fn apply_stops(s: &Scenario, crossings: &mut Vec<Crossing>) -> StopReason {
             .unwrap_or(k);
         crossings.truncate(end + 1);
         if s.run
-            .max_exits
+            .max_crossings
             .is_some_and(|m| crossings.len() >= m as usize)
         {
             return StopReason::MaxExits;
@@ -343,7 +343,7 @@ pub fn apply_stops(s: &Scenario, crossings: &mut Vec<Crossing>) -> StopReason {
         return StopReason::PileExhausted;
     }
     if s.run
-        .max_exits
+        .max_crossings
         .is_some_and(|m| crossings.len() >= m as usize)
     {
         StopReason::MaxExits
@@ -392,7 +392,7 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
     let stop = apply_stops(&scenario, &mut crossings);
     let measurement = sensor::measure(
         &crossings,
-        scenario.measure.transient_exits as usize,
+        scenario.measure.transient_crossings as usize,
         scenario.measure.min_pile,
         scenario.measure.batches as usize,
     )

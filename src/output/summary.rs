@@ -63,7 +63,7 @@ impl Summary {
         let m = &r.measurement;
         let flow_per_outlet = s
             .geometry()
-            .exits
+            .outlets
             .iter()
             .enumerate()
             .map(|(k, e)| {
@@ -175,7 +175,7 @@ pub fn crossings_csv(crossings: &[Crossing]) -> String {
     o
 }
 
-/// `flow.csv`: cumulative exits against time.
+/// `flow.csv`: cumulative crossings against time (the column keeps its name, `exits`).
 pub fn flow_csv(crossings: &[Crossing]) -> String {
     let mut o = String::from("t,exits\n");
     for (k, c) in crossings.iter().enumerate() {

@@ -156,7 +156,7 @@ impl Sweep {
         }
         let canonical = serde_json::json!({
             "engine": file.engine.map(|e| e.name()),
-            "points": points.iter().map(|pt| serde_json::to_value(&pt.scenario).unwrap()).collect::<Vec<_>>(),
+            "points": points.iter().map(|pt| crate::scenario::json_with_first_key_names(&pt.scenario)).collect::<Vec<_>>(),
         });
         let id = format!(
             "{}-{}",

@@ -117,8 +117,8 @@ pub fn discharge_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
         format!("disks.count={disks}"),
         format!("belt.velocity={v}"),
         format!("seed={seed}"),
-        "run.max_exits=400".into(),
-        format!("measure.transient_exits={}", (disks / 20).max(10)),
+        "run.max_crossings=400".into(),
+        format!("measure.transient_crossings={}", (disks / 20).max(10)),
         "measure.min_pile=100".into(),
         "measure.batches=8".into(),
     ];

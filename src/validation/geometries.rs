@@ -15,8 +15,8 @@ pub fn double_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
         format!("disks.count={disks}"),
         format!("belt.velocity={v}"),
         format!("seed={seed}"),
-        "run.max_exits=null".into(),
-        format!("measure.transient_exits={}", (disks / 20).max(10)),
+        "run.max_crossings=null".into(),
+        format!("measure.transient_crossings={}", (disks / 20).max(10)),
         format!("measure.min_pile={}", disks / 3),
         "measure.batches=8".into(),
     ];
@@ -40,7 +40,7 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
             (kind, r.measurement.per_outlet)
         })
         .collect();
-    let names = double_scenario(disks, v, 1).geometry().exits;
+    let names = double_scenario(disks, v, 1).geometry().outlets;
     names
         .iter()
         .enumerate()
