@@ -61,7 +61,7 @@ pub struct Belt {
     pub velocity: f64,
     /// Belt–disk dynamic friction coefficient mu.
     pub friction: f64,
-    /// The SPEC's per-disk belt shear spring (true), or the spring-free capped dashpot LAMMPS
+    /// The model's per-disk belt shear spring (true), or the spring-free capped dashpot LAMMPS
     /// can express (false; see `physics::belt`). Left out of the serialized scenario when true,
     /// so that pack keys and sweep ids of configs that never name it stay what they were.
     #[serde(default = "yes", skip_serializing_if = "is_true")]

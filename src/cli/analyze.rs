@@ -1,27 +1,22 @@
 //! `beltsim-rapier analyze RESULTS.jsonl...`: the regimes per (A, mu) and the paper's fits, as
-//! a table beside the paper's values, and `fits.json`.
+//! a table beside the paper's values, and `fits.json` (the analysis is `crate::analysis`).
 
+use super::ResultsFiles;
 use crate::analysis::{self, report};
-use crate::output::out_dir_or_inputs;
-use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct AnalyzeArgs {
-    /// Results files (JSON lines from `sweep`; shards or several sweeps together).
-    #[arg(required = true, value_name = "RESULTS.jsonl")]
-    pub results: Vec<PathBuf>,
-    /// Directory for fits.json; default: the directory of the first results file.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub files: ResultsFiles,
 }
 
 pub fn execute(args: AnalyzeArgs) -> anyhow::Result<()> {
-    let a = analysis::analyze_files(&args.results)?;
+    let a = analysis::analyze_files(&args.files.results)?;
     for w in &a.warnings {
         eprintln!("warning: {w}");
     }
     print!("{}", report::report(&a));
-    let path = analysis::write_fits(&a, &out_dir_or_inputs(&args.out, &args.results))?;
+    let path = analysis::write_fits(&a, &args.files.out_dir())?;
     println!("\nwrote {}", path.display());
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod sweep;
 pub mod validate;
 
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -47,6 +48,23 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Read another simulator's run back as our crossings and summary: `import lammps`.
     Import(import::ImportArgs),
+}
+
+/// The inputs of `analyze` and `plot`.
+#[derive(clap::Args, Debug)]
+pub struct ResultsFiles {
+    /// Results files (JSON lines from `sweep`; shards or several sweeps together).
+    #[arg(required = true, value_name = "RESULTS.jsonl")]
+    pub results: Vec<PathBuf>,
+    /// Output directory; default: the directory of the first results file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl ResultsFiles {
+    pub fn out_dir(&self) -> PathBuf {
+        crate::output::out_dir_or_inputs(&self.out, &self.results)
+    }
 }
 
 pub fn main() -> ExitCode {

@@ -1,29 +1,24 @@
 //! `beltsim-rapier plot RESULTS.jsonl...`: the paper's Figs. 2-5 from sweep results, as PNG and
 //! SVG (the figures are `crate::figures::paper`).
 
+use super::ResultsFiles;
 use crate::analysis;
 use crate::figures::paper::{write_paper_figures, Written};
-use crate::output::out_dir_or_inputs;
 use anyhow::Context;
-use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct PlotArgs {
-    /// Results files (JSON lines from `sweep`; shards or several sweeps together).
-    #[arg(required = true, value_name = "RESULTS.jsonl")]
-    pub results: Vec<PathBuf>,
-    /// Directory for the figures; default: the directory of the first results file.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub files: ResultsFiles,
 }
 
 pub fn execute(args: PlotArgs) -> anyhow::Result<()> {
     crate::draw::font::register_fonts()?;
-    let a = analysis::analyze_files(&args.results)?;
+    let a = analysis::analyze_files(&args.files.results)?;
     for w in &a.warnings {
         eprintln!("warning: {w}");
     }
-    let dir = out_dir_or_inputs(&args.out, &args.results);
+    let dir = args.files.out_dir();
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
     let written = write_paper_figures(&a, &dir)?;

@@ -19,35 +19,9 @@ pub struct ValidateArgs {
     pub lammps: bool,
 }
 
-/// The LAMMPS comparison's size: small, because LAMMPS pays for the belt's atom-style variables
-/// on every step (see validation/lammps/REPORT.md).
-const LAMMPS_DISKS: u32 = 300;
-const LAMMPS_SEEDS: u64 = 3;
-
-/// The LAMMPS rows as Markdown, or why they were skipped.
-fn lammps_section() -> anyhow::Result<(String, usize, usize)> {
-    if crate::lammps::find_lmp().is_none() {
-        let msg = "LAMMPS comparison skipped: no LAMMPS binary (set BELTSIM_LMP, or install lmp: apt-get install lammps)";
-        eprintln!("{msg}");
-        return Ok((format!("{msg}\n"), 0, 0));
-    }
-    eprintln!(
-        "LAMMPS against both engines: N = {LAMMPS_DISKS}, {LAMMPS_SEEDS} seeds, v = 0.5 and 6 sqrt(d g), belt.shear_spring = false ..."
-    );
-    let work = std::env::temp_dir().join(format!("beltsim-validate-lammps-{}", std::process::id()));
-    let rows = crate::validation::lammps::rows(LAMMPS_DISKS, LAMMPS_SEEDS, &[0.5, 6.0], &work)?;
-    let _ = std::fs::remove_dir_all(&work);
-    let failed = rows.iter().filter(|r| !r.pass).count();
-    Ok((
-        crate::validation::lammps::markdown(&rows),
-        rows.len(),
-        failed,
-    ))
-}
-
 pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     if args.lammps {
-        let (table, n, failed) = lammps_section()?;
+        let (table, n, failed) = crate::validation::lammps::section()?;
         print!("{table}");
         if let Some(path) = &args.out {
             crate::output::write_atomic(path, table.as_bytes())?;
@@ -75,7 +49,7 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     let mut failed = rows.iter().filter(|r| !r.pass).count();
     let mut total = rows.len();
     if !args.quick {
-        let (t, n, f) = lammps_section()?;
+        let (t, n, f) = crate::validation::lammps::section()?;
         table.push_str(
             "\nLAMMPS against both engines (spring-free belt, the law all three run):\n\n",
         );
@@ -88,15 +62,8 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
         .out
         .or_else(|| (!args.quick).then(|| PathBuf::from("validation/engines.md")));
     if let Some(path) = out {
-        let doc = format!(
-            "# Engine validation\n\nCommand: `{command}` ({:.0} s wall on this machine).\n\
-             Analytic values from SPEC.md; the discharge rows compare the means over seeds of the two \
-             engines within three combined standard errors (the spread between seeds, floored by the \
-             runs' own batch-means errors).\n\n{table}\n{} of {} cases pass.\n",
-            start.elapsed().as_secs_f64(),
-            total - failed,
-            total
-        );
+        let seconds = start.elapsed().as_secs_f64();
+        let doc = engines::document(&command, seconds, &table, total - failed, total);
         if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)?;
         }

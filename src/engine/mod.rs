@@ -14,7 +14,7 @@ use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
 use serde::{Deserialize, Serialize};
-pub use timing::{StageSeconds, StageTimer};
+pub use timing::{StageSeconds, StageTimer, StepReport};
 
 /// The engines this build offers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -145,13 +145,19 @@ pub trait Engine {
     fn set_belt_velocity(&mut self, v: Vec2);
     /// Replaces the walls (opening the aperture). Wall contacts start a fresh shear history.
     fn set_walls(&mut self, walls: &[Wall]);
+    /// The contacts of the last force pass and the stage timer.
+    fn report(&self) -> &StepReport;
     /// Number of disk–disk and disk–wall contacts with positive overlap at the last force pass.
-    fn contact_count(&self) -> usize;
-    /// Turns on per-stage timers, where the engine has them (they cost clock reads per step).
-    fn enable_timing(&mut self) {}
-    /// Cumulative time per stage, where the engine measures it.
+    fn contact_count(&self) -> usize {
+        self.report().contacts
+    }
+    /// Turns on the per-stage timers (they cost clock reads per step).
+    fn enable_timing(&mut self) {
+        self.report().timer.enable()
+    }
+    /// Cumulative time per stage, once the timers are on.
     fn stage_seconds(&self) -> Option<StageSeconds> {
-        None
+        self.report().timer.seconds()
     }
 }
 

@@ -3,6 +3,7 @@
 //! every stage of every step.
 
 use serde::Serialize;
+use std::cell::Cell;
 use std::time::Instant;
 
 /// Cumulative wall time per stage of the steps [s]. A stage an engine does not have stays 0.
@@ -43,35 +44,46 @@ impl StageSeconds {
 }
 
 /// A stopwatch over the stages of a step: [`StageTimer::start`] at the top of the step, then
-/// [`StageTimer::lap`] after each stage charges the time since the previous mark to it.
+/// [`StageTimer::lap`] after each stage charges the time since the previous mark to it. (Cells,
+/// so that turning it on needs no mutable access to the engine.)
 #[derive(Clone, Debug, Default)]
 pub struct StageTimer {
-    seconds: Option<StageSeconds>,
-    last: Option<Instant>,
+    seconds: Cell<Option<StageSeconds>>,
+    last: Cell<Option<Instant>>,
 }
 
 impl StageTimer {
-    pub fn enable(&mut self) {
-        self.seconds = Some(StageSeconds::default());
+    pub fn enable(&self) {
+        self.seconds.set(Some(StageSeconds::default()));
     }
 
     pub fn seconds(&self) -> Option<StageSeconds> {
-        self.seconds
+        self.seconds.get()
     }
 
     #[inline]
-    pub fn start(&mut self) {
-        if self.seconds.is_some() {
-            self.last = Some(Instant::now());
+    pub fn start(&self) {
+        if self.seconds.get().is_some() {
+            self.last.set(Some(Instant::now()));
         }
     }
 
     #[inline]
-    pub fn lap(&mut self, stage: fn(&mut StageSeconds) -> &mut f64) {
-        if let (Some(s), Some(last)) = (self.seconds.as_mut(), self.last) {
+    pub fn lap(&self, stage: fn(&mut StageSeconds) -> &mut f64) {
+        if let (Some(mut s), Some(last)) = (self.seconds.get(), self.last.get()) {
             let now = Instant::now();
-            *stage(s) += (now - last).as_secs_f64();
-            self.last = Some(now);
+            *stage(&mut s) += (now - last).as_secs_f64();
+            self.seconds.set(Some(s));
+            self.last.set(Some(now));
         }
     }
+}
+
+/// What a step leaves to report besides the disks' state: the contacts of the last force pass
+/// and the stage times. Every engine keeps one; the [`super::Engine`] trait reads it.
+#[derive(Clone, Debug, Default)]
+pub struct StepReport {
+    /// Disk–disk and disk–wall contacts with positive overlap at the last force pass.
+    pub contacts: usize,
+    pub timer: StageTimer,
 }

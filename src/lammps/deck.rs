@@ -390,7 +390,7 @@ impl<'a> Deck<'a> {
 #
 # N = {n}, A = {a} d, L = {l} d, H = {h:.4} d, mu (belt) = {mu}, v = {v} sqrt(d g), seed {seed}.
 #
-# Equivalent to SPEC.md (and to our engines):
+# Equivalent to docs/model.md (and to our engines):
 #   contacts  gran/hooke/history: F_n = k_n xi - m_eff gamma_n v_n; LAMMPS's damping coefficients
 #             are per unit effective mass, ours per contact, so gamma^LAMMPS = gamma / m_eff:
 #             disk-disk (m_eff = m/2): gamma_n = {gn_dd}, gamma_t = {gt_dd};
@@ -413,7 +413,7 @@ impl<'a> Deck<'a> {
 #   belt      LAMMPS cannot integrate our per-disk 2-D belt shear spring, so this deck applies the
 #             spring-free capped dashpot F = -u min(gamma_s, mu m g/|u|), u = v - v_belt: our
 #             belt.shear_spring = false, which this scenario sets. A disk held against the belt
-#             creeps at u = F/gamma_s instead of sticking (SPEC's law, shear_spring = true).
+#             creeps at u = F/gamma_s instead of sticking (the model's law, shear_spring = true).
 #   history   our engines start the discharge with fresh contact shear histories; LAMMPS keeps
 #             the disk-disk histories across the opening (the wall fixes are new, so theirs restart).
 #   stops     checked every {every} steps here, every step in ours; the importer cuts the crossings

@@ -5,7 +5,7 @@
 //! What the deck can express: the `flat`, `double` and `obstacle` builders and the frame (walls
 //! that are axis-aligned segments or circles), the discharge mode, the LAMMPS tangential
 //! convention, and the spring-free belt (`belt.shear_spring = false`); anything else is refused
-//! with the key or primitive named. The deck's header states what is equivalent to SPEC.md.
+//! with the key or primitive named. The deck's header states what is equivalent to docs/model.md.
 
 pub mod deck;
 pub mod import;

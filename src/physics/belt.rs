@@ -5,7 +5,7 @@
 //! `belt.shear_spring = false` drops the spring: F = -u min(gamma_s, mu m g / |u|), a capped
 //! dashpot with no history. That is what a LAMMPS deck can express (`fix addforce` with
 //! atom-style variables of the velocity; LAMMPS has no per-atom 2-D history to integrate), so
-//! the comparison with LAMMPS runs this law on both sides. It differs from the SPEC's law only
+//! the comparison with LAMMPS runs this law on both sides. It differs from the model's law (docs/model.md) only
 //! while a disk is held against the belt: the spring sticks it exactly (u = 0) up to mu m g,
 //! the dashpot lets it creep at u = F / gamma_s.
 
@@ -20,7 +20,7 @@ pub struct BeltLaw {
     pub gamma_t: f64,
     /// Belt–disk dynamic friction coefficient mu.
     pub friction: f64,
-    /// The SPEC's shear spring (true), or the spring-free capped dashpot (false).
+    /// The model's shear spring (true), or the spring-free capped dashpot (false).
     pub shear_spring: bool,
 }
 

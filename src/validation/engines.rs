@@ -148,3 +148,13 @@ pub fn markdown(rows: &[Row]) -> String {
     }
     o
 }
+
+/// `validation/engines.md`: the command, its wall time [s], the table and the tally.
+pub fn document(command: &str, seconds: f64, table: &str, passed: usize, total: usize) -> String {
+    format!(
+        "# Engine validation\n\nCommand: `{command}` ({seconds:.0} s wall on this machine).\n\
+         Analytic values from docs/model.md; the discharge rows compare the means over seeds of the two \
+         engines within three combined standard errors (the spread between seeds, floored by the \
+         runs' own batch-means errors).\n\n{table}\n{passed} of {total} cases pass.\n"
+    )
+}

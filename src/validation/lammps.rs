@@ -157,3 +157,25 @@ pub fn markdown(rows: &[Row]) -> String {
     }
     o
 }
+
+/// The LAMMPS comparison's size: small, because LAMMPS pays for the belt's atom-style variables
+/// on every step (see validation/lammps/REPORT.md).
+const LAMMPS_DISKS: u32 = 300;
+const LAMMPS_SEEDS: u64 = 3;
+
+/// The LAMMPS rows of `validate` as Markdown with (cases, failed), or why they were skipped.
+pub fn section() -> anyhow::Result<(String, usize, usize)> {
+    if crate::lammps::find_lmp().is_none() {
+        let msg = "LAMMPS comparison skipped: no LAMMPS binary (set BELTSIM_LMP, or install lmp: apt-get install lammps)";
+        eprintln!("{msg}");
+        return Ok((format!("{msg}\n"), 0, 0));
+    }
+    eprintln!(
+        "LAMMPS against both engines: N = {LAMMPS_DISKS}, {LAMMPS_SEEDS} seeds, v = 0.5 and 6 sqrt(d g), belt.shear_spring = false ..."
+    );
+    let work = std::env::temp_dir().join(format!("beltsim-validate-lammps-{}", std::process::id()));
+    let rows = rows(LAMMPS_DISKS, LAMMPS_SEEDS, &[0.5, 6.0], &work)?;
+    let _ = std::fs::remove_dir_all(&work);
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    Ok((markdown(&rows), rows.len(), failed))
+}

@@ -39,8 +39,8 @@
 pub mod hooks;
 
 use super::forces::{self, DiskPair, OverlapWatch, WallPair};
+use super::StepReport;
 use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError};
-use super::{StageSeconds, StageTimer};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use hooks::NoResponse;
@@ -245,8 +245,7 @@ pub struct RapierEngine {
     graph_stale: bool,
     refreshes: u64,
     steps: u64,
-    contacts: usize,
-    timer: StageTimer,
+    report: StepReport,
 }
 
 impl RapierEngine {
@@ -284,8 +283,7 @@ impl RapierEngine {
             graph_stale: true,
             refreshes: 0,
             steps: 0,
-            contacts: 0,
-            timer: StageTimer::default(),
+            report: StepReport::default(),
         };
         for d in disks {
             e.add_disk(*d);
@@ -438,7 +436,7 @@ impl RapierEngine {
             &mut self.disk_pairs,
             &mut self.wall_pairs,
         );
-        self.contacts = watch.contacts;
+        self.report.contacts = watch.contacts;
         watch
     }
 
@@ -484,15 +482,15 @@ impl Engine for RapierEngine {
 
     fn step(&mut self) -> Result<(), SimError> {
         let dt = self.params.dt;
-        self.timer.start();
+        self.report.timer.start();
         if self.graph_stale {
             self.refresh_graph();
         }
-        self.timer.lap(|s| &mut s.library_step);
+        self.report.timer.lap(|s| &mut s.library_step);
         self.gather_pairs();
-        self.timer.lap(|s| &mut s.neighbors);
+        self.report.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
-        self.timer.lap(|s| &mut s.forces);
+        self.report.timer.lap(|s| &mut s.forces);
         if !self.push_forces() {
             let b = &self.bodies;
             let i = (0..b.len())
@@ -505,9 +503,9 @@ impl Engine for RapierEngine {
                 .unwrap_or(0);
             return Err(self.non_finite(i));
         }
-        self.timer.lap(|s| &mut s.transfer);
+        self.report.timer.lap(|s| &mut s.transfer);
         self.world.step(&self.ip);
-        self.timer.lap(|s| &mut s.library_step);
+        self.report.timer.lap(|s| &mut s.library_step);
         let max_disp = self.pull_state();
         // Two disks may have closed their gap by twice the largest displacement: beyond the
         // prediction distance, the graph could miss a pair at the next force pass (a NaN
@@ -515,7 +513,7 @@ impl Engine for RapierEngine {
         let graph_safe = 2.0 * max_disp < self.ip.prediction_distance();
         self.graph_stale |= !graph_safe;
         self.steps += 1;
-        self.timer.lap(|s| &mut s.transfer);
+        self.report.timer.lap(|s| &mut s.transfer);
         if let Some(i) = self.bodies.first_non_finite_fast() {
             return Err(self.non_finite(i));
         }
@@ -598,20 +596,12 @@ impl Engine for RapierEngine {
         self.replace_walls(walls);
     }
 
-    fn contact_count(&self) -> usize {
-        self.contacts
-    }
-
-    /// Turns on the per-stage timers: `library_step` is the time in rapier's step (collision
-    /// detection, rapier's bookkeeping and integration, graph refreshes included), `neighbors`
-    /// reading the contact graph into the pair lists, `forces` the shared force pass,
-    /// `transfer` handing the forces over and reading the state back.
-    fn enable_timing(&mut self) {
-        self.timer.enable();
-    }
-
-    fn stage_seconds(&self) -> Option<StageSeconds> {
-        self.timer.seconds()
+    /// The stage timer's `library_step` is the time in rapier's step (collision detection,
+    /// rapier's bookkeeping and integration, graph refreshes included), `neighbors` reading the
+    /// contact graph into the pair lists, `forces` the shared force pass, `transfer` handing the
+    /// forces over and reading the state back.
+    fn report(&self) -> &StepReport {
+        &self.report
     }
 }
 

@@ -8,8 +8,8 @@
 pub mod neighbor;
 
 use super::forces::{self, OverlapWatch};
+use super::StepReport;
 use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError};
-use super::{StageSeconds, StageTimer};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
 use neighbor::NeighborList;
@@ -20,8 +20,7 @@ pub struct ReferenceEngine {
     walls: Vec<Wall>,
     list: NeighborList,
     steps: u64,
-    contacts: usize,
-    timer: StageTimer,
+    report: StepReport,
 }
 
 impl ReferenceEngine {
@@ -35,8 +34,7 @@ impl ReferenceEngine {
             walls: walls.to_vec(),
             list,
             steps: 0,
-            contacts: 0,
-            timer: StageTimer::default(),
+            report: StepReport::default(),
         };
         // The first half kick needs the forces of the initial configuration. Computing them
         // advances no history: dt = 0 leaves every shear displacement where it is.
@@ -59,7 +57,7 @@ impl ReferenceEngine {
             &mut list.disk_pairs,
             &mut list.wall_pairs,
         );
-        self.contacts = watch.contacts;
+        self.report.contacts = watch.contacts;
         watch
     }
 
@@ -88,19 +86,19 @@ impl Engine for ReferenceEngine {
 
     fn step(&mut self) -> Result<(), SimError> {
         let dt = self.params.dt;
-        self.timer.start();
+        self.report.timer.start();
         self.kick(0.5 * dt);
         self.drift(dt);
-        self.timer.lap(|s| &mut s.integration);
+        self.report.timer.lap(|s| &mut s.integration);
         if self.list.is_stale(&self.bodies.pos) {
             self.list.build(&self.bodies, &self.walls, true);
         }
-        self.timer.lap(|s| &mut s.neighbors);
+        self.report.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
-        self.timer.lap(|s| &mut s.forces);
+        self.report.timer.lap(|s| &mut s.forces);
         self.kick(0.5 * dt);
         self.steps += 1;
-        self.timer.lap(|s| &mut s.integration);
+        self.report.timer.lap(|s| &mut s.integration);
         if let Some(i) = self.bodies.first_non_finite_fast() {
             return Err(SimError::non_finite(&self.bodies, i, self.steps, dt));
         }
@@ -136,15 +134,7 @@ impl Engine for ReferenceEngine {
         self.list.build(&self.bodies, &self.walls, false);
     }
 
-    fn contact_count(&self) -> usize {
-        self.contacts
-    }
-
-    fn enable_timing(&mut self) {
-        self.timer.enable();
-    }
-
-    fn stage_seconds(&self) -> Option<StageSeconds> {
-        self.timer.seconds()
+    fn report(&self) -> &StepReport {
+        &self.report
     }
 }
