@@ -59,6 +59,23 @@ pub struct Progress {
     pub particle_steps_per_second: f64,
 }
 
+impl Progress {
+    /// One line of progress, with units.
+    pub fn message(&self) -> String {
+        if self.settling {
+            format!(
+                "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
+                self.time, self.particle_steps_per_second
+            )
+        } else {
+            format!(
+                "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
+                self.time, self.pile, self.particle_steps_per_second
+            )
+        }
+    }
+}
+
 /// The whole record of one run.
 #[derive(Clone, Debug)]
 pub struct RunRecord {

@@ -51,7 +51,7 @@ pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
     );
     bar.set_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} exits  {msg}",
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} crossings  {msg}",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
@@ -59,18 +59,10 @@ pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
 }
 
 pub fn report(bar: &ProgressBar, p: Progress) {
-    if p.settling {
-        bar.set_message(format!(
-            "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
-            p.time, p.particle_steps_per_second
-        ));
-    } else {
+    if !p.settling {
         bar.set_position(p.crossings as u64);
-        bar.set_message(format!(
-            "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
-            p.time, p.pile, p.particle_steps_per_second
-        ));
     }
+    bar.set_message(p.message());
 }
 
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {

@@ -135,7 +135,7 @@ impl Summary {
         );
         let _ = writeln!(
             o,
-            "exits             {} (stopped: {:?})",
+            "crossings         {} (stopped: {:?})",
             m.crossings, self.stop
         );
         let _ = writeln!(
