@@ -44,7 +44,7 @@ pub enum RunError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
-    /// `run.max_exits` crossings were recorded.
+    /// `run.max_crossings` crossings were recorded.
     MaxExits,
     /// `run.max_time` was reached.
     MaxTime,
@@ -58,11 +58,28 @@ pub struct Progress {
     pub settling: bool,
     /// Settling time, or discharge time once open [sqrt(d/g)].
     pub time: f64,
-    pub exits: usize,
+    pub crossings: usize,
     /// Disks inside the frame.
     pub pile: u32,
     pub steps: u64,
     pub particle_steps_per_second: f64,
+}
+
+impl Progress {
+    /// One line of progress, with units.
+    pub fn message(&self) -> String {
+        if self.settling {
+            format!(
+                "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
+                self.time, self.particle_steps_per_second
+            )
+        } else {
+            format!(
+                "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
+                self.time, self.pile, self.particle_steps_per_second
+            )
+        }
+    }
 }
 
 /// The whole record of one run.
@@ -157,7 +174,7 @@ impl Pack {
 /// What a pack depends on: the scenario without the keys that only matter once the aperture
 /// opens (belt velocity, aperture, run and measurement settings), and the engine.
 pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
-    let mut v = serde_json::to_value(s).expect("a scenario serializes");
+    let mut v = crate::scenario::json_with_first_key_names(s);
     v["belt"]["velocity"] = serde_json::Value::Null;
     if s.barrier.is_plain_flat() {
         // The closed flat barrier does not depend on A; other barriers settle differently.
@@ -238,7 +255,7 @@ pub fn settle_with(
         progress(Progress {
             settling: true,
             time: t,
-            exits: 0,
+            crossings: 0,
             pile: engine.bodies().len() as u32,
             steps: engine.steps(),
             particle_steps_per_second: (particle_steps - first_particle_steps) as f64
@@ -427,7 +444,7 @@ impl Feed {
 
 /// Whether the discharge stops after this step, and why.
 fn stop_reason(s: &Scenario, crossings: usize, pile: u32, t: f64) -> Option<StopReason> {
-    if s.run.max_exits.is_some_and(|m| crossings >= m as usize) {
+    if s.run.max_crossings.is_some_and(|m| crossings >= m as usize) {
         Some(StopReason::MaxExits)
     } else if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
         Some(StopReason::PileExhausted)
@@ -535,7 +552,7 @@ pub fn discharge_from(
                 progress(Progress {
                     settling: false,
                     time: t,
-                    exits: d.sensor.crossings.len(),
+                    crossings: d.sensor.crossings.len(),
                     pile,
                     steps: step_in_run,
                     particle_steps_per_second: (d.particle_steps - first_particle_steps) as f64
@@ -551,7 +568,7 @@ pub fn discharge_from(
     let discharge_time = d.engine.steps() as f64 * dt;
     let measurement = sensor::measure(
         &d.sensor.crossings,
-        s.measure.transient_exits as usize,
+        s.measure.transient_crossings as usize,
         s.measure.min_pile,
         s.measure.batches as usize,
     )?;

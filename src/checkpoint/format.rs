@@ -174,7 +174,7 @@ fn body(c: &Checkpoint) -> Vec<u8> {
     w.list(&c.crossings, |w, k| {
         w.f64(k.t);
         w.u32(k.id);
-        w.u32(k.exit as u32);
+        w.u32(k.outlet as u32);
         for v in [k.x, k.y, k.vx, k.vy] {
             w.f64(v);
         }
@@ -248,7 +248,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
     let list_anchor = r.list(16, |r| r.vec2())?;
     let crossed = r.list(4, |r| r.u32())?;
     let crossings = r.list(49, |r| {
-        let (t, id, exit) = (r.f64()?, r.u32()?, r.u32()? as usize);
+        let (t, id, outlet) = (r.f64()?, r.u32()?, r.u32()? as usize);
         let (x, y, vx, vy) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
         let class = enum_code(r.u8()?, "speed class", |c| match c {
             0 => Some(SpeedClass::Slower),
@@ -259,7 +259,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
         Ok(Crossing {
             t,
             id,
-            exit,
+            outlet,
             x,
             y,
             vx,

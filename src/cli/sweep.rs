@@ -26,6 +26,10 @@ pub struct SweepArgs {
     /// Do not run: write DIR/sweep.slurm, a Slurm job array of --array tasks that runs the shards.
     #[arg(long)]
     pub emit_slurm: bool,
+    /// Checkpoint each running point every T of simulated time [sqrt(d/g)] (in
+    /// DIR/checkpoints/): a point interrupted mid-run continues from there on the next run.
+    #[arg(long, value_name = "T")]
+    pub checkpoint_every: Option<f64>,
     /// Number of array tasks (shards) for --emit-slurm.
     #[arg(long, default_value_t = 8)]
     pub array: usize,
@@ -53,7 +57,14 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         shard: args.shard.unwrap_or(Shard::ALL),
         jobs,
         out,
+        checkpoint_every: args.checkpoint_every,
     };
+    if let Some(t) = args
+        .checkpoint_every
+        .filter(|t| !(t.is_finite() && *t > 0.0))
+    {
+        anyhow::bail!("--checkpoint-every = {t}: out of range, allowed (0, inf) sqrt(d/g)");
+    }
     let done = run::run(&sweep, &opts)?;
     if !done.failures.is_empty() {
         for f in &done.failures {

@@ -4,9 +4,10 @@
 use super::packs::{PackCache, Source};
 use super::results::{self, Appender};
 use super::{Point, Shard, Sweep};
+use crate::checkpoint::{Control, Phase, Store};
 use crate::engine::EngineKind;
 use crate::output::summary::Summary;
-use crate::protocol;
+use crate::protocol::{self, Start};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -42,8 +43,25 @@ pub struct RunOptions {
     pub shard: Shard,
     /// Points run at once.
     pub jobs: usize,
-    /// The results directory (results file, packs/).
+    /// The results directory (results file, packs/, checkpoints/).
     pub out: PathBuf,
+    /// Simulated time between two checkpoints of a running point [sqrt(d/g)] (None: none);
+    /// they go to `out/checkpoints/point-INDEX/`, and a point interrupted mid-run continues
+    /// from there.
+    pub checkpoint_every: Option<f64>,
+}
+
+impl RunOptions {
+    /// The checkpoint directory of a point, when checkpoints are written.
+    fn checkpoints(&self, point: &Point) -> Option<Store> {
+        self.checkpoint_every.map(|_| {
+            Store::new(
+                self.out
+                    .join("checkpoints")
+                    .join(format!("point-{}", point.index)),
+            )
+        })
+    }
 }
 
 /// What one run of a shard did.
@@ -119,7 +137,13 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
         todo.par_iter().with_max_len(1).for_each(|point| {
             let now = tally.running.fetch_add(1, Ordering::SeqCst) + 1;
             bar.set_message(format!("{now} running"));
-            let recorded = run_point(sweep, point, opts.engine, &cache).and_then(|line| {
+            let store = opts.checkpoints(point);
+            let ctl = Control {
+                store: store.as_ref(),
+                every: opts.checkpoint_every,
+                interrupt: None,
+            };
+            let recorded = run_point(sweep, point, opts.engine, &cache, &ctl).and_then(|line| {
                 if line.pack.source == Source::Reused {
                     tally.reused.fetch_add(1, Ordering::SeqCst);
                     let disks = point.scenario.disks.count as u64;
@@ -127,7 +151,9 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
                         .saved_particle_steps
                         .fetch_add(line.pack.settle_steps * disks, Ordering::SeqCst);
                 }
-                Ok(appender.lock().unwrap().append(&line)?)
+                appender.lock().unwrap().append(&line)?;
+                // Recorded: the point's checkpoints are of no more use.
+                Ok(store.as_ref().map_or(Ok(()), Store::remove)?)
             });
             if let Err(e) = recorded {
                 let label = point.label();
@@ -169,16 +195,28 @@ fn report_packs(cache: &PackCache, tally: &Tally) {
     );
 }
 
-/// Runs one point: its pack from the cache, then the discharge; returns the results line.
+/// Runs one point: its pack from the cache, then the discharge (continued from the point's
+/// checkpoint under `ctl` when one of this scenario and engine is there); returns the results
+/// line.
 pub fn run_point<'a>(
     sweep: &'a Sweep,
     point: &'a Point,
     engine: EngineKind,
     cache: &PackCache,
+    ctl: &Control,
 ) -> anyhow::Result<ResultLine<'a>> {
     let s = &point.scenario;
     let (pack, source) = cache.get(s, engine).map_err(anyhow::Error::msg)?;
-    let record = protocol::discharge(s, engine, &pack, &mut |_| {})?;
+    let resumed = ctl
+        .store
+        .and_then(|st| st.load_for(s, engine).ok())
+        .filter(|(c, _)| c.phase == Phase::Discharging)
+        .map(|(c, _)| c);
+    let start = match &resumed {
+        Some(c) => Start::Resume(c),
+        None => Start::Pack(&pack),
+    };
+    let record = protocol::discharge_from(s, engine, start, &mut |_| {}, &mut |_, _| Ok(()), ctl)?;
     Ok(ResultLine {
         sweep: &sweep.id,
         index: point.index,

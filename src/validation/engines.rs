@@ -117,8 +117,8 @@ pub fn discharge_scenario(disks: u32, v: f64, seed: u64) -> Scenario {
         format!("disks.count={disks}"),
         format!("belt.velocity={v}"),
         format!("seed={seed}"),
-        "run.max_exits=400".into(),
-        format!("measure.transient_exits={}", (disks / 20).max(10)),
+        "run.max_crossings=400".into(),
+        format!("measure.transient_crossings={}", (disks / 20).max(10)),
         "measure.min_pile=100".into(),
         "measure.batches=8".into(),
     ];
@@ -147,4 +147,14 @@ pub fn markdown(rows: &[Row]) -> String {
         );
     }
     o
+}
+
+/// `validation/engines.md`: the command, its wall time [s], the table and the tally.
+pub fn document(command: &str, seconds: f64, table: &str, passed: usize, total: usize) -> String {
+    format!(
+        "# Engine validation\n\nCommand: `{command}` ({seconds:.0} s wall on this machine).\n\
+         Analytic values from docs/model.md; the discharge rows compare the means over seeds of the two \
+         engines within three combined standard errors (the spread between seeds, floored by the \
+         runs' own batch-means errors).\n\n{table}\n{passed} of {total} cases pass.\n"
+    )
 }
