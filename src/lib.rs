@@ -15,6 +15,7 @@ pub mod output;
 pub mod physics;
 pub mod placement;
 pub mod protocol;
+pub mod resources;
 pub mod scenario;
 pub mod sensor;
 pub mod signals;

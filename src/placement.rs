@@ -12,7 +12,8 @@ const GAP: f64 = 1e-3;
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error(
     "cannot place disks.count = {asked} disks without overlap in the frame {width:.2} d x {height:.2} d: \
-     placed {placed} after {attempts} attempts; lower disks.count or frame.placement_fraction, or raise frame.height"
+     placed {placed} after {attempts} attempts (random placement fills at most about {capacity} disks there); \
+     lower disks.count or frame.placement_fraction, or raise frame.height or frame.width"
 )]
 pub struct PlacementError {
     pub asked: usize,
@@ -20,6 +21,25 @@ pub struct PlacementError {
     pub attempts: u64,
     pub width: f64,
     pub height: f64,
+    /// The most disks random sequential addition can place in the area (its jamming limit).
+    pub capacity: u64,
+}
+
+/// The coverage at which random sequential addition of disks jams (Feder 1980; Hinrichsen,
+/// Feder and Jossang 1986: 0.547): past it no free spot is left, however long one tries.
+const RSA_JAMMING: f64 = 0.547;
+
+/// The most disks a random placement can put into `area` (an upper bound: walls inside the
+/// area and its edges take more room).
+pub fn capacity(area: Rect) -> u64 {
+    let size = area.max - area.min;
+    let disk = std::f64::consts::FRAC_PI_4 * (units::DIAMETER + GAP).powi(2);
+    let c = RSA_JAMMING * size.x.max(0.0) * size.y.max(0.0) / disk;
+    if c.is_finite() {
+        c as u64
+    } else {
+        u64::MAX
+    }
 }
 
 /// A uniform grid of cells one diameter wide, holding the disks placed so far.
@@ -91,8 +111,10 @@ pub fn place(
         attempts,
         width: size.x,
         height: size.y,
+        capacity: capacity(area),
     };
-    if lo.x >= hi.x || lo.y >= hi.y {
+    // Refused up front: past the jamming limit the attempts below would run out, after minutes.
+    if lo.x >= hi.x || lo.y >= hi.y || count as u64 > capacity(area) {
         return Err(fail(0, 0));
     }
     let mut grid = Occupancy::new(area);

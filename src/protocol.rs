@@ -36,6 +36,8 @@ pub enum RunError {
     Observer(String),
     #[error(transparent)]
     Stopped(#[from] StopError),
+    #[error(transparent)]
+    Memory(#[from] crate::resources::MemoryError),
     #[error("the checkpoint does not fit this scenario: {0}")]
     State(#[from] crate::engine::StateError),
 }
@@ -234,6 +236,7 @@ pub fn settle_with(
             c.particle_steps,
         ),
         None => {
+            crate::resources::check_memory(s, kind)?;
             let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
             (engine::build(kind, params, &g.closed, &disks), 0)
         }

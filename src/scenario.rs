@@ -3,6 +3,7 @@
 //! The embedded default is the paper's system (`configs/paper.json` is the same file). A config
 //! file need only name the keys it changes; unknown keys are refused with their dotted path.
 
+use crate::output::number;
 use crate::physics::{units, BeltLaw, ContactLaw};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -306,7 +307,12 @@ fn check(key: &str, value: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(),
         Ok(())
     } else {
         let (l, r) = if inclusive { ('[', ']') } else { ('(', ')') };
-        Err(out_of_range(key, value, &format!("{l}{lo}, {hi}{r}")))
+        let (lo, hi) = (number(lo), number(hi));
+        Err(out_of_range(
+            key,
+            number(value),
+            &format!("{l}{lo}, {hi}{r}"),
+        ))
     }
 }
 
@@ -385,8 +391,8 @@ impl Scenario {
         {
             return Err(out_of_range(
                 "barrier.aperture",
-                self.barrier.aperture,
-                &format!("[1 (one disk diameter), frame.width = {w}) d"),
+                number(self.barrier.aperture),
+                &format!("[1 (one disk diameter), frame.width = {}) d", number(w)),
             ));
         }
         if let Some(h) = self.frame.height {
@@ -410,7 +416,7 @@ impl Scenario {
         if steps_per_contact < 20.0 && !self.time.force_dt {
             return Err(out_of_range(
                 "time.dt",
-                self.time.dt,
+                number(self.time.dt),
                 &format!(
                     "at most {:.3e} sqrt(d/g): a disk–disk contact lasts {:.3e} and must span >= 20 steps \
                      (this dt gives {steps_per_contact:.1}); set time.force_dt=true to run anyway",
@@ -539,7 +545,7 @@ impl Scenario {
         if h < floor + units::DIAMETER {
             return Err(out_of_range(
                 "frame.height",
-                h,
+                number(h),
                 &format!(
                     "above {:.3} d: the barrier reaches {floor:.3} d, and the disks need room above it",
                     floor + units::DIAMETER

@@ -5,6 +5,7 @@
 use super::builders::{arc_sweep, Plan};
 use super::config::{Barrier, BarrierKind, Primitive};
 use super::{cross, Segment, Wall};
+use crate::output::number;
 use crate::physics::{units, Vec2};
 
 /// What is wrong, and where in the config.
@@ -156,12 +157,21 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
             radius, start, end, ..
         } => {
             if !(finite(&[*radius, *start, *end]) && *radius > 0.0) {
-                return err(key, format!("{label}: radius = {radius} must be a positive number (and start, end finite)"));
+                return err(
+                    key,
+                    format!(
+                        "{label}: radius = {} must be a positive number (and start, end finite)",
+                        number(*radius)
+                    ),
+                );
             }
             if arc_sweep(*start, *end) == 0.0 {
                 return err(
                     key,
-                    format!("{label}: start = end = {start} degrees, an arc of no length"),
+                    format!(
+                        "{label}: start = end = {} degrees, an arc of no length",
+                        number(*start)
+                    ),
                 );
             }
         }
@@ -169,7 +179,10 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
             if !(radius.is_finite() && *radius > 0.0) {
                 return err(
                     key,
-                    format!("{label}: radius = {radius} must be a positive number"),
+                    format!(
+                        "{label}: radius = {} must be a positive number",
+                        number(*radius)
+                    ),
                 );
             }
         }
@@ -184,7 +197,10 @@ fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
         if x.is_finite() && x > lo && x < hi {
             Ok(())
         } else {
-            err(key, format!("= {x}: out of range, allowed {what}"))
+            err(
+                key,
+                format!("= {}: out of range, allowed {what}", number(x)),
+            )
         }
     };
     match b.kind {
@@ -205,7 +221,7 @@ fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
         BarrierKind::Double => {
             range("barrier.gap", b.gap, 0.0, width, "(0, frame.width) d")?;
             if 2.0 * b.aperture + b.gap >= width {
-                return err("barrier.gap", format!("= {}: two apertures of barrier.aperture = {} d and the gap need 2 A + gap < frame.width = {width} d", b.gap, b.aperture));
+                return err("barrier.gap", format!("= {}: two apertures of barrier.aperture = {} d and the gap need 2 A + gap < frame.width = {} d", number(b.gap), number(b.aperture), number(width)));
             }
             Ok(())
         }

@@ -58,3 +58,14 @@ pub fn out_dir_or_inputs(
             .to_path_buf()
     })
 }
+
+/// A number for a message: as written when short, in scientific notation when large or tiny
+/// (1e308, not its 309 digits).
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e7).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
