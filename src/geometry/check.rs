@@ -15,6 +15,9 @@ pub struct GeometryError {
     pub reason: String,
 }
 
+/// The farthest a geometry point may lie from the origin [d] (the widest frame is 1e6 d).
+const MAX_COORDINATE: f64 = 1e7;
+
 fn err<T>(key: impl Into<String>, reason: impl Into<String>) -> Result<T, GeometryError> {
     Err(GeometryError {
         key: key.into(),
@@ -146,6 +149,20 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
     if !pts.iter().all(|q| finite(&[q.x, q.y])) {
         return err(key, format!("{label}: a coordinate is not a finite number"));
     }
+    if let Some(q) = pts
+        .iter()
+        .find(|q| q.x.abs().max(q.y.abs()) > MAX_COORDINATE)
+    {
+        return err(
+            key,
+            format!(
+                "{label}: the point ({}, {}) lies beyond {} d of the frame's centre",
+                number(q.x),
+                number(q.y),
+                number(MAX_COORDINATE)
+            ),
+        );
+    }
     match p {
         Primitive::Segment { .. } => {
             if (pts[1] - pts[0]).norm() == 0.0 {
@@ -264,6 +281,22 @@ pub fn check_barrier(b: &Barrier, width: f64) -> Result<(), GeometryError> {
                 return err(
                     key,
                     format!("outlet \"{}\": a coordinate is not a finite number", e.name),
+                );
+            }
+            if let Some(x) = e
+                .from
+                .iter()
+                .chain(&e.to)
+                .find(|x| x.abs() > MAX_COORDINATE)
+            {
+                return err(
+                    key,
+                    format!(
+                        "outlet \"{}\": the coordinate {} lies beyond {} d of the frame's centre",
+                        e.name,
+                        number(*x),
+                        number(MAX_COORDINATE)
+                    ),
                 );
             }
             if outlets[..k].iter().any(|o| o.name == e.name) {
@@ -405,9 +438,16 @@ impl FillGrid {
         }
         let y_top = (top + 2.0).min(g.placement.max.y - units::DIAMETER);
         let (x0, y0) = (lo.x - 2.0, bottom - 2.0);
-        let nx = ((hi.x + 2.0 - x0) / FILL_SPACING).ceil() as usize + 1;
-        let ny = ((y_top - y0) / FILL_SPACING).ceil().max(1.0) as usize + 1;
-        (nx * ny <= 4_000_000).then_some(FillGrid { x0, y0, nx, ny })
+        // Counted in floating point first: a far coordinate would saturate the integers, and
+        // their product wrap round.
+        let nx = ((hi.x + 2.0 - x0) / FILL_SPACING).ceil().max(0.0) + 1.0;
+        let ny = ((y_top - y0) / FILL_SPACING).ceil().max(1.0) + 1.0;
+        (nx * ny <= 4e6).then_some(FillGrid {
+            x0,
+            y0,
+            nx: nx as usize,
+            ny: ny as usize,
+        })
     }
 
     fn at(&self, c: usize) -> Vec2 {
