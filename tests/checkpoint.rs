@@ -389,3 +389,71 @@ fn sigterm_checkpoints_and_says_how_to_resume_sigint_without_checkpoint_writes_n
     assert!(err.contains("nothing was written"), "{err}");
     assert!(!dir.join("out").join("summary.json").exists());
 }
+
+#[test]
+fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then_removed() {
+    use beltsim::sweep::run::{run, RunOptions};
+    use beltsim::sweep::{Shard, Sweep};
+    let dir = common::scratch("ckpt-sweep");
+    let file = dir.join("one.json");
+    std::fs::write(
+        &file,
+        r#"{ "name": "one", "engine": "reference",
+  "set": { "disks.count": 200, "run.max_crossings": 80, "measure.transient_crossings": 5, "measure.min_pile": 20, "measure.batches": 4 },
+  "grid": { "belt.velocity": [1] } }"#,
+    )
+    .unwrap();
+    let sweep = Sweep::load(&file).unwrap();
+    let opts = |out: &str, every: Option<f64>| RunOptions {
+        engine: EngineKind::Reference,
+        shard: Shard::ALL,
+        jobs: 1,
+        out: dir.join(out),
+        checkpoint_every: every,
+    };
+    // The point's run as a killed sweep left it: its checkpoint mid-discharge.
+    let s = &sweep.points[0].scenario;
+    let pack = protocol::settle(s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let store = Store::new(dir.join("resumed").join("checkpoints").join("point-0"));
+    let flag = AtomicUsize::new(0);
+    let ctl = Control {
+        store: Some(&store),
+        every: Some(1.0),
+        interrupt: Some(&flag),
+    };
+    let start = protocol::Start::Pack(&pack);
+    let r = protocol::discharge_from(
+        s,
+        EngineKind::Reference,
+        start,
+        &mut |_| {},
+        &mut |t, _| {
+            if t >= 5.0 {
+                flag.store(9, Ordering::Relaxed);
+            }
+            Ok(())
+        },
+        &ctl,
+    );
+    assert!(matches!(r, Err(RunError::Stopped(_))));
+    let left = store.load().unwrap().0;
+    assert!(left.phase == Phase::Discharging && !left.crossings.is_empty());
+
+    std::fs::create_dir_all(dir.join("whole")).unwrap();
+    run(&sweep, &opts("whole", None)).unwrap();
+    let done = run(&sweep, &opts("resumed", Some(1.0))).unwrap();
+    assert!(done.failures.is_empty(), "{:?}", done.failures);
+    let line = |out: &str| {
+        let text = std::fs::read_to_string(dir.join(out).join("results.jsonl")).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+        let sm = v["summary"].as_object_mut().unwrap();
+        sm.remove("wall_seconds");
+        sm.remove("particle_steps_per_second");
+        v
+    };
+    assert_eq!(line("whole"), line("resumed"));
+    assert!(
+        !store.dir.exists(),
+        "the finished point's checkpoints were not removed"
+    );
+}
