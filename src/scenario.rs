@@ -182,33 +182,33 @@ fn current_key(key: &str) -> &str {
     new
 }
 
-/// Moves the values of renamed keys in a config object to their new names (see
-/// [`RENAMED_KEYS`]), keeping each section's key order.
-fn rename_old_keys(root: &mut Value) {
-    for (old, _) in RENAMED_KEYS {
-        let (section, leaf) = old.split_once('.').expect("dotted");
-        let Some(obj) = root.get_mut(section).and_then(Value::as_object_mut) else {
-            continue;
-        };
-        if !obj.contains_key(leaf) {
-            continue;
-        }
-        let new_leaf = current_key(old)
-            .split_once('.')
-            .expect("dotted")
-            .1
-            .to_string();
-        let renamed: Map<String, Value> = std::mem::take(obj)
+/// Renames the key `from` of a JSON object to `to`, in its place (a digest depends on the order).
+fn rename_in_place(obj: &mut Map<String, Value>, from: &str, to: &str) {
+    if obj.contains_key(from) {
+        *obj = std::mem::take(obj)
             .into_iter()
             .map(|(k, v)| {
-                if k == leaf {
-                    (new_leaf.clone(), v)
+                if k == from {
+                    (to.to_string(), v)
                 } else {
                     (k, v)
                 }
             })
             .collect();
-        *obj = renamed;
+    }
+}
+
+/// Moves the values of renamed keys in a config object to their new names (see
+/// [`RENAMED_KEYS`]), keeping each section's key order.
+fn rename_old_keys(root: &mut Value) {
+    for (old, _) in RENAMED_KEYS {
+        let (section, leaf) = old.split_once('.').expect("dotted");
+        if let Some(obj) = root.get_mut(section).and_then(Value::as_object_mut) {
+            if obj.contains_key(leaf) {
+                let new_leaf = current_key(old).split_once('.').expect("dotted").1;
+                rename_in_place(obj, leaf, new_leaf);
+            }
+        }
     }
 }
 
@@ -220,17 +220,7 @@ pub fn json_with_first_key_names(s: &Scenario) -> Value {
         let (section, old_leaf) = old.split_once('.').expect("dotted");
         let new_leaf = new.split_once('.').expect("dotted").1;
         if let Some(obj) = v.get_mut(section).and_then(Value::as_object_mut) {
-            let renamed: Map<String, Value> = std::mem::take(obj)
-                .into_iter()
-                .map(|(k, x)| {
-                    if k == new_leaf {
-                        (old_leaf.to_string(), x)
-                    } else {
-                        (k, x)
-                    }
-                })
-                .collect();
-            *obj = renamed;
+            rename_in_place(obj, new_leaf, old_leaf);
         }
     }
     v

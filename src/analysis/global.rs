@@ -112,8 +112,10 @@ pub struct CriticalPowerLaw {
 #[derive(Clone, Debug, Serialize)]
 pub struct CriticalExponent {
     pub c: Estimate,
-    /// exponent of mu A (paper: 1/2)
-    pub gamma: Compared,
+    /// The exponent of mu A (paper: 1/2). Named `exponent` here because gamma is a damping
+    /// everywhere else; fits.json keeps its first key, `gamma`, so that it reads as before.
+    #[serde(rename = "gamma")]
+    pub exponent: Compared,
     pub quality: FitQuality,
 }
 
@@ -410,7 +412,7 @@ fn critical_exponent(groups: &[GroupAnalysis]) -> Outcome<CriticalExponent> {
                     value: lc.value.exp(),
                     err: lc.err.map(|e| e * lc.value.exp()),
                 },
-                gamma: compare(f.estimate(1), 0.5),
+                exponent: compare(f.estimate(1), 0.5),
                 quality: quality(&f, with.len()),
             })
         }

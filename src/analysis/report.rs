@@ -197,7 +197,7 @@ fn critical_velocity_rows(o: &mut String, f: &GlobalFits) {
         },
     );
     outcome_rows(o, "v_c = C (mu A)^gamma", &f.critical_exponent, |o, c| {
-        compared_row(o, "v_c = C (mu A)^gamma: gamma", &c.gamma, 3);
+        compared_row(o, "v_c = C (mu A)^gamma: gamma", &c.exponent, 3);
         let _ = writeln!(o, "  {:<36} {:>20}", "v_c = C (mu A)^gamma: C", c.c.fmt(3));
         let _ = writeln!(o, "  {:<36} {}", "", quality_text(&c.quality));
     });

@@ -118,8 +118,8 @@ fn check(f: &GlobalFits, t: &Truth, nsigma: f64) {
     let ce = f.critical_exponent.ok().expect("v_c exponent of mu A");
     within(
         "gamma",
-        ce.gamma.ours.value,
-        ce.gamma.ours.err,
+        ce.exponent.ours.value,
+        ce.exponent.ours.err,
         0.5,
         1e-6,
         nsigma,
