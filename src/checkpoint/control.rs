@@ -29,12 +29,41 @@ pub struct Interrupted {
     pub checkpoint: Option<PathBuf>,
 }
 
+impl Interrupted {
+    /// What to tell the user: where the state is and the command that continues the run.
+    pub fn hint(&self, every: Option<f64>, out: Option<&std::path::Path>) -> String {
+        let sig = crate::signals::name(self.signal);
+        let Some(dir) = &self.checkpoint else {
+            return format!("{sig}: stopped; nothing was written (no --checkpoint)");
+        };
+        let every = every
+            .map(|t| format!(" --checkpoint-every {t}"))
+            .unwrap_or_default();
+        let out = out
+            .map(|o| format!(" --out {}", o.display()))
+            .unwrap_or_default();
+        let d = dir.display();
+        format!("{sig}: stopped; the run's state is in {d}; continue it with: beltsim-rapier run --resume {d}{every}{out}")
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum StopError {
     #[error(transparent)]
     Interrupted(#[from] Interrupted),
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+}
+
+/// Checks a `--checkpoint-every` value: a positive, finite simulated time.
+pub fn check_every(every: Option<f64>) -> Result<(), String> {
+    match every {
+        Some(t) if !(t.is_finite() && t > 0.0) => Err(format!(
+            "--checkpoint-every = {}: out of range, allowed (0, inf) sqrt(d/g)",
+            crate::output::number(t)
+        )),
+        _ => Ok(()),
+    }
 }
 
 impl Control<'_> {

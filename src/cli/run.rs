@@ -58,16 +58,7 @@ impl RunArgs {
 
 /// Tells how to continue and exits with 128 + the signal's number.
 fn exit_interrupted(i: &Interrupted, args: &RunArgs) -> ! {
-    let sig = crate::signals::name(i.signal);
-    match &i.checkpoint {
-        Some(dir) => eprintln!(
-            "{sig}: stopped; the run's state is in {d}; continue it with: beltsim-rapier run --resume {d}{}{}",
-            args.checkpoint_every.map(|t| format!(" --checkpoint-every {t}")).unwrap_or_default(),
-            args.out.as_ref().map(|o| format!(" --out {}", o.display())).unwrap_or_default(),
-            d = dir.display()
-        ),
-        None => eprintln!("{sig}: stopped; nothing was written (no --checkpoint)"),
-    }
+    eprintln!("{}", i.hint(args.checkpoint_every, args.out.as_deref()));
     std::process::exit(crate::signals::exit_status(i.signal))
 }
 
@@ -93,12 +84,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     if args.checkpoint_every.is_some() && store.is_none() {
         anyhow::bail!("--checkpoint-every needs --checkpoint DIR (or --resume DIR)");
     }
-    if let Some(t) = args
-        .checkpoint_every
-        .filter(|t| !(t.is_finite() && *t > 0.0))
-    {
-        anyhow::bail!("--checkpoint-every = {t}: out of range, allowed (0, inf) sqrt(d/g)");
-    }
+    crate::checkpoint::control::check_every(args.checkpoint_every).map_err(anyhow::Error::msg)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create --out directory {}", dir.display()))?;

@@ -59,12 +59,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         out,
         checkpoint_every: args.checkpoint_every,
     };
-    if let Some(t) = args
-        .checkpoint_every
-        .filter(|t| !(t.is_finite() && *t > 0.0))
-    {
-        anyhow::bail!("--checkpoint-every = {t}: out of range, allowed (0, inf) sqrt(d/g)");
-    }
+    crate::checkpoint::control::check_every(args.checkpoint_every).map_err(anyhow::Error::msg)?;
     let done = run::run(&sweep, &opts)?;
     if !done.failures.is_empty() {
         for f in &done.failures {

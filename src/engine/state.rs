@@ -5,8 +5,10 @@
 //! of the engine's force pass: forces are sums, and a sum in another order differs in the last
 //! bit, so an exact restart needs the same order.
 
+use super::forces::{DiskPair, WallPair};
 use super::Bodies;
 use crate::physics::Vec2;
+use std::collections::HashMap;
 
 /// A disk–disk candidate pair by disk ids, with its shear displacement [d].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,7 +79,7 @@ impl EngineState {
                 self.list_anchor.len()
             )));
         }
-        let mut index = std::collections::HashMap::with_capacity(n);
+        let mut index = HashMap::with_capacity(n);
         for (i, &id) in b.id.iter().enumerate() {
             if index.insert(id, i as u32).is_some() {
                 return Err(StateError::DuplicateId(id));
@@ -103,4 +105,57 @@ impl EngineState {
         }
         Ok(index)
     }
+}
+
+/// An engine's candidate lists (by disk index) as histories by disk id, in the same order.
+pub fn by_id(
+    b: &Bodies,
+    disk: &[DiskPair],
+    wall: &[WallPair],
+) -> (Vec<PairHistory>, Vec<WallHistory>) {
+    let id = |i: u32| b.id[i as usize];
+    (
+        disk.iter()
+            .map(|p| PairHistory {
+                a: id(p.i),
+                b: id(p.j),
+                zeta: p.zeta,
+            })
+            .collect(),
+        wall.iter()
+            .map(|p| WallHistory {
+                id: id(p.i),
+                wall: p.wall,
+                zeta: p.zeta,
+            })
+            .collect(),
+    )
+}
+
+/// The state's histories as candidate lists by index (`index`: from
+/// [`EngineState::index_of_ids`]), in the same order; each disk pair with i < j.
+pub fn by_index(state: &EngineState, index: &HashMap<u32, u32>) -> (Vec<DiskPair>, Vec<WallPair>) {
+    (
+        state
+            .disk_pairs
+            .iter()
+            .map(|p| {
+                let (i, j) = (index[&p.a], index[&p.b]);
+                DiskPair {
+                    i: i.min(j),
+                    j: i.max(j),
+                    zeta: p.zeta,
+                }
+            })
+            .collect(),
+        state
+            .wall_pairs
+            .iter()
+            .map(|p| WallPair {
+                i: index[&p.id],
+                wall: p.wall,
+                zeta: p.zeta,
+            })
+            .collect(),
+    )
 }

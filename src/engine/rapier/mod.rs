@@ -39,7 +39,7 @@
 pub mod hooks;
 
 use super::forces::{self, DiskPair, OverlapWatch, WallPair};
-use super::state::{PairHistory, WallHistory};
+use super::state;
 use super::StepReport;
 use super::{Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimError, StateError};
 use crate::geometry::Wall;
@@ -619,28 +619,13 @@ impl Engine for RapierEngine {
     /// importing engine rebuilds it at the current positions before its first force pass, which
     /// finds every pair in contact (the graph-safety test of [`Engine::step`] guarantees it).
     fn export_state(&self) -> EngineState {
-        let b = &self.bodies;
+        let (disk_pairs, wall_pairs) =
+            state::by_id(&self.bodies, &self.disk_pairs, &self.wall_pairs);
         EngineState {
             steps: self.steps,
-            bodies: b.clone(),
-            disk_pairs: self
-                .disk_pairs
-                .iter()
-                .map(|p| PairHistory {
-                    a: b.id[p.i as usize],
-                    b: b.id[p.j as usize],
-                    zeta: p.zeta,
-                })
-                .collect(),
-            wall_pairs: self
-                .wall_pairs
-                .iter()
-                .map(|p| WallHistory {
-                    id: b.id[p.i as usize],
-                    wall: p.wall,
-                    zeta: p.zeta,
-                })
-                .collect(),
+            bodies: self.bodies.clone(),
+            disk_pairs,
+            wall_pairs,
             list_anchor: Vec::new(),
         }
     }
@@ -653,27 +638,7 @@ impl Engine for RapierEngine {
             ));
         }
         self.bodies = state.bodies.clone();
-        self.disk_pairs = state
-            .disk_pairs
-            .iter()
-            .map(|p| {
-                let (i, j) = (index[&p.a], index[&p.b]);
-                DiskPair {
-                    i: i.min(j),
-                    j: i.max(j),
-                    zeta: p.zeta,
-                }
-            })
-            .collect();
-        self.wall_pairs = state
-            .wall_pairs
-            .iter()
-            .map(|p| WallPair {
-                i: index[&p.id],
-                wall: p.wall,
-                zeta: p.zeta,
-            })
-            .collect();
+        (self.disk_pairs, self.wall_pairs) = state::by_index(state, &index);
         self.steps = state.steps;
         self.graph_stale = true;
         Ok(())

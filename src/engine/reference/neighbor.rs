@@ -2,7 +2,7 @@
 //! and the lists stay valid until some disk has moved more than skin/2. Building costs O(N).
 
 use crate::engine::forces::{DiskPair, WallPair};
-use crate::engine::state::{EngineState, PairHistory, WallHistory};
+use crate::engine::state::{self, EngineState, PairHistory, WallHistory};
 use crate::engine::Bodies;
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
@@ -50,48 +50,13 @@ impl NeighborList {
 
     /// The candidate lists by disk ids, in their order.
     pub fn histories(&self, b: &Bodies) -> (Vec<PairHistory>, Vec<WallHistory>) {
-        let disk = self
-            .disk_pairs
-            .iter()
-            .map(|p| PairHistory {
-                a: b.id[p.i as usize],
-                b: b.id[p.j as usize],
-                zeta: p.zeta,
-            })
-            .collect();
-        let wall = self
-            .wall_pairs
-            .iter()
-            .map(|p| WallHistory {
-                id: b.id[p.i as usize],
-                wall: p.wall,
-                zeta: p.zeta,
-            })
-            .collect();
-        (disk, wall)
+        state::by_id(b, &self.disk_pairs, &self.wall_pairs)
     }
 
     /// Takes the lists of an exported state as they were (`index`: the index of each id in the
     /// state's bodies), so the next step finds the same candidates in the same order.
     pub fn restore(&mut self, state: &EngineState, index: &HashMap<u32, u32>) {
-        self.disk_pairs = state
-            .disk_pairs
-            .iter()
-            .map(|p| DiskPair {
-                i: index[&p.a],
-                j: index[&p.b],
-                zeta: p.zeta,
-            })
-            .collect();
-        self.wall_pairs = state
-            .wall_pairs
-            .iter()
-            .map(|p| WallPair {
-                i: index[&p.id],
-                wall: p.wall,
-                zeta: p.zeta,
-            })
-            .collect();
+        (self.disk_pairs, self.wall_pairs) = state::by_index(state, index);
         self.anchor = state.list_anchor.clone();
         self.anchor_ids = state.bodies.id.clone();
     }
