@@ -14,6 +14,7 @@ pub mod placement;
 pub mod protocol;
 pub mod scenario;
 pub mod sensor;
+pub mod serve;
 pub mod stats;
 pub mod sweep;
 pub mod validation;

@@ -8,6 +8,7 @@ pub mod import;
 pub mod plot;
 pub mod render;
 pub mod run;
+pub mod serve;
 pub mod sweep;
 pub mod validate;
 
@@ -48,6 +49,8 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Read another simulator's run back as our crossings and summary: `import lammps`.
     Import(import::ImportArgs),
+    /// The geometry playground: a local web page to edit a barrier, see it and watch it discharge.
+    Serve(serve::ServeArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -62,6 +65,7 @@ pub fn main() -> ExitCode {
         Command::Render(args) => render::execute(args),
         Command::Export(args) => export::execute(args),
         Command::Import(args) => import::execute(args),
+        Command::Serve(args) => serve::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -44,7 +44,7 @@ const TOP: u32 = 72;
 const MARGIN: u32 = 12;
 
 /// The data rectangle a scene shows [d]: every wall and outlet, the removal lines, a margin.
-fn extent(plan: &Plan) -> (Vec2, Vec2) {
+pub fn extent(plan: &Plan) -> (Vec2, Vec2) {
     let g = &plan.geometry;
     let (mut lo, mut hi) = (g.placement.min, g.placement.max);
     for w in &g.open {
@@ -215,12 +215,7 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") => {
-            let mut text = String::new();
-            {
-                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-                draw(root, scene)
-                    .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
-            }
+            let text = scene_svg(scene).with_context(|| format!("drawing {}", path.display()))?;
             write_atomic(path, text.as_bytes())
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }
@@ -300,6 +295,71 @@ pub fn title(s: &Scenario) -> String {
     )
 }
 
+/// Where a drawing puts the data rectangle: `[lo, hi]` in d onto the pixel box that starts at
+/// (`left`, `top`) and is `width` by `height`, in an image of `image` pixels (y up in d, down in px).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct View {
+    pub lo: [f64; 2],
+    pub hi: [f64; 2],
+    pub left: f64,
+    pub top: f64,
+    pub width: f64,
+    pub height: f64,
+    pub image: [u32; 2],
+}
+
+/// The [`View`] of a plan's drawing.
+pub fn view(plan: &Plan) -> View {
+    let (lo, hi) = extent(plan);
+    let (scale, (w_px, h_px)) = layout(plan);
+    let data_w = ((hi.x - lo.x) * scale).round() as u32;
+    let left = (w_px - data_w) / 2;
+    View {
+        lo: [lo.x, lo.y],
+        hi: [hi.x, hi.y],
+        left: left as f64,
+        top: TOP as f64,
+        width: (w_px - 2 * left) as f64,
+        height: (h_px - TOP - MARGIN) as f64,
+        image: [w_px, h_px],
+    }
+}
+
+/// The picture `render` makes of a scenario: the geometry and the initial placement.
+pub fn geometry_scene<'a>(scenario: &Scenario, plan: &'a Plan) -> anyhow::Result<Scene<'a>> {
+    let g = &plan.geometry;
+    let disks = crate::placement::place(
+        scenario.disks.count as usize,
+        g.placement,
+        &g.closed,
+        scenario.seed,
+    )?;
+    Ok(Scene {
+        plan,
+        disks: disks.iter().map(|d| (d.pos, DISK)).collect(),
+        title: title(scenario),
+        note: Some("initial placement; red: outlets (counting line), grey: removal line".into()),
+    })
+}
+
+/// A scene as SVG text.
+pub fn scene_svg(scene: &Scene) -> anyhow::Result<String> {
+    super::plot::register_fonts()?;
+    let (_, size) = layout(scene.plan);
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        draw(root, scene).map_err(|e| anyhow::anyhow!("drawing the geometry: {e}"))?;
+    }
+    Ok(text)
+}
+
+/// The drawing of `render` as SVG text.
+pub fn geometry_svg(scenario: &Scenario) -> anyhow::Result<String> {
+    let plan = scenario.geometry_plan();
+    scene_svg(&geometry_scene(scenario, &plan)?)
+}
+
 pub fn execute(args: RenderArgs) -> anyhow::Result<()> {
     let scenario = Scenario::load(Some(&args.config), &args.sets)?;
     let out = args.out.unwrap_or_else(|| {
@@ -311,20 +371,7 @@ pub fn execute(args: RenderArgs) -> anyhow::Result<()> {
         PathBuf::from(stem).with_extension("png")
     });
     let plan = scenario.geometry_plan();
-    let g = &plan.geometry;
-    let disks = crate::placement::place(
-        scenario.disks.count as usize,
-        g.placement,
-        &g.closed,
-        scenario.seed,
-    )?;
-    let scene = Scene {
-        plan: &plan,
-        disks: disks.iter().map(|d| (d.pos, DISK)).collect(),
-        title: title(&scenario),
-        note: Some("initial placement; red: outlets (counting line), grey: removal line".into()),
-    };
-    write_scene(&out, &scene)?;
+    write_scene(&out, &geometry_scene(&scenario, &plan)?)?;
     println!("{}", out.display());
     Ok(())
 }

@@ -1,0 +1,441 @@
+//! The playground's JSON API against a real server on an ephemeral port: examples, validation
+//! with the CLI's own error messages, the drawing, a live run read to its summary (the same
+//! result as `run` gives for the same config, seed and engine), stopping, disconnecting, and the
+//! caps refusing politely.
+
+mod server;
+
+use serde_json::{json, Value};
+use server::{small_obstacle, Server};
+use std::io::{BufRead, BufReader, Read};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+
+fn post(agent: &ureq::Agent, url: &str, body: &str) -> (u16, String) {
+    let mut r = agent
+        .post(url)
+        .header("Content-Type", "application/json")
+        .send(body)
+        .expect("the server answers");
+    let status = r.status().as_u16();
+    (status, r.body_mut().read_to_string().expect("a text body"))
+}
+
+fn json_of(text: &str) -> Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
+}
+
+/// One Server-Sent Event: its name and its data.
+fn next_event(
+    lines: &mut impl Iterator<Item = std::io::Result<String>>,
+) -> Option<(String, Value)> {
+    let (mut name, mut data) = (String::new(), String::new());
+    for line in lines {
+        let line = line.ok()?;
+        if line.is_empty() {
+            if !data.is_empty() {
+                return Some((name, json_of(&data)));
+            }
+            continue;
+        }
+        if let Some(n) = line.strip_prefix("event: ").or(line.strip_prefix("event:")) {
+            name = n.trim().into();
+        } else if let Some(d) = line.strip_prefix("data: ").or(line.strip_prefix("data:")) {
+            data.push_str(d);
+        }
+    }
+    None
+}
+
+fn book(agent: &ureq::Agent, s: &Server, engine: &str, config: &Value) -> (u16, Value) {
+    let (status, body) = post(
+        agent,
+        &format!("{}/api/runs", s.url),
+        &json!({ "engine": engine, "config": config }).to_string(),
+    );
+    (status, json_of(&body))
+}
+
+fn events(agent: &ureq::Agent, s: &Server, id: &str) -> ureq::http::Response<ureq::Body> {
+    agent
+        .get(format!("{}/api/runs/{id}/events", s.url))
+        .call()
+        .expect("the event stream opens")
+}
+
+#[test]
+fn examples_are_the_geometry_configs_and_validate_merges_them() {
+    let s = Server::start(&[]);
+    assert!(
+        s.url.starts_with("http://127.0.0.1:"),
+        "binds loopback by default: {}",
+        s.url
+    );
+    let agent = Server::agent(Duration::from_secs(60));
+    let mut r = agent.get(format!("{}/api/examples", s.url)).call().unwrap();
+    let list = json_of(&r.body_mut().read_to_string().unwrap());
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(
+        list.as_array().unwrap().len(),
+        files.len(),
+        "one example per file of {}",
+        dir.display()
+    );
+    for path in files {
+        let name = path.file_stem().unwrap().to_str().unwrap();
+        let ex = list.as_array().unwrap().iter().find(|e| e["name"] == name);
+        let file: Value = json_of(&std::fs::read_to_string(&path).unwrap());
+        assert_eq!(ex.map(|e| &e["config"]), Some(&file), "example {name}");
+        let (status, body) = post(
+            &agent,
+            &format!("{}/api/validate", s.url),
+            &file.to_string(),
+        );
+        assert_eq!(status, 200, "{name}: {body}");
+        let merged = json_of(&body);
+        let expected =
+            beltsim::scenario::Scenario::from_json_str(&file.to_string(), name, &[]).unwrap();
+        assert_eq!(
+            merged["scenario"],
+            serde_json::to_value(&expected).unwrap(),
+            "{name}"
+        );
+        let v = &merged["view"];
+        assert!(v["lo"][0].as_f64().unwrap() < v["hi"][0].as_f64().unwrap());
+    }
+}
+
+/// A bad config gets a 422 whose message is exactly the CLI's `error:` line for the same file.
+#[test]
+fn bad_configs_get_the_cli_message_naming_the_key() {
+    let s = Server::start(&[]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let dir = std::env::temp_dir().join(format!("beltsim-serve-api-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        (
+            json!({ "barrier": { "aperture": 30.0 } }),
+            "barrier.aperture",
+        ),
+        (json!({ "belt": { "speed": 1.0 } }), "belt"),
+        (
+            json!({ "barrier": { "kind": "custom", "extra": [{ "type": "polyline", "points": [[0.0, 3.0]] }],
+                                 "exits": [{ "name": "slot", "from": [-4.0, 0.0], "to": [4.0, 0.0] }] } }),
+            "barrier.extra[0]",
+        ),
+    ];
+    for (k, (config, key)) in cases.iter().enumerate() {
+        let (status, body) = post(
+            &agent,
+            &format!("{}/api/validate", s.url),
+            &config.to_string(),
+        );
+        assert_eq!(status, 422, "{body}");
+        let message = json_of(&body)["error"].as_str().unwrap().to_string();
+        assert!(message.contains(key), "{message} names {key}");
+        let file = dir.join(format!("bad{k}.json"));
+        std::fs::write(&file, config.to_string()).unwrap();
+        let cli = Command::new(BIN)
+            .arg("render")
+            .arg(&file)
+            .arg("--out")
+            .arg(dir.join("x.svg"))
+            .output()
+            .unwrap();
+        assert!(!cli.status.success());
+        let stderr = String::from_utf8_lossy(&cli.stderr);
+        assert_eq!(
+            stderr.trim(),
+            format!("error: {message}"),
+            "the CLI says the same"
+        );
+        let (status, _) = post(
+            &agent,
+            &format!("{}/api/render", s.url),
+            &config.to_string(),
+        );
+        assert_eq!(status, 422);
+    }
+    let (status, body) = post(&agent, &format!("{}/api/validate", s.url), "{ not json");
+    assert_eq!(status, 422, "{body}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The drawing is the SVG `render` writes for the same config.
+#[test]
+fn render_is_the_svg_render_writes() {
+    let s = Server::start(&[]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let config = small_obstacle();
+    let mut r = agent
+        .post(format!("{}/api/render", s.url))
+        .header("Content-Type", "application/json")
+        .send(config.to_string())
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let ct = r
+        .headers()
+        .get("content-type")
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string();
+    assert_eq!(ct, "image/svg+xml");
+    let svg = r.body_mut().read_to_string().unwrap();
+    let dir = std::env::temp_dir().join(format!("beltsim-serve-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
+    let out = dir.join("c.svg");
+    let cli = Command::new(BIN)
+        .arg("render")
+        .arg(dir.join("c.json"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    assert_eq!(svg, std::fs::read_to_string(&out).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A live run streams frames at about 20 per second and ends with the summary `run --json`
+/// prints for the same config and engine (same seed, same engine: the same numbers).
+#[test]
+fn a_run_streams_frames_and_ends_with_the_cli_summary() {
+    let s = Server::start(&[]);
+    let agent = Server::agent(Duration::from_secs(300));
+    let config = small_obstacle();
+    let (status, booked) = book(&agent, &s, "reference", &config);
+    assert_eq!(status, 201, "{booked}");
+    let id = booked["id"].as_str().unwrap().to_string();
+    let opened = Instant::now();
+    let mut r = events(&agent, &s, &id);
+    assert_eq!(r.status().as_u16(), 200);
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    let (name, start) = next_event(&mut lines).unwrap();
+    assert_eq!(name, "start");
+    assert_eq!(start["palette"].as_array().unwrap().len(), 16);
+    let (mut frames, mut last_t, mut first_frame) = (0usize, -1.0, None);
+    let mut crossing_times: Vec<f64> = Vec::new();
+    let summary = loop {
+        let (name, data) = next_event(&mut lines).expect("the stream ends with a summary");
+        match name.as_str() {
+            "status" => assert_eq!(data["phase"], "settling"),
+            "frame" => {
+                first_frame.get_or_insert_with(Instant::now);
+                frames += 1;
+                let t = data["t"].as_f64().unwrap();
+                assert!(t > last_t, "frames in time order");
+                last_t = t;
+                let n = data["x"].as_array().unwrap().len();
+                assert_eq!(data["y"].as_array().unwrap().len(), n);
+                assert_eq!(data["level"].as_array().unwrap().len(), n);
+                assert!(n <= 150);
+                for c in data["new_crossings"].as_array().unwrap() {
+                    crossing_times.push(c.as_f64().unwrap());
+                }
+                assert_eq!(
+                    crossing_times.len(),
+                    data["crossings"].as_u64().unwrap() as usize,
+                    "no crossing lost or repeated"
+                );
+            }
+            "summary" => break data,
+            other => panic!("unexpected event {other}: {data}"),
+        }
+    };
+    let discharge_wall = first_frame.unwrap().elapsed().as_secs_f64();
+    // Thinned to one frame per 50 ms of wall time: never more than 20 per second (+1 for the first).
+    assert!(
+        frames as f64 <= 20.0 * discharge_wall + 2.0,
+        "{frames} frames in {discharge_wall:.2} s"
+    );
+    assert!(frames >= 2, "{frames} frames");
+    assert!(opened.elapsed() < Duration::from_secs(240));
+    let dir = std::env::temp_dir().join(format!("beltsim-serve-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
+    let cli = Command::new(BIN)
+        .arg("run")
+        .arg(dir.join("c.json"))
+        .args(["--engine", "reference", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let expected = json_of(String::from_utf8_lossy(&cli.stdout).trim());
+    for key in [
+        "flow_rate",
+        "flow_rate_err",
+        "p_belt_velocity",
+        "exits",
+        "steady_window",
+        "stop",
+        "settle_time",
+    ] {
+        assert_eq!(summary[key], expected[key], "summary key {key}");
+    }
+    // The page's plot is the run's own record: every crossing was sent, at its time.
+    assert!(crossing_times.len() <= summary["exits"].as_u64().unwrap() as usize);
+    assert!(crossing_times.windows(2).all(|w| w[0] <= w[1]));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn long_run() -> Value {
+    let mut c = small_obstacle();
+    c["run"] = json!({ "max_exits": null, "mode": "continuous", "max_time": 1000.0 });
+    c
+}
+
+/// DELETE stops a run: its stream ends with a `run_error` saying so, and its slot is free again.
+#[test]
+fn delete_stops_a_run_and_frees_its_slot() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let agent = Server::agent(Duration::from_secs(300));
+    let (status, booked) = book(&agent, &s, "reference", &long_run());
+    assert_eq!(status, 201);
+    let id = booked["id"].as_str().unwrap().to_string();
+    let mut r = events(&agent, &s, &id);
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    while next_event(&mut lines).unwrap().0 != "frame" {}
+    let second = agent
+        .get(format!("{}/api/runs/{id}/events", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(second.status().as_u16(), 409, "a run has one watcher");
+    let d = agent
+        .delete(format!("{}/api/runs/{id}", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(d.status().as_u16(), 204);
+    let last = loop {
+        let (name, data) = next_event(&mut lines).expect("the stream ends with the reason");
+        if name != "frame" {
+            break (name, data);
+        }
+    };
+    assert_eq!(last.0, "run_error");
+    assert!(
+        last.1["error"]
+            .as_str()
+            .unwrap()
+            .contains("stopped by the client"),
+        "{}",
+        last.1
+    );
+    let d = agent
+        .delete(format!("{}/api/runs/{id}", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(d.status().as_u16(), 404, "a finished run is gone");
+    let (status, body) = book(&agent, &s, "rapier", &small_obstacle());
+    assert_eq!(status, 201, "the slot is free again: {body}");
+}
+
+/// A client that goes away stops its run: with one run allowed, a new one is accepted again.
+#[test]
+fn a_disconnected_client_stops_its_run() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let agent = Server::agent(Duration::from_secs(300));
+    let (_, booked) = book(&agent, &s, "reference", &long_run());
+    let id = booked["id"].as_str().unwrap().to_string();
+    {
+        let mut r = events(&agent, &s, &id);
+        let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+        while next_event(&mut lines).unwrap().0 != "frame" {}
+    } // the response is dropped: the connection closes
+      // The run would go on for 1000 sqrt(d/g) (minutes); its slot frees only when it stops.
+    let t0 = Instant::now();
+    loop {
+        let (status, body) = book(&agent, &s, "reference", &small_obstacle());
+        if status == 201 {
+            break;
+        }
+        assert_eq!(status, 429, "{body}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "the run did not stop after its client left"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// The caps: disks per run (422 naming disks.count), runs at once (429), body size (413), unknown
+/// runs (404), unknown engines (422).
+#[test]
+fn the_caps_refuse_politely() {
+    let s = Server::start(&[
+        "--max-runs",
+        "1",
+        "--max-disks",
+        "500",
+        "--max-body",
+        "4096",
+    ]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let mut big = small_obstacle();
+    big["disks"]["count"] = json!(501);
+    let (status, body) = book(&agent, &s, "reference", &big);
+    assert_eq!(status, 422);
+    let m = body["error"].as_str().unwrap();
+    assert!(
+        m.contains("`disks.count` = 501") && m.contains("500"),
+        "{m}"
+    );
+    let (status, _) = post(&agent, &format!("{}/api/render", s.url), &big.to_string());
+    assert_eq!(status, 422, "a drawing places the disks too");
+    let (status, body) = book(&agent, &s, "lammps", &small_obstacle());
+    assert_eq!(status, 422);
+    assert!(
+        body["error"].as_str().unwrap().contains("`engine`"),
+        "{body}"
+    );
+    let (status, _) = book(&agent, &s, "reference", &small_obstacle());
+    assert_eq!(status, 201);
+    let (status, body) = book(&agent, &s, "reference", &small_obstacle());
+    assert_eq!(status, 429);
+    assert!(
+        body["error"].as_str().unwrap().contains("--max-runs = 1"),
+        "{body}"
+    );
+    let huge = json!({ "barrier": { "extra": vec![json!({"type": "segment", "from": [0.0, 5.0], "to": [1.0, 5.0]}); 200] } });
+    let (status, body) = post(
+        &agent,
+        &format!("{}/api/validate", s.url),
+        &huge.to_string(),
+    );
+    assert_eq!(status, 413);
+    assert!(
+        json_of(&body)["error"]
+            .as_str()
+            .unwrap()
+            .contains("4096 bytes"),
+        "{body}"
+    );
+    let r = agent
+        .get(format!("{}/api/runs/999/events", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 404);
+    let mut page = agent.get(format!("{}/", s.url)).call().unwrap();
+    let mut html = String::new();
+    page.body_mut()
+        .as_reader()
+        .read_to_string(&mut html)
+        .unwrap();
+    assert!(html.contains("<script src=\"/app.js\">"));
+}
