@@ -3,15 +3,12 @@
 //! result as `run` gives for the same config, seed and engine), stopping, disconnecting, and the
 //! caps refusing politely.
 
-mod server;
+mod common;
 
+use common::server::{small_obstacle, Server};
 use serde_json::{json, Value};
-use server::{small_obstacle, Server};
 use std::io::{BufRead, BufReader, Read};
-use std::process::Command;
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
 
 fn post(agent: &ureq::Agent, url: &str, body: &str) -> (u16, String) {
     let mut r = agent
@@ -117,8 +114,7 @@ fn examples_are_the_geometry_configs_and_validate_merges_them() {
 fn bad_configs_get_the_cli_message_naming_the_key() {
     let s = Server::start(&[]);
     let agent = Server::agent(Duration::from_secs(60));
-    let dir = std::env::temp_dir().join(format!("beltsim-serve-api-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("serve-api");
     let cases = [
         (
             json!({ "barrier": { "aperture": 30.0 } }),
@@ -142,7 +138,7 @@ fn bad_configs_get_the_cli_message_naming_the_key() {
         assert!(message.contains(key), "{message} names {key}");
         let file = dir.join(format!("bad{k}.json"));
         std::fs::write(&file, config.to_string()).unwrap();
-        let cli = Command::new(BIN)
+        let cli = common::bin()
             .arg("render")
             .arg(&file)
             .arg("--out")
@@ -189,11 +185,10 @@ fn render_is_the_svg_render_writes() {
         .to_string();
     assert_eq!(ct, "image/svg+xml");
     let svg = r.body_mut().read_to_string().unwrap();
-    let dir = std::env::temp_dir().join(format!("beltsim-serve-render-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("serve-render");
     std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
     let out = dir.join("c.svg");
-    let cli = Command::new(BIN)
+    let cli = common::bin()
         .arg("render")
         .arg(dir.join("c.json"))
         .arg("--out")
@@ -263,10 +258,9 @@ fn a_run_streams_frames_and_ends_with_the_cli_summary() {
     );
     assert!(frames >= 2, "{frames} frames");
     assert!(opened.elapsed() < Duration::from_secs(240));
-    let dir = std::env::temp_dir().join(format!("beltsim-serve-run-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("serve-run");
     std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
-    let cli = Command::new(BIN)
+    let cli = common::bin()
         .arg("run")
         .arg(dir.join("c.json"))
         .args(["--engine", "reference", "--json"])

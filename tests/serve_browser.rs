@@ -7,11 +7,11 @@
 //! prints that it was skipped, unless BELTSIM_REQUIRE_CHROMIUM=1 (which `.ci/run` sets).
 //! BELTSIM_SCREENSHOT=FILE also writes the screenshot there (validation/playground/ has one).
 
-mod server;
+mod common;
 
 use base64::Engine as _;
+use common::server::Server;
 use serde_json::{json, Value};
-use server::Server;
 use std::io::{BufRead, BufReader};
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};

@@ -116,7 +116,7 @@ pub async fn validate(
     let text = body_text(body, st.limits.max_body_bytes)?;
     let answer = blocking(move || {
         let s = scenario_of(&text)?;
-        let view = crate::cli::render::view(&s.geometry_plan());
+        let view = crate::draw::scene::view(&s.geometry_plan());
         Ok(json!({ "scenario": s, "view": view }))
     })
     .await?;
@@ -133,7 +133,8 @@ pub async fn render(
     let svg = blocking(move || {
         let s = scenario_of(&text)?;
         check_disks(&s, max_disks)?;
-        crate::cli::render::geometry_svg(&s).map_err(|e| ApiError::config(format!("{e:#}")))
+        crate::draw::scene::initial_placement_svg(&s)
+            .map_err(|e| ApiError::config(format!("{e:#}")))
     })
     .await?;
     Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg).into_response())

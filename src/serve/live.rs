@@ -67,13 +67,13 @@ fn pt(p: Vec2) -> [f64; 2] {
 impl Start {
     pub fn new(s: &Scenario, engine: &'static str) -> Self {
         let plan = s.geometry_plan();
-        let (lo, hi) = crate::cli::render::extent(&plan);
+        let (lo, hi) = crate::draw::scene::extent(&plan);
         let g = &plan.geometry;
         let belt = g.belt_direction * s.belt.velocity;
         let palette = (0..PALETTE_LEVELS)
             .map(|k| {
                 let u = k as f64 / (PALETTE_LEVELS - 1) as f64;
-                let c = crate::cli::frames::speed_colour(belt * (1.0 - u), belt);
+                let c = crate::draw::snapshots::speed_colour(belt * (1.0 - u), belt);
                 format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
             })
             .collect();

@@ -2,7 +2,7 @@
 //! tests; killed when dropped.
 
 use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::Duration;
 
 pub struct Server {
@@ -14,7 +14,7 @@ pub struct Server {
 impl Server {
     /// Starts the server with `args` after `serve --port 0` and waits for the URL it prints.
     pub fn start(args: &[&str]) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+        let mut child = super::bin()
             .args(["serve", "--port", "0"])
             .args(args)
             .stdout(Stdio::piped())
