@@ -50,7 +50,7 @@ impl Browser {
                 "--disable-component-update",
                 "--disable-sync",
                 "--remote-debugging-port=0",
-                "--window-size=1400,1000",
+                "--window-size=1400,1200",
             ])
             .arg(format!("--user-data-dir={}", profile.display()))
             .arg("about:blank")
