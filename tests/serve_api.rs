@@ -123,7 +123,7 @@ fn bad_configs_get_the_cli_message_naming_the_key() {
         (json!({ "belt": { "speed": 1.0 } }), "belt"),
         (
             json!({ "barrier": { "kind": "custom", "extra": [{ "type": "polyline", "points": [[0.0, 3.0]] }],
-                                 "exits": [{ "name": "slot", "from": [-4.0, 0.0], "to": [4.0, 0.0] }] } }),
+                                 "outlets": [{ "name": "slot", "from": [-4.0, 0.0], "to": [4.0, 0.0] }] } }),
             "barrier.extra[0]",
         ),
     ];
@@ -291,7 +291,7 @@ fn a_run_streams_frames_and_ends_with_the_cli_summary() {
 
 fn long_run() -> Value {
     let mut c = small_obstacle();
-    c["run"] = json!({ "max_exits": null, "mode": "continuous", "max_time": 1000.0 });
+    c["run"] = json!({ "max_crossings": null, "mode": "continuous", "max_time": 1000.0 });
     c
 }
 

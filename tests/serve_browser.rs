@@ -202,9 +202,9 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
     // Small enough for CI: the same edits a person makes in the form.
     for (key, value) in [
         ("disks.count", "150"),
-        ("measure.transient_exits", "10"),
+        ("measure.transient_crossings", "10"),
         ("measure.min_pile", "20"),
-        ("run.max_exits", "80"),
+        ("run.max_crossings", "80"),
     ] {
         b.eval(&format!(
             "(() => {{ const e = document.querySelector('[data-key=\"{key}\"]'); e.value = '{value}'; e.dispatchEvent(new Event('input')); return true; }})()"

@@ -12,6 +12,7 @@ pub mod sweep;
 pub mod validate;
 
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
@@ -50,6 +51,23 @@ pub enum Command {
     Import(import::ImportArgs),
     /// The geometry playground: a local web page to edit a barrier, see it and watch it discharge.
     Serve(serve::ServeArgs),
+}
+
+/// The inputs of `analyze` and `plot`.
+#[derive(clap::Args, Debug)]
+pub struct ResultsFiles {
+    /// Results files (JSON lines from `sweep`; shards or several sweeps together).
+    #[arg(required = true, value_name = "RESULTS.jsonl")]
+    pub results: Vec<PathBuf>,
+    /// Output directory; default: the directory of the first results file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl ResultsFiles {
+    pub fn out_dir(&self) -> PathBuf {
+        crate::output::out_dir_or_inputs(&self.out, &self.results)
+    }
 }
 
 pub fn main() -> ExitCode {

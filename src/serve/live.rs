@@ -30,7 +30,7 @@ pub struct Start {
     pub walls: Vec<Vec<[f64; 2]>>,
     pub solid: Vec<bool>,
     /// Each outlet's counting line [d].
-    pub exits: Vec<[[f64; 2]; 2]>,
+    pub outlets: Vec<[[f64; 2]; 2]>,
     /// `PALETTE_LEVELS` colours, `#rrggbb`, for u = |v - v_belt| / v from 0 to 1.
     pub palette: Vec<String>,
     pub frame_interval_ms: u64,
@@ -93,8 +93,8 @@ impl Start {
                 .iter()
                 .map(|w| matches!(w, Wall::Circle(_) | Wall::Polygon(_)))
                 .collect(),
-            exits: g
-                .exits
+            outlets: g
+                .outlets
                 .iter()
                 .map(|e| [pt(e.span.a), pt(e.span.b)])
                 .collect(),
@@ -130,7 +130,7 @@ impl Feed {
             sensor: Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance),
             belt: geometry.belt_direction * s.belt.velocity,
             geometry,
-            transient: s.measure.transient_exits as usize,
+            transient: s.measure.transient_crossings as usize,
             min_pile: s.measure.min_pile,
             batches: s.measure.batches as usize,
             last_frame: None,

@@ -58,7 +58,7 @@ pub fn small_obstacle() -> serde_json::Value {
     serde_json::json!({
         "disks": { "count": 150 },
         "barrier": { "kind": "obstacle", "aperture": 8.0, "obstacle_diameter": 4.0, "obstacle_distance": 6.0 },
-        "measure": { "transient_exits": 10, "min_pile": 20, "batches": 5 },
-        "run": { "max_exits": 80 }
+        "measure": { "transient_crossings": 10, "min_pile": 20, "batches": 5 },
+        "run": { "max_crossings": 80 }
     })
 }

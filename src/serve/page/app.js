@@ -70,7 +70,7 @@ function showError(message) {
   if (el) {
     el.classList.add("invalid");
     el.parentElement.querySelector(".err").textContent = message;
-  } else if (key.startsWith("barrier.extra") || key.startsWith("barrier.exits")) {
+  } else if (key.startsWith("barrier.extra") || key.startsWith("barrier.outlets")) {
     $("walls-err").textContent = message;
   } else {
     $("global-err").textContent = message;
@@ -332,7 +332,7 @@ function drawFrame(f) {
   });
   ctx.strokeStyle = "#c81e1e";
   ctx.lineWidth = 3;
-  for (const [a, b] of s.exits) {
+  for (const [a, b] of s.outlets) {
     ctx.beginPath();
     ctx.moveTo(X(a[0]), Y(a[1]));
     ctx.lineTo(X(b[0]), Y(b[1]));
