@@ -248,9 +248,86 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
         "document.getElementById('run').disabled === false",
         minute,
     );
+    edit_and_err(&mut b);
+    set_field(&mut b, "barrier.aperture", "8");
+    draw_a_wall(&mut b);
     assert!(
         b.js_errors.is_empty(),
         "the page logged errors: {:?}",
         b.js_errors
     );
+}
+
+fn set_field(b: &mut Browser, key: &str, value: &str) {
+    b.eval(&format!(
+        "(() => {{ const e = document.querySelector('[data-key=\"{key}\"]'); e.value = '{value}'; e.dispatchEvent(new Event('input')); return true; }})()"
+    ));
+}
+
+/// An edit in the form reaches the JSON and the drawing; a bad value is shown next to its field.
+fn edit_and_err(b: &mut Browser) {
+    let minute = Duration::from_secs(60);
+    let redraws = b
+        .eval("window.playground.redrawMs.length")
+        .as_u64()
+        .unwrap();
+    set_field(b, "barrier.obstacle_distance", "7.5");
+    b.wait_for(
+        "the edited distance in the JSON and a new drawing",
+        &format!("JSON.parse(document.getElementById('json').value).barrier.obstacle_distance === 7.5 && window.playground.redrawMs.length > {redraws}"),
+        minute,
+    );
+    let ms = b.eval("window.playground.redrawMs[window.playground.redrawMs.length - 1]");
+    eprintln!("edit to redrawn geometry: {ms} ms (150 disks; 120 ms of it the page waiting for more typing)");
+    set_field(b, "barrier.aperture", "40");
+    b.wait_for(
+        "the error next to the aperture field",
+        "document.querySelector('[data-key=\"barrier.aperture\"]').parentElement.querySelector('.err').textContent.includes('barrier.aperture')",
+        minute,
+    );
+}
+
+/// Two real mouse clicks on the drawing, where it shows (-8 d, 9 d) and (-3 d, 11 d), make a wall
+/// through those points (snapped to 0.25 d), in the JSON and drawn without an error.
+fn draw_a_wall(b: &mut Browser) {
+    let minute = Duration::from_secs(60);
+    b.wait_for(
+        "a valid drawing again",
+        "document.querySelectorAll('.invalid').length === 0 && !document.getElementById('global-err').textContent",
+        minute,
+    );
+    b.eval("document.getElementById('draw-wall').click(), true");
+    for (x, y) in [(-8.0, 9.0), (-3.0, 11.0)] {
+        // Where the drawing puts (x, y), in the page's CSS pixels.
+        let at = b.eval(&format!(
+            "(() => {{ const img = document.getElementById('drawing'); const r = img.getBoundingClientRect(); \
+             const v = window.playgroundView(); \
+             const px = v.left + ({x} - v.lo[0]) / (v.hi[0] - v.lo[0]) * v.width; \
+             const py = v.top + (v.hi[1] - {y}) / (v.hi[1] - v.lo[1]) * v.height; \
+             return [r.left + px * img.clientWidth / img.naturalWidth, r.top + py * img.clientHeight / img.naturalHeight]; }})()"
+        ));
+        let (cx, cy) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
+        for kind in ["mousePressed", "mouseReleased"] {
+            b.call(
+                "Input.dispatchMouseEvent",
+                json!({ "type": kind, "x": cx, "y": cy, "button": "left", "clickCount": 1 }),
+            );
+        }
+    }
+    b.wait_for(
+        "the wall in the JSON and a drawing without error",
+        "(() => { const c = JSON.parse(document.getElementById('json').value); const w = (c.barrier.extra || [])[0]; \
+         return !!w && w.points.length === 2 && document.querySelectorAll('.invalid').length === 0 && !document.getElementById('walls-err').textContent; })()",
+        minute,
+    );
+    let points =
+        b.eval("JSON.parse(document.getElementById('json').value).barrier.extra[0].points");
+    let expected = [[-8.0, 9.0], [-3.0, 11.0]];
+    for (p, e) in points.as_array().unwrap().iter().zip(expected) {
+        for k in 0..2 {
+            // Snapped to 0.25 d; a pixel of the drawing is well under that.
+            let got = p[k].as_f64().unwrap();
+            assert!((got - e[k]).abs() <= 0.25, "clicked at {e:?}, got {p}");
+        }
+    }
 }

@@ -12,7 +12,8 @@ let lastSummary = null;
 let editSeq = 0;
 let editStarted = 0;
 // What a measurement (or a test) reads: the last redraw's latency and the frames received.
-window.playground = { redrawMs: [], frames: 0, framesDrawn: 0, errors: 0 };
+window.playground = { redrawMs: [], frames: 0, framesDrawn: 0 };
+window.playgroundView = () => view;
 
 function getPath(obj, key) {
   return key.split(".").reduce((o, k) => (o == null ? undefined : o[k]), obj);
