@@ -20,6 +20,10 @@ fn post(agent: &ureq::Agent, url: &str, body: &str) -> (u16, String) {
     (status, r.body_mut().read_to_string().expect("a text body"))
 }
 
+fn p(path: &std::path::Path) -> &str {
+    path.to_str().expect("scratch paths are UTF-8")
+}
+
 fn json_of(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
@@ -138,15 +142,9 @@ fn bad_configs_get_the_cli_message_naming_the_key() {
         assert!(message.contains(key), "{message} names {key}");
         let file = dir.join(format!("bad{k}.json"));
         std::fs::write(&file, config.to_string()).unwrap();
-        let cli = common::bin()
-            .arg("render")
-            .arg(&file)
-            .arg("--out")
-            .arg(dir.join("x.svg"))
-            .output()
-            .unwrap();
-        assert!(!cli.status.success());
-        let stderr = String::from_utf8_lossy(&cli.stderr);
+        let out = dir.join("x.svg");
+        let (ok, _, stderr) = common::run_bin(&["render", p(&file), "--out", p(&out)]);
+        assert!(!ok);
         assert_eq!(
             stderr.trim(),
             format!("error: {message}"),
@@ -188,18 +186,8 @@ fn render_is_the_svg_render_writes() {
     let dir = common::scratch("serve-render");
     std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
     let out = dir.join("c.svg");
-    let cli = common::bin()
-        .arg("render")
-        .arg(dir.join("c.json"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        cli.status.success(),
-        "{}",
-        String::from_utf8_lossy(&cli.stderr)
-    );
+    let (ok, _, stderr) = common::run_bin(&["render", p(&dir.join("c.json")), "--out", p(&out)]);
+    assert!(ok, "{stderr}");
     assert_eq!(svg, std::fs::read_to_string(&out).unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -260,18 +248,11 @@ fn a_run_streams_frames_and_ends_with_the_cli_summary() {
     assert!(opened.elapsed() < Duration::from_secs(240));
     let dir = common::scratch("serve-run");
     std::fs::write(dir.join("c.json"), config.to_string()).unwrap();
-    let cli = common::bin()
-        .arg("run")
-        .arg(dir.join("c.json"))
-        .args(["--engine", "reference", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        cli.status.success(),
-        "{}",
-        String::from_utf8_lossy(&cli.stderr)
-    );
-    let expected = json_of(String::from_utf8_lossy(&cli.stdout).trim());
+    let config_file = dir.join("c.json");
+    let (ok, stdout, stderr) =
+        common::run_bin(&["run", p(&config_file), "--engine", "reference", "--json"]);
+    assert!(ok, "{stderr}");
+    let expected = json_of(stdout.trim());
     for key in [
         "flow_rate",
         "flow_rate_err",

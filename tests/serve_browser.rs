@@ -199,9 +199,11 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
         "document.getElementById('kind').value === 'obstacle' && !document.querySelector('[data-key=\"barrier.obstacle_diameter\"]').closest('.row').classList.contains('hidden')",
         minute,
     );
-    // Small enough for CI: the same edits a person makes in the form.
+    // Small enough for CI: the same edits a person makes in the form. BELTSIM_PLAYGROUND_DISKS
+    // sets N for a measurement (validation/playground/README.md).
+    let disks = std::env::var("BELTSIM_PLAYGROUND_DISKS").unwrap_or_else(|_| "150".into());
     for (key, value) in [
-        ("disks.count", "150"),
+        ("disks.count", disks.as_str()),
         ("measure.transient_crossings", "10"),
         ("measure.min_pile", "20"),
         ("run.max_crossings", "80"),
@@ -212,7 +214,7 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
     }
     b.wait_for(
         "the edits in the JSON and a redraw without errors",
-        "JSON.parse(document.getElementById('json').value).disks.count === 150 && window.playground.redrawMs.length >= 2 && document.querySelectorAll('.invalid').length === 0",
+        &format!("JSON.parse(document.getElementById('json').value).disks.count === {disks} && window.playground.redrawMs.length >= 2 && document.querySelectorAll('.invalid').length === 0"),
         minute,
     );
     b.eval("document.getElementById('run').click(), true");
@@ -241,6 +243,8 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
         std::fs::write(&path, &png).unwrap();
     }
     eprintln!("screenshot: {}", out.display());
+    let fps = b.eval("document.getElementById('fps').textContent");
+    eprintln!("frames received in the last second (page readout): {fps}");
     // Let the run finish (or stop it), then look once more for errors.
     b.eval("document.getElementById('stop').click(), true");
     b.wait_for(
@@ -248,7 +252,7 @@ fn the_page_runs_the_obstacle_example_in_chromium() {
         "document.getElementById('run').disabled === false",
         minute,
     );
-    edit_and_err(&mut b);
+    edit_and_err(&mut b, &disks);
     set_field(&mut b, "barrier.aperture", "8");
     draw_a_wall(&mut b);
     assert!(
@@ -265,7 +269,7 @@ fn set_field(b: &mut Browser, key: &str, value: &str) {
 }
 
 /// An edit in the form reaches the JSON and the drawing; a bad value is shown next to its field.
-fn edit_and_err(b: &mut Browser) {
+fn edit_and_err(b: &mut Browser, disks: &str) {
     let minute = Duration::from_secs(60);
     let redraws = b
         .eval("window.playground.redrawMs.length")
@@ -278,7 +282,7 @@ fn edit_and_err(b: &mut Browser) {
         minute,
     );
     let ms = b.eval("window.playground.redrawMs[window.playground.redrawMs.length - 1]");
-    eprintln!("edit to redrawn geometry: {ms} ms (150 disks; 120 ms of it the page waiting for more typing)");
+    eprintln!("edit to redrawn geometry: {ms} ms ({disks} disks; 120 ms of it the page waiting for more typing)");
     set_field(b, "barrier.aperture", "40");
     b.wait_for(
         "the error next to the aperture field",
