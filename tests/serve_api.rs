@@ -264,6 +264,33 @@ fn a_run_streams_frames_and_ends_with_the_cli_summary() {
     ] {
         assert_eq!(summary[key], expected[key], "summary key {key}");
     }
+    // The same config again starts from the kept pack, and is the same run.
+    let (_, booked) = book(&agent, &s, "reference", &config);
+    let mut r = events(&agent, &s, booked["id"].as_str().unwrap());
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    let mut reused = false;
+    let again = loop {
+        let (name, data) = next_event(&mut lines).expect("the stream ends with a summary");
+        match name.as_str() {
+            "status" => reused |= data["phase"] == "pack reused",
+            "summary" => break data,
+            _ => {}
+        }
+    };
+    assert!(reused, "the second run reuses the first one's pack");
+    for key in [
+        "flow_rate",
+        "flow_rate_err",
+        "p_belt_velocity",
+        "exits",
+        "steady_window",
+        "settle_time",
+    ] {
+        assert_eq!(
+            again[key], expected[key],
+            "summary key {key} from the kept pack"
+        );
+    }
     // The page's plot is the run's own record: every crossing was sent, at its time.
     assert!(crossing_times.len() <= summary["exits"].as_u64().unwrap() as usize);
     assert!(crossing_times.windows(2).all(|w| w[0] <= w[1]));

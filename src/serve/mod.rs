@@ -9,6 +9,7 @@
 
 pub mod api;
 pub mod live;
+pub mod packs;
 pub mod page;
 pub mod runs;
 
@@ -46,6 +47,7 @@ impl Default for Limits {
 pub struct AppState {
     pub limits: Limits,
     pub runs: runs::Runs,
+    pub packs: packs::Packs,
 }
 
 /// The routes of the playground.
@@ -53,6 +55,7 @@ pub fn router(limits: Limits) -> Router {
     let state = Arc::new(AppState {
         limits,
         runs: runs::Runs::default(),
+        packs: packs::Packs::default(),
     });
     Router::new()
         .route("/", get(page::index))

@@ -9,9 +9,10 @@
 
 use super::api::{body_text, check_disks, scenario_of, ApiError};
 use super::live::{Feed, Start};
+use super::packs::Packs;
 use super::AppState;
 use crate::engine::EngineKind;
-use crate::protocol;
+use crate::protocol::{self, Progress};
 use crate::scenario::Scenario;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -147,7 +148,7 @@ pub async fn events(
     let (tx, rx) = mpsc::channel(CHANNEL_CAPACITY);
     let state = st.clone();
     std::thread::spawn(move || {
-        let last = simulate(&scenario, engine, &tx, &stop);
+        let last = simulate(&scenario, engine, &state.packs, &tx, &stop);
         // The slot is free before the client hears the run is over, so it may start another.
         state.runs.table().remove(&key);
         if let Some(last) = last {
@@ -193,29 +194,42 @@ fn event(name: &str, data: &impl serde::Serialize) -> Event {
         })
 }
 
-/// The run itself, on its own thread: the protocol with an observer that feeds the channel.
-/// Returns the last event (`summary` or `run_error`), or None if the client has gone.
+/// The run itself, on its own thread: the pack (kept from an earlier run, or settled now), then
+/// the discharge with an observer that feeds the channel. Returns the last event (`summary` or
+/// `run_error`), or None if the client has gone.
 fn simulate(
     s: &Scenario,
     engine: EngineKind,
+    packs: &Packs,
     tx: &mpsc::Sender<Event>,
     stop: &AtomicBool,
 ) -> Option<Event> {
     tx.blocking_send(event("start", &Start::new(s, engine.name())))
         .ok()?;
-    let mut feed = Feed::new(s);
     let mut last_status: Option<Instant> = None;
-    let record = protocol::run_observed(
-        s,
-        engine,
-        &mut |p| {
-            if p.settling && last_status.is_none_or(|l| l.elapsed() > Duration::from_millis(200)) {
-                last_status = Some(Instant::now());
-                let status = json!({ "phase": "settling", "t": p.time, "particle_steps_per_second": p.particle_steps_per_second });
-                let _ = tx.try_send(event("status", &status));
-            }
-        },
-        &mut |t, b| {
+    let mut progress = |p: Progress| {
+        if p.settling && last_status.is_none_or(|l| l.elapsed() > Duration::from_millis(200)) {
+            last_status = Some(Instant::now());
+            let status = json!({ "phase": "settling", "t": p.time, "particle_steps_per_second": p.particle_steps_per_second });
+            let _ = tx.try_send(event("status", &status));
+        }
+    };
+    let key = protocol::pack_key(s, engine);
+    let pack = match packs.get(&key) {
+        Some(pack) => {
+            let status = json!({ "phase": "pack reused", "t": pack.settle_time });
+            let _ = tx.try_send(event("status", &status));
+            Ok(pack)
+        }
+        None => protocol::settle(s, engine, &mut progress).map(|pack| {
+            let pack = Arc::new(pack);
+            packs.keep(key, pack.clone());
+            pack
+        }),
+    };
+    let mut feed = Feed::new(s);
+    let record = pack.and_then(|pack| {
+        protocol::discharge_observed(s, engine, &pack, &mut progress, &mut |t, b| {
             if stop.load(Ordering::Relaxed) {
                 return Err("stopped by the client (DELETE)".into());
             }
@@ -228,8 +242,8 @@ fn simulate(
                 Err(TrySendError::Closed(_)) => return Err("the client disconnected".into()),
             }
             Ok(())
-        },
-    );
+        })
+    });
     Some(match record {
         Ok(r) => event("summary", &crate::output::summary::Summary::new(s, &r)),
         Err(e) => event("run_error", &json!({ "error": e.to_string() })),

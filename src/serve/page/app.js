@@ -248,7 +248,10 @@ async function startRun() {
   });
   source.addEventListener("status", (e) => {
     const s = JSON.parse(e.data);
-    $("state").textContent = `run ${run.id} (${run.start.engine}): settling, t = ${fmt(s.t, 1)} sqrt(d/g)`;
+    const what = s.phase === "settling"
+      ? `settling, t = ${fmt(s.t, 1)} sqrt(d/g)`
+      : `the pack of an earlier run (settled in ${fmt(s.t, 1)} sqrt(d/g))`;
+    $("state").textContent = `run ${run.id} (${run.start.engine}): ${what}`;
   });
   source.addEventListener("frame", (e) => onFrame(JSON.parse(e.data)));
   source.addEventListener("summary", (e) => {
