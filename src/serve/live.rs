@@ -21,6 +21,8 @@ pub const PALETTE_LEVELS: usize = 16;
 pub struct Start {
     pub engine: &'static str,
     pub disks: u32,
+    /// Radius of every disk [d] (the disks are all alike: d = 1).
+    pub disk_radius: f64,
     /// Belt speed [sqrt(d g)].
     pub belt_velocity: f64,
     /// The data rectangle to show [d].
@@ -80,6 +82,7 @@ impl Start {
         Start {
             engine,
             disks: s.disks.count,
+            disk_radius: crate::physics::units::RADIUS,
             belt_velocity: s.belt.velocity,
             lo: pt(lo),
             hi: pt(hi),

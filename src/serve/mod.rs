@@ -4,8 +4,9 @@
 //!
 //! Safety: it binds 127.0.0.1 unless told otherwise (and then says so loudly on stderr); every
 //! request body is bounded; runs are capped in number and in disks; a run is started by the client
-//! that watches it and stops when that client goes away or sends DELETE; no endpoint takes a path
-//! or touches a file (the examples are compiled in).
+//! that watches it and stops when that client goes away or sends DELETE (once the aperture has
+//! opened: the protocol's settling has no observer to stop it); no endpoint takes a path or
+//! touches a file (the examples are compiled in).
 
 pub mod api;
 pub mod live;
