@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod benchmark;
 pub mod cli;
 pub mod engine;
+pub mod fields;
 pub mod geometry;
 pub mod lammps;
 pub mod output;

@@ -218,9 +218,19 @@ pub fn run(
     run_observed(s, kind, progress, &mut |_, _| Ok(()))
 }
 
-/// Sees the disks after every step of the discharge, at discharge time `t` (snapshots, dumps);
-/// an error stops the run.
-pub type Observer<'a> = dyn FnMut(f64, &crate::engine::Bodies) -> Result<(), String> + 'a;
+/// Where the discharge stands after a step, as an observer sees it.
+pub struct Moment<'a> {
+    /// Discharge time [sqrt(d/g)].
+    pub t: f64,
+    /// The crossings recorded so far.
+    pub crossings: &'a [Crossing],
+    /// Disks inside the frame.
+    pub pile: u32,
+}
+
+/// Sees the engine after every step of the discharge (snapshots, dumps, fields: a measurement
+/// may ask the engine to record the contacts of its next step); an error stops the run.
+pub type Observer<'a> = dyn FnMut(&Moment, &mut dyn engine::Engine) -> Result<(), String> + 'a;
 
 /// [`run`], with `observe` called after every step of the discharge.
 pub fn run_observed(
@@ -282,7 +292,12 @@ pub fn discharge_observed(
         particle_steps += n;
         let t = (engine.steps() - open_step) as f64 * dt;
         let pile = sensor.observe(t, engine.bodies(), &g);
-        observe(t, engine.bodies()).map_err(RunError::Observer)?;
+        let moment = Moment {
+            t,
+            crossings: &sensor.crossings,
+            pile,
+        };
+        observe(&moment, engine.as_mut()).map_err(RunError::Observer)?;
         let step_in_run = engine.steps() - open_step;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
             gone.clear();

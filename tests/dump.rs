@@ -24,7 +24,8 @@ fn a_dump_parses_back_into_the_positions_written() {
     let mut text = Vec::new();
     let mut written = Vec::new();
     let mut step = 0u64;
-    protocol::run_observed(&s, EngineKind::Reference, &mut |_| {}, &mut |t, b| {
+    protocol::run_observed(&s, EngineKind::Reference, &mut |_| {}, &mut |m, e| {
+        let (t, b) = (m.t, e.bodies());
         if step % 500 == 0 {
             xyz::write_frame(&mut text, t, b, g.placement).map_err(|e| e.to_string())?;
             let disks: Vec<_> = (0..b.len())

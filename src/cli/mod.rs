@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod bench;
 pub mod export;
+pub mod fields;
 pub mod frames;
 pub mod import;
 pub mod plot;

@@ -37,6 +37,12 @@ pub struct RunArgs {
     /// Steps between two --dump frames.
     #[arg(long, value_name = "K", default_value_t = 1000)]
     pub dump_every: u64,
+    /// Keep the settled pack in DIR and reuse it (runs that differ only in belt velocity,
+    /// aperture, run or measure keys share a pack).
+    #[arg(long, value_name = "DIR")]
+    pub packs: Option<PathBuf>,
+    #[command(flatten)]
+    pub fields: super::fields::FieldsArgs,
 }
 
 /// A progress bar on stderr (hidden when stderr is not a terminal).
@@ -85,19 +91,37 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
-    let record = protocol::run_observed(
-        &scenario,
-        args.engine,
-        &mut |p| report(&bar, p),
-        &mut |t, b| {
-            if let Some(s) = snaps.as_mut() {
-                s.observe(t, b);
-            }
-            dump.as_mut().map_or(Ok(()), |d| d.observe(t, b))
-        },
-    );
+    let mut sampler = args.fields.sampler(&scenario)?;
+    let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
+        if let Some(f) = sampler.as_mut() {
+            f.observe(m, e);
+        }
+        if let Some(s) = snaps.as_mut() {
+            s.observe(m.t, e.bodies());
+        }
+        dump.as_mut().map_or(Ok(()), |d| d.observe(m.t, e.bodies()))
+    };
+    let mut progress = |p| report(&bar, p);
+    let record = match &args.packs {
+        None => protocol::run_observed(&scenario, args.engine, &mut progress, &mut observe)
+            .map_err(Into::into),
+        Some(dir) => crate::sweep::packs::PackCache::new(Some(dir.clone()))
+            .get(&scenario, args.engine)
+            .map_err(anyhow::Error::msg)
+            .and_then(|(pack, _)| {
+                protocol::discharge_observed(
+                    &scenario,
+                    args.engine,
+                    &pack,
+                    &mut progress,
+                    &mut observe,
+                )
+                .map_err(Into::into)
+            }),
+    };
     bar.finish_and_clear();
     let record = record?;
+    args.fields.finish(sampler, &scenario, &record)?;
     if let Some(d) = dump {
         d.finish()?;
     }

@@ -72,6 +72,49 @@ impl OverlapWatch {
     }
 }
 
+/// One contact of a recorded force pass, for measurements such as the contact stress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// Centre of disk i at the force pass [d].
+    pub pos: Vec2,
+    /// Branch vector from the partner (a disk centre, or the contact point on a wall) to the
+    /// centre of disk i [d].
+    pub branch: Vec2,
+    /// The contact force on disk i [m g].
+    pub force: Vec2,
+    pub with_wall: bool,
+}
+
+/// The contacts of the last force pass, kept only while recording is on: a measurement turns
+/// it on for the steps it samples, so an unsampled step pays one predictable branch per contact.
+#[derive(Clone, Debug, Default)]
+pub struct ContactLog {
+    pub recording: bool,
+    pub contacts: Vec<ContactRecord>,
+}
+
+impl ContactLog {
+    /// Empties the log at the start of a force pass (nothing to do while not recording).
+    #[inline(always)]
+    pub fn start_pass(&mut self) {
+        if self.recording || !self.contacts.is_empty() {
+            self.contacts.clear();
+        }
+    }
+
+    #[inline(always)]
+    fn see(&mut self, pos: Vec2, branch: Vec2, force: Vec2, with_wall: bool) {
+        if self.recording {
+            self.contacts.push(ContactRecord {
+                pos,
+                branch,
+                force,
+                with_wall,
+            });
+        }
+    }
+}
+
 /// Sets every force and torque to zero.
 pub fn clear(b: &mut Bodies) {
     b.force.iter_mut().for_each(|f| *f = Vec2::zeros());
@@ -85,6 +128,7 @@ pub fn disk_disk(
     b: &mut Bodies,
     pairs: &mut [DiskPair],
     watch: &mut OverlapWatch,
+    log: &mut ContactLog,
 ) {
     let r = units::RADIUS;
     for p in pairs.iter_mut() {
@@ -100,6 +144,7 @@ pub fn disk_disk(
                 let t = f.torque(r);
                 b.force[i] += fi;
                 b.force[j] -= fi;
+                log.see(b.pos[i], b.pos[i] - b.pos[j], fi, false);
                 b.torque[i] += t;
                 b.torque[j] += t;
             }
@@ -115,6 +160,7 @@ pub fn disk_wall(
     walls: &[Wall],
     pairs: &mut [WallPair],
     watch: &mut OverlapWatch,
+    log: &mut ContactLog,
 ) {
     let r = units::RADIUS;
     for p in pairs.iter_mut() {
@@ -125,8 +171,10 @@ pub fn disk_wall(
             Some(k) => {
                 watch.see(k.overlap, p.i, p.wall, true);
                 let f = law.force(&k, &mut p.zeta, dt);
-                b.force[i] += f.on_i(&k);
+                let fi = f.on_i(&k);
+                b.force[i] += fi;
                 b.torque[i] += f.torque(r);
+                log.see(b.pos[i], b.pos[i] - closest, fi, true);
             }
         }
     }

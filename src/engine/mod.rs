@@ -12,6 +12,7 @@ pub mod reference;
 use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
+pub use forces::ContactRecord;
 use serde::{Deserialize, Serialize};
 
 /// The engines this build offers.
@@ -110,6 +111,14 @@ pub trait Engine {
     /// Cumulative time per stage, where the engine measures it.
     fn stage_seconds(&self) -> Option<StageSeconds> {
         None
+    }
+    /// Keeps (or stops keeping) each contact's force and branch vector at the next force
+    /// passes, for a measurement such as the contact stress; off by default, and the forces are
+    /// the same either way.
+    fn record_contacts(&mut self, _on: bool) {}
+    /// The contacts of the last force pass while recording was on (empty otherwise).
+    fn recorded_contacts(&self) -> &[ContactRecord] {
+        &[]
     }
 }
 

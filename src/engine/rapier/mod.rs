@@ -38,7 +38,7 @@
 
 pub mod hooks;
 
-use super::forces::{self, DiskPair, OverlapWatch, WallPair};
+use super::forces::{self, ContactLog, ContactRecord, DiskPair, OverlapWatch, WallPair};
 use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
@@ -247,6 +247,7 @@ pub struct RapierEngine {
     steps: u64,
     contacts: usize,
     timing: Option<StageSeconds>,
+    contact_log: ContactLog,
 }
 
 impl RapierEngine {
@@ -286,6 +287,7 @@ impl RapierEngine {
             steps: 0,
             contacts: 0,
             timing: None,
+            contact_log: ContactLog::default(),
         };
         for d in disks {
             e.add_disk(*d);
@@ -434,7 +436,15 @@ impl RapierEngine {
         let b = &mut self.bodies;
         let mut watch = OverlapWatch::default();
         forces::clear(b);
-        forces::disk_disk(&p.contact, dt, b, &mut self.disk_pairs, &mut watch);
+        self.contact_log.start_pass();
+        forces::disk_disk(
+            &p.contact,
+            dt,
+            b,
+            &mut self.disk_pairs,
+            &mut watch,
+            &mut self.contact_log,
+        );
         forces::disk_wall(
             &p.contact,
             dt,
@@ -442,6 +452,7 @@ impl RapierEngine {
             &self.walls,
             &mut self.wall_pairs,
             &mut watch,
+            &mut self.contact_log,
         );
         forces::belt(&p.belt, p.belt_velocity, dt, b);
         self.contacts = watch.contacts;
@@ -632,6 +643,14 @@ impl Engine for RapierEngine {
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
         self.timing
+    }
+
+    fn record_contacts(&mut self, on: bool) {
+        self.contact_log.recording = on;
+    }
+
+    fn recorded_contacts(&self) -> &[ContactRecord] {
+        &self.contact_log.contacts
     }
 }
 

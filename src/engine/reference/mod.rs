@@ -7,7 +7,7 @@
 
 pub mod neighbor;
 
-use super::forces::{self, OverlapWatch};
+use super::forces::{self, ContactLog, ContactRecord, OverlapWatch};
 use super::{Bodies, Engine, EngineKind, EngineParams, NewDisk, SimError, StageSeconds};
 use crate::geometry::Wall;
 use crate::physics::{units, Vec2};
@@ -22,6 +22,7 @@ pub struct ReferenceEngine {
     steps: u64,
     contacts: usize,
     timing: Option<StageSeconds>,
+    contact_log: ContactLog,
 }
 
 impl ReferenceEngine {
@@ -37,6 +38,7 @@ impl ReferenceEngine {
             steps: 0,
             contacts: 0,
             timing: None,
+            contact_log: ContactLog::default(),
         };
         // The first half kick needs the forces of the initial configuration. Computing them
         // advances no history: dt = 0 leaves every shear displacement where it is.
@@ -54,7 +56,15 @@ impl ReferenceEngine {
         let b = &mut self.bodies;
         let mut watch = OverlapWatch::default();
         forces::clear(b);
-        forces::disk_disk(&p.contact, dt, b, &mut self.list.disk_pairs, &mut watch);
+        self.contact_log.start_pass();
+        forces::disk_disk(
+            &p.contact,
+            dt,
+            b,
+            &mut self.list.disk_pairs,
+            &mut watch,
+            &mut self.contact_log,
+        );
         forces::disk_wall(
             &p.contact,
             dt,
@@ -62,6 +72,7 @@ impl ReferenceEngine {
             &self.walls,
             &mut self.list.wall_pairs,
             &mut watch,
+            &mut self.contact_log,
         );
         forces::belt(&p.belt, p.belt_velocity, dt, b);
         self.contacts = watch.contacts;
@@ -165,5 +176,13 @@ impl Engine for ReferenceEngine {
 
     fn stage_seconds(&self) -> Option<StageSeconds> {
         self.timing
+    }
+
+    fn record_contacts(&mut self, on: bool) {
+        self.contact_log.recording = on;
+    }
+
+    fn recorded_contacts(&self) -> &[ContactRecord] {
+        &self.contact_log.contacts
     }
 }

@@ -1,0 +1,90 @@
+//! The `run --fields` options, and `plot-fields DIR...`.
+
+use crate::fields::kernel::KernelKind;
+use crate::fields::{output, FieldSampler, FieldSettings, Fields};
+use crate::protocol::RunRecord;
+use crate::scenario::Scenario;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct FieldsArgs {
+    /// Coarse-grain the discharge's steady window into DIR (fields.csv, profiles.csv,
+    /// detachment.csv, fields.json).
+    #[arg(long, value_name = "DIR")]
+    pub fields: Option<PathBuf>,
+    /// Grid spacing of the fields [d].
+    #[arg(long, value_name = "H", default_value_t = 0.25, requires = "fields")]
+    pub fields_spacing: f64,
+    /// Kernel width (standard deviation per axis) [d].
+    #[arg(long, value_name = "W", default_value_t = 0.5, requires = "fields")]
+    pub fields_width: f64,
+    /// Kernel shape.
+    #[arg(long, value_enum, default_value = "gaussian", requires = "fields")]
+    pub fields_kernel: KernelKind,
+    /// Steps between two samples.
+    #[arg(long, value_name = "K", default_value_t = 500, requires = "fields")]
+    pub fields_every: u64,
+    /// Sample the discharge times T0:T1 [sqrt(d/g)] instead of the steady window.
+    #[arg(long, value_name = "T0:T1", requires = "fields")]
+    pub fields_window: Option<String>,
+    /// Detachment line: where |v - v_belt| / v first exceeds this above an outlet.
+    #[arg(long, value_name = "F", default_value_t = 0.5, requires = "fields")]
+    pub fields_detachment: f64,
+}
+
+impl FieldsArgs {
+    fn settings(&self) -> anyhow::Result<FieldSettings> {
+        let window = match &self.fields_window {
+            None => None,
+            Some(w) => {
+                let parsed = w
+                    .split_once(':')
+                    .and_then(|(a, b)| Some([a.trim().parse().ok()?, b.trim().parse().ok()?]));
+                Some(parsed.ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "fields option `--fields-window` = {w}: expected T0:T1, e.g. 100:400"
+                    )
+                })?)
+            }
+        };
+        Ok(FieldSettings {
+            spacing: self.fields_spacing,
+            width: self.fields_width,
+            kernel: self.fields_kernel,
+            every: self.fields_every,
+            window,
+            detachment: self.fields_detachment,
+        })
+    }
+
+    /// The sampler, when asked for: settings checked, directory ready.
+    pub fn sampler(&self, s: &Scenario) -> anyhow::Result<Option<FieldSampler>> {
+        let Some(dir) = &self.fields else {
+            return Ok(None);
+        };
+        let settings = self.settings()?;
+        let g = s.geometry();
+        let r = crate::fields::probes::Grid::extent(&g);
+        let size = r.max - r.min;
+        settings.check((size.x, size.y), s.run.max_time)?;
+        output::prepare(dir)?;
+        Ok(Some(FieldSampler::new(settings, s, &g)))
+    }
+
+    /// Writes the fields of a finished run.
+    pub fn finish(
+        &self,
+        sampler: Option<FieldSampler>,
+        s: &Scenario,
+        r: &RunRecord,
+    ) -> anyhow::Result<()> {
+        let (Some(dir), Some(sampler)) = (&self.fields, sampler) else {
+            return Ok(());
+        };
+        let g = s.geometry();
+        let f = Fields::from_sampler(sampler, &g, s.measure.batches as usize, r.discharge_time)?;
+        output::write(dir, &f, s, r.engine, &r.measurement)?;
+        eprintln!("fields ({} samples) in {}", f.window.samples, dir.display());
+        Ok(())
+    }
+}
