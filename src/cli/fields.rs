@@ -1,7 +1,41 @@
 //! The `run --fields` options, and `plot-fields DIR...`.
 
+/// `plot-fields DIR...`: the maps of each directory (written there) and the profiles and
+/// detachment curves, of each or of all together (into --out).
+#[derive(clap::Args, Debug)]
+pub struct PlotFieldsArgs {
+    /// Directories written by `run --fields`.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Where the joint profiles go when several directories are given.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn plot(args: PlotFieldsArgs) -> anyhow::Result<()> {
+    super::plot::register_fonts()?;
+    let runs = args
+        .dirs
+        .iter()
+        .map(|d| plot::Loaded::read(d))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let mut written = Vec::new();
+    for l in &runs {
+        written.extend(plot::maps(l)?);
+        written.extend(plot::profiles(std::slice::from_ref(l), &l.dir)?);
+    }
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out)?;
+        written.extend(plot::profiles(&runs, out)?);
+    }
+    for p in written {
+        println!("{}", p.display());
+    }
+    Ok(())
+}
+
 use crate::fields::kernel::KernelKind;
-use crate::fields::{output, FieldSampler, FieldSettings, Fields};
+use crate::fields::{output, plot, FieldSampler, FieldSettings, Fields};
 use crate::protocol::RunRecord;
 use crate::scenario::Scenario;
 use std::path::PathBuf;

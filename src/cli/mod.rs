@@ -43,6 +43,8 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Draw the paper's Figs. 2-5 from sweep results (PNG and SVG).
     Plot(plot::PlotArgs),
+    /// Draw the maps and outlet profiles of `run --fields` directories (PNG and SVG).
+    PlotFields(fields::PlotFieldsArgs),
     /// Draw the geometry of a config (frame, barrier, obstacles, outlets, initial placement).
     Render(render::RenderArgs),
     /// Write the scenario for another simulator: `export lammps` (input deck and data file).
@@ -60,6 +62,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::execute(args),
         Command::Analyze(args) => analyze::execute(args),
         Command::Plot(args) => plot::execute(args),
+        Command::PlotFields(args) => fields::plot(args),
         Command::Render(args) => render::execute(args),
         Command::Export(args) => export::execute(args),
         Command::Import(args) => import::execute(args),

@@ -1,1 +1,464 @@
+//! The figures of a `--fields` directory: maps of phi and of |v - v_belt| / v with the walls
+//! and outlets over them, the outlet profiles of v_y / v and phi with Janda's fits, and the
+//! detachment curves; for several directories, the profiles and curves of all of them together.
 
+use super::output::{DETACHMENT_CSV, FIELDS_CSV, FIELDS_JSON, PROFILES_CSV};
+use crate::output::write_atomic;
+use crate::scenario::Scenario;
+use anyhow::Context;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// One `--fields` directory, read back.
+pub struct Loaded {
+    pub dir: PathBuf,
+    pub summary: serde_json::Value,
+    pub scenario: Scenario,
+    /// Columns of fields.csv by name, and its rows.
+    pub fields: Table,
+    pub profiles: Table,
+    pub detachment: Table,
+}
+
+/// A CSV file: header and rows of numbers (None for an empty cell).
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<Option<f64>>>,
+}
+
+impl Table {
+    fn read(path: &Path) -> anyhow::Result<Table> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|c| c.parse().ok()).collect())
+            .collect();
+        Ok(Table { header, rows })
+    }
+
+    pub fn col(&self, name: &str) -> anyhow::Result<usize> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| anyhow::anyhow!("column {name} missing"))
+    }
+}
+
+impl Loaded {
+    pub fn read(dir: &Path) -> anyhow::Result<Loaded> {
+        let json = dir.join(FIELDS_JSON);
+        let text = std::fs::read_to_string(&json).with_context(|| {
+            format!("{}: no finished fields here (run --fields)", json.display())
+        })?;
+        let summary: serde_json::Value = serde_json::from_str(&text)?;
+        let scenario =
+            Scenario::from_json_str(&summary["scenario"].to_string(), "fields.json", &[])?;
+        Ok(Loaded {
+            dir: dir.to_path_buf(),
+            summary,
+            scenario,
+            fields: Table::read(&dir.join(FIELDS_CSV))?,
+            profiles: Table::read(&dir.join(PROFILES_CSV))?,
+            detachment: Table::read(&dir.join(DETACHMENT_CSV))?,
+        })
+    }
+
+    fn v(&self) -> f64 {
+        self.scenario.belt.velocity
+    }
+}
+
+type DrawResult = anyhow::Result<()>;
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("drawing: {e}")
+}
+
+/// Draws `$draw(&root)` into DIR/NAME.png and DIR/NAME.svg, each atomically; the closure is
+/// expanded once per backend.
+macro_rules! png_and_svg {
+    ($dir:expr, $name:expr, $size:expr, $draw:expr) => {{
+        let (dir, name): (&Path, &str) = ($dir, $name);
+        let png = dir.join(format!("{name}.png"));
+        let tmp = dir.join(format!(".{name}.tmp.{}.png", std::process::id()));
+        {
+            let root = BitMapBackend::new(&tmp, $size).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            $draw(&root)?;
+            root.present().map_err(err)?;
+        }
+        std::fs::rename(&tmp, &png).with_context(|| format!("cannot write {}", png.display()))?;
+        let svg = dir.join(format!("{name}.svg"));
+        let mut text = String::new();
+        {
+            let root = SVGBackend::with_string(&mut text, $size).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            $draw(&root)?;
+            root.present().map_err(err)?;
+        }
+        write_atomic(&svg, text.as_bytes())
+            .with_context(|| format!("cannot write {}", svg.display()))?;
+        vec![png, svg]
+    }};
+}
+
+/// Viridis, by five anchors.
+fn color_of(t: f64) -> RGBColor {
+    const A: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = t.clamp(0.0, 1.0) * 4.0;
+    let k = (t.floor() as usize).min(3);
+    let f = t - k as f64;
+    let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+    let (a, b) = (A[k], A[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A map: a value per node in [lo, hi], with the walls and outlets drawn over it.
+struct MapSpec<'a> {
+    title: String,
+    label: &'a str,
+    lo: f64,
+    hi: f64,
+    value: &'a dyn Fn(&[Option<f64>]) -> Option<f64>,
+}
+
+fn draw_map<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    l: &Loaded,
+    m: &MapSpec,
+) -> DrawResult {
+    let (xs, ys) = (l.fields.col("x")?, l.fields.col("y")?);
+    let h = l.summary["grid"]["spacing"].as_f64().unwrap_or(0.25);
+    let pts: Vec<(f64, f64, Option<f64>)> = l
+        .fields
+        .rows
+        .iter()
+        .filter_map(|r| Some((r[xs]?, r[ys]?, (m.value)(r))))
+        .collect();
+    let (x0, x1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+    let (y0, y1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+    let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 110);
+    let mut c = ChartBuilder::on(&main)
+        .caption(m.title.as_str(), ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x0 - h..x1 + h, y0 - h..y1 + h)
+        .map_err(err)?;
+    c.configure_mesh()
+        .disable_mesh()
+        .x_desc("x [d]")
+        .y_desc("y [d]")
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(err)?;
+    c.draw_series(pts.iter().filter_map(|&(x, y, v)| {
+        let t = (v? - m.lo) / (m.hi - m.lo);
+        let r = 0.5 * h;
+        Some(Rectangle::new(
+            [(x - r, y - r), (x + r, y + r)],
+            color_of(t).filled(),
+        ))
+    }))
+    .map_err(err)?;
+    let g = l.scenario.geometry();
+    for w in &g.open {
+        let line: Vec<(f64, f64)> = w.outline(0.05).iter().map(|p| (p.x, p.y)).collect();
+        c.draw_series(std::iter::once(PathElement::new(
+            line,
+            WHITE.stroke_width(3),
+        )))
+        .map_err(err)?;
+    }
+    for e in &g.exits {
+        let line = vec![(e.span.a.x, e.span.a.y), (e.span.b.x, e.span.b.y)];
+        c.draw_series(std::iter::once(PathElement::new(line, RED.stroke_width(3))))
+            .map_err(err)?;
+    }
+    draw_bar(&bar, m)
+}
+
+fn draw_bar<DB: DrawingBackend>(bar: &DrawingArea<DB, Shift>, m: &MapSpec) -> DrawResult {
+    let mut c = ChartBuilder::on(bar)
+        .margin_top(40)
+        .margin_bottom(55)
+        .margin_right(50)
+        .y_label_area_size(0)
+        .right_y_label_area_size(45)
+        .build_cartesian_2d(0.0..1.0, m.lo..m.hi)
+        .map_err(err)?;
+    let n = 100;
+    c.draw_series((0..n).map(|k| {
+        let (a, b) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+        let y = |t: f64| m.lo + t * (m.hi - m.lo);
+        Rectangle::new([(0.0, y(a)), (1.0, y(b))], color_of(a).filled())
+    }))
+    .map_err(err)?;
+    c.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(m.label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The two maps of one directory, written there.
+pub fn maps(l: &Loaded) -> anyhow::Result<Vec<PathBuf>> {
+    let (phi, vrx, vry) = (
+        l.fields.col("phi")?,
+        l.fields.col("vrx")?,
+        l.fields.col("vry")?,
+    );
+    let v = l.v();
+    let what = format!(
+        "v = {v} √(d g), A = {} d, mu = {}",
+        l.scenario.barrier.aperture, l.scenario.belt.friction
+    );
+    let phi_of = move |r: &[Option<f64>]| r[phi].filter(|&p| p > super::table::MIN_PHI);
+    let rel_of = move |r: &[Option<f64>]| Some(r[vrx]?.hypot(r[vry]?) / v);
+    let specs = [
+        (
+            "map_phi",
+            MapSpec {
+                title: format!("area fraction phi, {what}"),
+                label: "phi [1]",
+                lo: 0.0,
+                hi: 0.9,
+                value: &phi_of,
+            },
+        ),
+        (
+            "map_rel_speed",
+            MapSpec {
+                title: format!("|v - v_belt| / v, {what}"),
+                label: "|v - v_belt| / v [1]",
+                lo: 0.0,
+                hi: 1.2,
+                value: &rel_of,
+            },
+        ),
+    ];
+    let (h, w) = (l.scenario.frame_height(), l.scenario.frame.width);
+    let height = 700u32;
+    let width = ((height as f64 - 90.0) * (w + 2.0) / (h + 6.0)) as u32 + 180;
+    let mut out = Vec::new();
+    for (name, spec) in &specs {
+        out.extend(png_and_svg!(
+            &l.dir,
+            name,
+            (width.max(420), height),
+            |root| draw_map(root, l, spec)
+        ));
+    }
+    Ok(out)
+}
+
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(230, 150, 0),
+    RGBColor(128, 60, 170),
+    RGBColor(0, 0, 0),
+    RGBColor(23, 190, 207),
+];
+
+/// Points with errors, and an optional fitted curve, of one run.
+struct Curve {
+    label: String,
+    color: RGBColor,
+    points: Vec<(f64, f64, f64)>,
+    fit: Vec<(f64, f64)>,
+}
+
+struct Panel<'a> {
+    title: String,
+    x_label: &'a str,
+    y_label: &'a str,
+    curves: Vec<Curve>,
+}
+
+fn draw_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Panel) -> DrawResult {
+    let all = p.curves.iter().flat_map(|c| c.points.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 0.0f64, f64::MIN);
+    for &(x, y, e) in all {
+        (x0, x1) = (x0.min(x), x1.max(x));
+        (y0, y1) = (y0.min(y - e), y1.max(y + e));
+    }
+    if x0 >= x1 {
+        (x0, x1, y1) = (-1.0, 1.0, 1.0);
+    }
+    let mut c = ChartBuilder::on(root)
+        .caption(p.title.as_str(), ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..(y1 * 1.08).max(y0 + 1e-9))
+        .map_err(err)?;
+    c.configure_mesh()
+        .x_desc(p.x_label)
+        .y_desc(p.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    for cv in &p.curves {
+        let color = cv.color;
+        c.draw_series(cv.points.iter().map(|&(x, y, e)| {
+            ErrorBar::new_vertical(x, y - e, y, y + e, color.stroke_width(1), 4)
+        }))
+        .map_err(err)?;
+        c.draw_series(
+            cv.points
+                .iter()
+                .map(|&(x, y, _)| Circle::new((x, y), 2, color.filled())),
+        )
+        .map_err(err)?
+        .label(cv.label.as_str())
+        .legend(move |(x, y)| Circle::new((x + 8, y), 4, color.filled()));
+        if !cv.fit.is_empty() {
+            c.draw_series(DashedLineSeries::new(
+                cv.fit.iter().copied(),
+                6,
+                4,
+                color.stroke_width(2),
+            ))
+            .map_err(err)?;
+        }
+    }
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Janda's form y0 (1 - (2x/A)^2)^a over |2x/A| < 1, in units of 2x/A.
+fn janda_curve(fit: &serde_json::Value, scale: f64) -> Vec<(f64, f64)> {
+    let (Some(y0), Some(a)) = (fit["y0"]["value"].as_f64(), fit["a"]["value"].as_f64()) else {
+        return Vec::new();
+    };
+    (-99..=99)
+        .map(|k| {
+            let u = k as f64 / 100.0;
+            (u, y0 * (1.0 - u * u).powf(a) / scale)
+        })
+        .collect()
+}
+
+/// The curves of one quantity across outlet 0 of each run, against 2 s / A.
+fn profile_curves(runs: &[Loaded], col: &str, fit: &str, by_v: bool) -> anyhow::Result<Vec<Curve>> {
+    let mut out = Vec::new();
+    for (k, l) in runs.iter().enumerate() {
+        let t = &l.profiles;
+        let (o, s, y, e) = (
+            t.col("outlet")?,
+            t.col("s")?,
+            t.col(col)?,
+            t.col(&format!("{col}_err"))?,
+        );
+        let a = l.scenario.barrier.aperture.max(1e-9);
+        let a = l.summary["outlets"][0]["aperture"].as_f64().unwrap_or(a);
+        let scale = if by_v { l.v() } else { 1.0 };
+        let points = t
+            .rows
+            .iter()
+            .filter(|r| r[o] == Some(0.0))
+            .filter_map(|r| Some((2.0 * r[s]? / a, r[y]? / scale, r[e]? / scale)))
+            .collect();
+        out.push(Curve {
+            label: format!("v = {} √(d g)", l.v()),
+            color: PALETTE[k % PALETTE.len()],
+            points,
+            fit: janda_curve(&l.summary["outlets"][0][fit], scale),
+        });
+    }
+    Ok(out)
+}
+
+fn detachment_curves(runs: &[Loaded]) -> anyhow::Result<Vec<Curve>> {
+    let mut out = Vec::new();
+    for (k, l) in runs.iter().enumerate() {
+        let t = &l.detachment;
+        let (o, s, h) = (t.col("outlet")?, t.col("s")?, t.col("h")?);
+        let points = t
+            .rows
+            .iter()
+            .filter(|r| r[o] == Some(0.0))
+            .filter_map(|r| Some((r[s]?, r[h]?, 0.0)))
+            .collect();
+        out.push(Curve {
+            label: format!("v = {} √(d g)", l.v()),
+            color: PALETTE[k % PALETTE.len()],
+            points,
+            fit: Vec::new(),
+        });
+    }
+    Ok(out)
+}
+
+/// The profiles (v_y / v and phi with their fits) and the detachment curves of the runs,
+/// written into `dir`.
+pub fn profiles(runs: &[Loaded], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let what = match runs {
+        [one] => format!("v = {} √(d g)", one.v()),
+        _ => format!("{} runs", runs.len()),
+    };
+    let panels = [
+        Panel {
+            title: format!("velocity along the belt across the outlet, {what}"),
+            x_label: "2x / A [1]",
+            y_label: "v_y / v [1]",
+            curves: profile_curves(runs, "v_along", "v_fit", true)?,
+        },
+        Panel {
+            title: format!("area fraction across the outlet, {what}"),
+            x_label: "2x / A [1]",
+            y_label: "phi [1]",
+            curves: profile_curves(runs, "phi", "phi_fit", false)?,
+        },
+    ];
+    let mut out = png_and_svg!(dir, "profiles", (1300, 520), |root: &DrawingArea<
+        _,
+        Shift,
+    >| {
+        let halves = root.split_evenly((1, 2));
+        draw_panel(&halves[0], &panels[0])?;
+        draw_panel(&halves[1], &panels[1])
+    });
+    let h = Panel {
+        title: format!("detachment line above the outlet, {what}"),
+        x_label: "x along the outlet [d]",
+        y_label: "h [d]",
+        curves: detachment_curves(runs)?,
+    };
+    out.extend(png_and_svg!(dir, "detachment", (700, 520), |root| {
+        draw_panel(root, &h)
+    }));
+    Ok(out)
+}
