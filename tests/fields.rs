@@ -162,7 +162,7 @@ fn the_flux_across_the_outlet_is_the_sensors_flow_rate() {
     let f = Fields::from_sampler(sampler, &g, 10, r.discharge_time).unwrap();
     let q_fields = f.profiles[0].flow_rate.value;
     let q = r.measurement.flow_rate;
-    assert!(r.measurement.window_exits > 400);
+    assert!(r.measurement.window_crossings > 400);
     assert!(
         (q_fields / q - 1.0).abs() < 0.02,
         "fields {q_fields:.4} vs sensor {q:.4} disks/sqrt(d/g)"

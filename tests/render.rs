@@ -2,10 +2,9 @@
 //! output name is one error line. (How long a render takes is measured, not tested: 0.03 to
 //! 0.04 s, validation/geometries/README.md.)
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
+use std::path::Path;
 
 fn examples() -> Vec<std::path::PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries");
@@ -20,8 +19,7 @@ fn examples() -> Vec<std::path::PathBuf> {
 
 #[test]
 fn every_example_renders() {
-    let out = std::env::temp_dir().join(format!("beltsim-render-{}", std::process::id()));
-    std::fs::create_dir_all(&out).unwrap();
+    let out = common::scratch("render");
     let configs = examples();
     for kind in [
         "flat", "funnel", "slanted", "double", "obstacle", "polyline",
@@ -37,7 +35,7 @@ fn every_example_renders() {
                 "{}.{ext}",
                 config.file_stem().unwrap().to_string_lossy()
             ));
-            let r = Command::new(BIN)
+            let r = common::bin()
                 .args(["render", config.to_str().unwrap(), "--out"])
                 .arg(&file)
                 .output()
@@ -63,7 +61,7 @@ fn every_example_renders() {
 #[test]
 fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
     let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
-    let r = Command::new(BIN)
+    let r = common::bin()
         .args(["render", flat.to_str().unwrap(), "--set"])
         .arg(r#"barrier.extra=[{"type":"circle","name":"post","center":[0,0],"radius":5}]"#)
         .output()
@@ -75,10 +73,33 @@ fn a_bad_geometry_is_one_error_line_naming_the_primitive() {
         err.starts_with("error:") && err.contains("circle \"post\""),
         "{err}"
     );
-    let r = Command::new(BIN)
+    let r = common::bin()
         .args(["render", flat.to_str().unwrap(), "--out", "x.gif"])
         .output()
         .unwrap();
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains(".png or .svg"));
+}
+
+#[test]
+fn an_old_config_key_works_with_a_notice_naming_the_new_one() {
+    let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
+    let out = common::scratch("render-old-key").join("flat.png");
+    let r = common::bin()
+        .args([
+            "render",
+            flat.to_str().unwrap(),
+            "--set",
+            "run.max_exits=10",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert_eq!(
+        err.trim(),
+        "notice: config key `run.max_exits` is now `run.max_crossings` (the old name still works)"
+    );
+    assert!(out.exists());
 }

@@ -1,17 +1,18 @@
 //! `run` end to end: the JSON summary, the files under --out, and the continuous feed.
 
+mod common;
+
 use beltsim::engine::EngineKind;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use std::process::Command;
 
 const SMALL: [&str; 10] = [
     "--set",
     "disks.count=150",
     "--set",
-    "run.max_exits=60",
+    "run.max_crossings=60",
     "--set",
-    "measure.transient_exits=10",
+    "measure.transient_crossings=10",
     "--set",
     "measure.min_pile=20",
     "--set",
@@ -20,7 +21,7 @@ const SMALL: [&str; 10] = [
 
 #[test]
 fn json_summary_and_output_files_agree() {
-    let dir = std::env::temp_dir().join(format!("beltsim-run-out-{}", std::process::id()));
+    let dir = common::scratch("run-out");
     let mut args = vec![
         "run",
         "--engine",
@@ -30,10 +31,7 @@ fn json_summary_and_output_files_agree() {
         dir.to_str().unwrap(),
     ];
     args.extend(SMALL);
-    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
-        .args(&args)
-        .output()
-        .unwrap();
+    let out = common::bin().args(&args).output().unwrap();
     assert!(
         out.status.success(),
         "{}",
@@ -94,8 +92,8 @@ fn continuous_feed_keeps_the_pile_full() {
     let sets: Vec<String> = [
         "disks.count=150",
         "run.mode=continuous",
-        "run.max_exits=200",
-        "measure.transient_exits=10",
+        "run.max_crossings=200",
+        "measure.transient_crossings=10",
         "measure.min_pile=20",
         "belt.velocity=3",
     ]

@@ -13,7 +13,7 @@ pub struct PlotFieldsArgs {
 }
 
 pub fn plot(args: PlotFieldsArgs) -> anyhow::Result<()> {
-    super::plot::register_fonts()?;
+    crate::draw::font::register_fonts()?;
     let runs = args
         .dirs
         .iter()
@@ -117,7 +117,7 @@ impl FieldsArgs {
         };
         let g = s.geometry();
         let f = Fields::from_sampler(sampler, &g, s.measure.batches as usize, r.discharge_time)?;
-        output::write(dir, &f, s, r.engine, &r.measurement)?;
+        output::write(dir, &f, s, r.engine.name(), &r.measurement)?;
         eprintln!("fields ({} samples) in {}", f.window.samples, dir.display());
         Ok(())
     }

@@ -1,7 +1,8 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
+use crate::draw::snapshots::{write_frames, Snapshots};
 use crate::engine::EngineKind;
-use crate::output::{summary, write_atomic};
+use crate::output::{summary, xyz::Dump};
 use crate::protocol::{self, Progress};
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -50,13 +51,13 @@ pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
     let bar = ProgressBar::new(
         scenario
             .run
-            .max_exits
+            .max_crossings
             .map(u64::from)
             .unwrap_or(scenario.disks.count as u64),
     );
     bar.set_style(
         ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} exits  {msg}",
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} crossings  {msg}",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
@@ -64,18 +65,10 @@ pub fn progress_bar(scenario: &Scenario) -> ProgressBar {
 }
 
 pub fn report(bar: &ProgressBar, p: Progress) {
-    if p.settling {
-        bar.set_message(format!(
-            "settling t = {:.1} sqrt(d/g), {:.2e} particle-steps/s",
-            p.time, p.particle_steps_per_second
-        ));
-    } else {
-        bar.set_position(p.exits as u64);
-        bar.set_message(format!(
-            "t = {:.1} sqrt(d/g), {} disks left, {:.2e} particle-steps/s",
-            p.time, p.pile, p.particle_steps_per_second
-        ));
+    if !p.settling {
+        bar.set_position(p.crossings as u64);
     }
+    bar.set_message(p.message());
 }
 
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
@@ -86,9 +79,9 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let bar = progress_bar(&scenario);
     let plan = scenario.geometry_plan();
-    let mut snaps = args.frames.map(super::frames::Snapshots::new);
+    let mut snaps = args.frames.map(Snapshots::new);
     let mut dump = match &args.dump {
-        Some(p) => Some(super::frames::Dump::create(p, args.dump_every, &plan)?),
+        Some(p) => Some(Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
     let mut sampler = args.fields.sampler(&scenario)?;
@@ -131,7 +124,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| PathBuf::from("."))
             .join("frames");
-        let written = super::frames::write_frames(&dir, &scenario, &plan, s, args.gif)?;
+        let written = write_frames(&dir, &scenario, &plan, s, args.gif)?;
         eprintln!(
             "{} files (snapshots{}) in {}",
             written.len(),
@@ -141,18 +134,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {
-        write_atomic(
-            &dir.join("crossings.csv"),
-            summary::crossings_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("flow.csv"),
-            summary::flow_csv(&record.crossings).as_bytes(),
-        )?;
-        write_atomic(
-            &dir.join("summary.json"),
-            serde_json::to_string_pretty(&summary)?.as_bytes(),
-        )?;
+        summary::write_run(dir, &record.crossings, &summary)?;
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);

@@ -4,7 +4,7 @@
 //! A candidate pair carries its shear history; the history is reset to zero whenever the pair is
 //! found apart, so a contact that ends forgets it and a new one starts from zero.
 
-use super::{Bodies, SimError};
+use super::{Bodies, EngineParams, SimError};
 use crate::geometry::Wall;
 use crate::physics::{contact, units, BeltLaw, ContactLaw, Vec2};
 
@@ -87,9 +87,10 @@ pub struct ContactRecord {
 
 /// The contacts of the last force pass, kept only while recording is on: a measurement turns
 /// it on for the steps it samples, so an unsampled step pays one predictable branch per contact.
+/// (A cell, so that turning it on needs no mutable access to the engine's report.)
 #[derive(Clone, Debug, Default)]
 pub struct ContactLog {
-    pub recording: bool,
+    pub recording: std::cell::Cell<bool>,
     pub contacts: Vec<ContactRecord>,
 }
 
@@ -97,14 +98,14 @@ impl ContactLog {
     /// Empties the log at the start of a force pass (nothing to do while not recording).
     #[inline(always)]
     pub fn start_pass(&mut self) {
-        if self.recording || !self.contacts.is_empty() {
+        if self.recording.get() || !self.contacts.is_empty() {
             self.contacts.clear();
         }
     }
 
     #[inline(always)]
     fn see(&mut self, pos: Vec2, branch: Vec2, force: Vec2, with_wall: bool) {
-        if self.recording {
+        if self.recording.get() {
             self.contacts.push(ContactRecord {
                 pos,
                 branch,
@@ -113,6 +114,27 @@ impl ContactLog {
             });
         }
     }
+}
+
+/// The force pass of one step: clears the forces, then adds the contact law over the disk–disk
+/// and disk–wall candidates and the belt law on every disk. Returns the pass's overlap watch
+/// (largest overlap, contacts); `log` keeps the contacts while it records.
+pub fn force_pass(
+    p: &EngineParams,
+    dt: f64,
+    b: &mut Bodies,
+    walls: &[Wall],
+    disk_pairs: &mut [DiskPair],
+    wall_pairs: &mut [WallPair],
+    log: &mut ContactLog,
+) -> OverlapWatch {
+    let mut watch = OverlapWatch::default();
+    clear(b);
+    log.start_pass();
+    disk_disk(&p.contact, dt, b, disk_pairs, &mut watch, log);
+    disk_wall(&p.contact, dt, b, walls, wall_pairs, &mut watch, log);
+    belt(&p.belt, p.belt_velocity, dt, b);
+    watch
 }
 
 /// Sets every force and torque to zero.

@@ -8,12 +8,14 @@ pub mod bodies;
 pub mod forces;
 pub mod rapier;
 pub mod reference;
+pub mod timing;
 
 use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
 pub use forces::ContactRecord;
 use serde::{Deserialize, Serialize};
+pub use timing::{StageSeconds, StageTimer, StepReport};
 
 /// The engines this build offers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -30,6 +32,41 @@ impl EngineKind {
         match self {
             EngineKind::Reference => "reference",
             EngineKind::Rapier => "rapier",
+        }
+    }
+}
+
+/// Every engine a result can come from: ours, and LAMMPS (run through the exported deck and
+/// read back by `import lammps`). Only ours can be built here ([`EngineKind`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Simulator {
+    Reference,
+    Rapier,
+    Lammps,
+}
+
+impl Simulator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Simulator::Reference => "reference",
+            Simulator::Rapier => "rapier",
+            Simulator::Lammps => "lammps",
+        }
+    }
+}
+
+impl std::fmt::Display for Simulator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl From<EngineKind> for Simulator {
+    fn from(k: EngineKind) -> Self {
+        match k {
+            EngineKind::Reference => Simulator::Reference,
+            EngineKind::Rapier => Simulator::Rapier,
         }
     }
 }
@@ -79,12 +116,17 @@ pub enum SimError {
     },
 }
 
-/// Time spent per stage of a step, where an engine can tell [s].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct StageSeconds {
-    pub neighbors: f64,
-    pub forces: f64,
-    pub integration: f64,
+impl SimError {
+    /// Disk `i` of `bodies` has a non-finite state after `step` steps of `dt`.
+    pub fn non_finite(bodies: &Bodies, i: usize, step: u64, dt: f64) -> Self {
+        let p = bodies.pos[i];
+        SimError::NonFinite {
+            step,
+            time: step as f64 * dt,
+            id: bodies.id[i],
+            pos: (p.x, p.y),
+        }
+    }
 }
 
 /// A DEM engine as the protocol sees it.
@@ -104,21 +146,29 @@ pub trait Engine {
     fn set_belt_velocity(&mut self, v: Vec2);
     /// Replaces the walls (opening the aperture). Wall contacts start a fresh shear history.
     fn set_walls(&mut self, walls: &[Wall]);
+    /// The contacts of the last force pass and the stage timer.
+    fn report(&self) -> &StepReport;
     /// Number of disk–disk and disk–wall contacts with positive overlap at the last force pass.
-    fn contact_count(&self) -> usize;
-    /// Turns on per-stage timers, where the engine has them (they cost clock reads per step).
-    fn enable_timing(&mut self) {}
-    /// Cumulative time per stage, where the engine measures it.
+    fn contact_count(&self) -> usize {
+        self.report().contacts
+    }
+    /// Turns on the per-stage timers (they cost clock reads per step).
+    fn enable_timing(&mut self) {
+        self.report().timer.enable()
+    }
+    /// Cumulative time per stage, once the timers are on.
     fn stage_seconds(&self) -> Option<StageSeconds> {
-        None
+        self.report().timer.seconds()
     }
     /// Keeps (or stops keeping) each contact's force and branch vector at the next force
     /// passes, for a measurement such as the contact stress; off by default, and the forces are
     /// the same either way.
-    fn record_contacts(&mut self, _on: bool) {}
+    fn record_contacts(&mut self, on: bool) {
+        self.report().contact_log.recording.set(on)
+    }
     /// The contacts of the last force pass while recording was on (empty otherwise).
     fn recorded_contacts(&self) -> &[ContactRecord] {
-        &[]
+        &self.report().contact_log.contacts
     }
 }
 

@@ -4,7 +4,7 @@
 //! the belt's analogue of the silo's free-fall arch.
 
 use super::probes::Grid;
-use crate::geometry::ExitPlane;
+use crate::geometry::Outlet;
 use serde::Serialize;
 
 /// One point of a detachment curve [d].
@@ -21,7 +21,7 @@ pub struct Height {
 pub fn curve(
     grid: &Grid,
     rel: &[Option<f64>],
-    exit: &ExitPlane,
+    exit: &Outlet,
     threshold: f64,
     reach: f64,
 ) -> Vec<Height> {

@@ -83,12 +83,12 @@ impl Fields {
         let profiles = s
             .lines
             .iter()
-            .filter_map(|l| profiles::profile(l, &g.exits[l.exit], &s.belt, batches))
+            .filter_map(|l| profiles::profile(l, &g.outlets[l.exit], &s.belt, batches))
             .collect();
         let rel: Vec<Option<f64>> = nodes.iter().map(|n| n.relative_speed(&s.belt)).collect();
         let reach = g.placement.max.y - g.placement.min.y;
         let detachment = g
-            .exits
+            .outlets
             .iter()
             .map(|e| detachment::curve(&s.grid, &rel, e, s.settings.detachment, reach))
             .collect();

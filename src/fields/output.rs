@@ -106,7 +106,7 @@ pub fn summary_json(
         .profiles
         .iter()
         .map(|p| {
-            let sensor = m.per_exit.iter().find(|e| e.exit == p.exit);
+            let sensor = m.per_outlet.get(p.exit);
             let q = sensor.map(|e| e.flow_rate);
             json!({
                 "outlet": p.exit,

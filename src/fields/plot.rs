@@ -189,7 +189,7 @@ fn draw_map<DB: DrawingBackend>(
         )))
         .map_err(err)?;
     }
-    for e in &g.exits {
+    for e in &g.outlets {
         let line = vec![(e.span.a.x, e.span.a.y), (e.span.b.x, e.span.b.y)];
         c.draw_series(std::iter::once(PathElement::new(line, RED.stroke_width(3))))
             .map_err(err)?;

@@ -41,7 +41,7 @@ impl Grid {
     /// are before they are removed.
     pub fn extent(g: &Geometry) -> Rect {
         let mut pts: Vec<Vec2> = g.open.iter().flat_map(|w| w.outline(0.05)).collect();
-        for e in &g.exits {
+        for e in &g.outlets {
             for p in [e.span.a, e.span.b] {
                 pts.push(p - e.inward * g.removal_distance);
             }

@@ -6,7 +6,7 @@
 use super::janda::{self, JandaFit};
 use super::sampler::OutletLine;
 use super::sums::{self, BeltFrame, Sums};
-use crate::geometry::ExitPlane;
+use crate::geometry::Outlet;
 use crate::physics::Vec2;
 use serde::Serialize;
 
@@ -94,7 +94,7 @@ const QUANTITIES: [Quantity; 5] = [|p| p.n, |p| p.phi, |p| p.v_along, |p| p.rel,
 /// The profiles of one outlet line over its samples, in `batches` consecutive batches.
 pub fn profile(
     l: &OutletLine,
-    exit: &ExitPlane,
+    exit: &Outlet,
     belt: &BeltFrame,
     batches: usize,
 ) -> Option<OutletProfile> {

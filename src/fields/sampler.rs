@@ -44,7 +44,7 @@ impl FieldSampler {
         let kernel = Kernel::new(settings.kernel, settings.width);
         let grid = Grid::covering(Grid::extent(g), settings.spacing);
         let lines = g
-            .exits
+            .outlets
             .iter()
             .enumerate()
             .map(|(exit, e)| OutletLine {
@@ -64,7 +64,7 @@ impl FieldSampler {
                 speed: s.belt.velocity,
                 tolerance: s.measure.belt_velocity_tolerance,
             },
-            transient: s.measure.transient_exits as usize,
+            transient: s.measure.transient_crossings as usize,
             min_pile: s.measure.min_pile,
             drains: s.run.mode == FeedMode::Discharge,
             settings,
