@@ -5,13 +5,13 @@
 BIN=${1:-target/release/beltsim-rapier}
 OUT=validation/fields
 PACKS=${PACKS:-/tmp/fields-packs}
-one() { # v max_time
-  nice -n 10 "$BIN" run --engine reference \
-    --set belt.velocity=$1 --set run.mode=continuous --set run.max_exits=null \
-    --set run.max_time=$2 --packs "$PACKS" \
-    --out "$OUT/v$1" --fields "$OUT/v$1" --fields-every 1000 > "$OUT/v$1/run.txt" 2> "$OUT/v$1/run.err"
+one() { # name v max_time [extra options]
+  name=$1 v=$2 t=$3; shift 3; mkdir -p "$OUT/$name"
+  nice -n 10 "$BIN" run --engine reference "$@" \
+    --set belt.velocity=$v --set run.mode=continuous --set run.max_exits=null \
+    --set run.max_time=$t --packs "$PACKS" \
+    --out "$OUT/$name" --fields "$OUT/$name" --fields-every 1000 > "$OUT/$name/run.txt" 2> "$OUT/$name/run.err"
 }
-for v in 0.3 1 2 3 6; do mkdir -p "$OUT/v$v"; done
-( one 0.3 1200; one 1 1000 ) &
-( one 6 600; one 3 800; one 2 800 ) &
+( one v0.3 0.3 300; one v1 1 250; one v2 2 200 ) &
+( one v6 6 150; one v3 3 200; one obstacle-v1 1 100 configs/geometries/obstacle.json ) &
 wait
