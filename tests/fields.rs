@@ -163,6 +163,7 @@ fn the_flux_across_the_outlet_is_the_sensors_flow_rate() {
     let q_fields = f.profiles[0].flow_rate.value;
     let q = r.measurement.flow_rate;
     assert!(r.measurement.window_crossings > 400);
+    eprintln!("flux across the outlet {q_fields:.4}, sensor {q:.4} disks/sqrt(d/g)");
     assert!(
         (q_fields / q - 1.0).abs() < 0.02,
         "fields {q_fields:.4} vs sensor {q:.4} disks/sqrt(d/g)"
@@ -215,6 +216,7 @@ fn the_contact_stress_across_the_barrier_carries_the_barriers_force() {
         "walls hold {walls_y}, belt pushes {belt} m g"
     );
     let across: f64 = (0..line.len()).map(|q| sums.mean(q)[CYY]).sum::<f64>() * line.spacing;
+    eprintln!("walls {walls_y:.3}, belt {belt:.3}, barrier {barrier_y:.3}, stress {across:.3} m g");
     assert!(
         (across / barrier_y - 1.0).abs() < 0.02,
         "stress across the line {across:.3} vs barrier {barrier_y:.3} m g"

@@ -157,7 +157,7 @@ fn draw_map<DB: DrawingBackend>(
         .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
     let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 110);
     let mut c = ChartBuilder::on(&main)
-        .caption(m.title.as_str(), ("sans-serif", 20))
+        .caption(m.title.as_str(), ("sans-serif", 15))
         .margin(10)
         .x_label_area_size(45)
         .y_label_area_size(55)
@@ -268,7 +268,7 @@ pub fn maps(l: &Loaded) -> anyhow::Result<Vec<PathBuf>> {
         out.extend(png_and_svg!(
             &l.dir,
             name,
-            (width.max(420), height),
+            (width.max(560), height),
             |root| draw_map(root, l, spec)
         ));
     }
