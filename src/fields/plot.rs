@@ -3,6 +3,7 @@
 //! detachment curves; for several directories, the profiles and curves of all of them together.
 
 use super::output::{DETACHMENT_CSV, FIELDS_CSV, FIELDS_JSON, PROFILES_CSV};
+use crate::figures::chart;
 use crate::output::write_atomic;
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -275,89 +276,6 @@ pub fn maps(l: &Loaded) -> anyhow::Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-const PALETTE: [RGBColor; 7] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(230, 150, 0),
-    RGBColor(128, 60, 170),
-    RGBColor(0, 0, 0),
-    RGBColor(23, 190, 207),
-];
-
-/// Points with errors, and an optional fitted curve, of one run.
-struct Curve {
-    label: String,
-    color: RGBColor,
-    points: Vec<(f64, f64, f64)>,
-    fit: Vec<(f64, f64)>,
-}
-
-struct Panel<'a> {
-    title: String,
-    x_label: &'a str,
-    y_label: &'a str,
-    curves: Vec<Curve>,
-}
-
-fn draw_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, p: &Panel) -> DrawResult {
-    let all = p.curves.iter().flat_map(|c| c.points.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, 0.0f64, f64::MIN);
-    for &(x, y, e) in all {
-        (x0, x1) = (x0.min(x), x1.max(x));
-        (y0, y1) = (y0.min(y - e), y1.max(y + e));
-    }
-    if x0 >= x1 {
-        (x0, x1, y1) = (-1.0, 1.0, 1.0);
-    }
-    let mut c = ChartBuilder::on(root)
-        .caption(p.title.as_str(), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..(y1 * 1.08).max(y0 + 1e-9))
-        .map_err(err)?;
-    c.configure_mesh()
-        .x_desc(p.x_label)
-        .y_desc(p.y_label)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
-    for cv in &p.curves {
-        let color = cv.color;
-        c.draw_series(cv.points.iter().map(|&(x, y, e)| {
-            ErrorBar::new_vertical(x, y - e, y, y + e, color.stroke_width(1), 4)
-        }))
-        .map_err(err)?;
-        c.draw_series(
-            cv.points
-                .iter()
-                .map(|&(x, y, _)| Circle::new((x, y), 2, color.filled())),
-        )
-        .map_err(err)?
-        .label(cv.label.as_str())
-        .legend(move |(x, y)| Circle::new((x + 8, y), 4, color.filled()));
-        if !cv.fit.is_empty() {
-            c.draw_series(DashedLineSeries::new(
-                cv.fit.iter().copied(),
-                6,
-                4,
-                color.stroke_width(2),
-            ))
-            .map_err(err)?;
-        }
-    }
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(err)?;
-    Ok(())
-}
-
 /// Janda's form y0 (1 - (2x/A)^2)^a over |2x/A| < 1, in units of 2x/A.
 fn janda_curve(fit: &serde_json::Value, scale: f64) -> Vec<(f64, f64)> {
     let (Some(y0), Some(a)) = (fit["y0"]["value"].as_f64(), fit["a"]["value"].as_f64()) else {
@@ -371,94 +289,143 @@ fn janda_curve(fit: &serde_json::Value, scale: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The curves of one quantity across outlet 0 of each run, against 2 s / A.
-fn profile_curves(runs: &[Loaded], col: &str, fit: &str, by_v: bool) -> anyhow::Result<Vec<Curve>> {
-    let mut out = Vec::new();
-    for (k, l) in runs.iter().enumerate() {
-        let t = &l.profiles;
-        let (o, s, y, e) = (
-            t.col("outlet")?,
-            t.col("s")?,
-            t.col(col)?,
-            t.col(&format!("{col}_err"))?,
-        );
-        let a = l.scenario.barrier.aperture.max(1e-9);
-        let a = l.summary["outlets"][0]["aperture"].as_f64().unwrap_or(a);
-        let scale = if by_v { l.v() } else { 1.0 };
-        let points = t
-            .rows
-            .iter()
-            .filter(|r| r[o] == Some(0.0))
-            .filter_map(|r| Some((2.0 * r[s]? / a, r[y]? / scale, r[e]? / scale)))
-            .collect();
-        out.push(Curve {
-            label: format!("v = {} √(d g)", l.v()),
-            color: PALETTE[k % PALETTE.len()],
-            points,
-            fit: janda_curve(&l.summary["outlets"][0][fit], scale),
-        });
-    }
-    Ok(out)
+fn label(l: &Loaded) -> String {
+    format!("v = {} √(d g)", l.v())
 }
 
-fn detachment_curves(runs: &[Loaded]) -> anyhow::Result<Vec<Curve>> {
-    let mut out = Vec::new();
+/// Outlet 0's rows of a table as (x, y, error), x scaled by `sx`, y and error by `sy`.
+fn rows(t: &Table, cols: [&str; 3], sx: f64, sy: f64) -> anyhow::Result<Vec<chart::Pt>> {
+    let (o, x, y) = (t.col("outlet")?, t.col(cols[0])?, t.col(cols[1])?);
+    let e = t.col(cols[2]).ok();
+    Ok(t.rows
+        .iter()
+        .filter(|r| r[o] == Some(0.0))
+        .filter_map(|r| {
+            let (x, y) = (r[x]? * sx, r[y]? / sy);
+            let err = e.and_then(|e| r[e]).unwrap_or(0.0) / sy;
+            Some(chart::Pt {
+                x,
+                y,
+                lo: y - err,
+                hi: y + err,
+            })
+        })
+        .collect())
+}
+
+/// The figure of one quantity across outlet 0 of each run against 2x / A, with the fits.
+fn profile_fig(
+    runs: &[Loaded],
+    name: &'static str,
+    col: &str,
+    fit: &str,
+    by_v: bool,
+) -> anyhow::Result<chart::Fig> {
+    let (mut series, mut lines) = (Vec::new(), Vec::new());
     for (k, l) in runs.iter().enumerate() {
-        let t = &l.detachment;
-        let (o, s, h) = (t.col("outlet")?, t.col("s")?, t.col("h")?);
-        let points = t
-            .rows
-            .iter()
-            .filter(|r| r[o] == Some(0.0))
-            .filter_map(|r| Some((r[s]?, r[h]?, 0.0)))
-            .collect();
-        out.push(Curve {
-            label: format!("v = {} √(d g)", l.v()),
-            color: PALETTE[k % PALETTE.len()],
-            points,
-            fit: Vec::new(),
+        let a = l.summary["outlets"][0]["aperture"]
+            .as_f64()
+            .unwrap_or(l.scenario.barrier.aperture);
+        let scale = if by_v { l.v() } else { 1.0 };
+        let color = chart::COLORS[k % chart::COLORS.len()];
+        let err = format!("{col}_err");
+        series.push(chart::Ser {
+            label: label(l),
+            color,
+            shape: k,
+            pts: rows(&l.profiles, ["s", col, &err], 2.0 / a, scale)?,
+            connect: false,
+        });
+        lines.push(chart::Line {
+            label: None,
+            color,
+            dashed: true,
+            width: 2,
+            pts: janda_curve(&l.summary["outlets"][0][fit], scale),
         });
     }
-    Ok(out)
+    let (quantity, y_label) = if by_v {
+        ("velocity along the belt", "v_y / v [1]")
+    } else {
+        ("area fraction", "phi [1]")
+    };
+    Ok(figure(
+        name,
+        format!("{quantity} across the outlet (fits dashed)"),
+        "2x / A [1]",
+        y_label,
+        series,
+        lines,
+    ))
+}
+
+fn figure(
+    name: &'static str,
+    title: String,
+    x: &str,
+    y: &str,
+    series: Vec<chart::Ser>,
+    lines: Vec<chart::Line>,
+) -> chart::Fig {
+    let pts = series.iter().flat_map(|s| s.pts.iter());
+    let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, 1e-9f64);
+    for p in pts {
+        (x0, x1, y1) = (x0.min(p.x), x1.max(p.x), y1.max(p.hi));
+    }
+    if x0 >= x1 {
+        (x0, x1) = (-1.0, 1.0);
+    }
+    chart::Fig {
+        name,
+        title,
+        x_label: x.into(),
+        y_label: y.into(),
+        x_log: false,
+        y_log: false,
+        x_range: (x0, x1),
+        y_range: (0.0, 1.1 * y1),
+        series,
+        lines,
+        arrows: Vec::new(),
+        legend: SeriesLabelPosition::UpperRight,
+    }
+}
+
+fn detachment_fig(runs: &[Loaded]) -> anyhow::Result<chart::Fig> {
+    let series = runs
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            Ok(chart::Ser {
+                label: label(l),
+                color: chart::COLORS[k % chart::COLORS.len()],
+                shape: k,
+                pts: rows(&l.detachment, ["s", "h", "none"], 1.0, 1.0)?,
+                connect: true,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(figure(
+        "detachment",
+        "detachment line above the outlet".into(),
+        "x along the outlet [d]",
+        "h [d]",
+        series,
+        Vec::new(),
+    ))
 }
 
 /// The profiles (v_y / v and phi with their fits) and the detachment curves of the runs,
 /// written into `dir`.
 pub fn profiles(runs: &[Loaded], dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let what = match runs {
-        [one] => format!("v = {} √(d g)", one.v()),
-        _ => format!("{} runs", runs.len()),
-    };
-    let panels = [
-        Panel {
-            title: format!("velocity along the belt across the outlet, {what}"),
-            x_label: "2x / A [1]",
-            y_label: "v_y / v [1]",
-            curves: profile_curves(runs, "v_along", "v_fit", true)?,
-        },
-        Panel {
-            title: format!("area fraction across the outlet, {what}"),
-            x_label: "2x / A [1]",
-            y_label: "phi [1]",
-            curves: profile_curves(runs, "phi", "phi_fit", false)?,
-        },
+    let figs = [
+        profile_fig(runs, "profile_v", "v_along", "v_fit", true)?,
+        profile_fig(runs, "profile_phi", "phi", "phi_fit", false)?,
+        detachment_fig(runs)?,
     ];
-    let mut out = png_and_svg!(dir, "profiles", (1300, 520), |root: &DrawingArea<
-        _,
-        Shift,
-    >| {
-        let halves = root.split_evenly((1, 2));
-        draw_panel(&halves[0], &panels[0])?;
-        draw_panel(&halves[1], &panels[1])
-    });
-    let h = Panel {
-        title: format!("detachment line above the outlet, {what}"),
-        x_label: "x along the outlet [d]",
-        y_label: "h [d]",
-        curves: detachment_curves(runs)?,
-    };
-    out.extend(png_and_svg!(dir, "detachment", (700, 520), |root| {
-        draw_panel(root, &h)
-    }));
+    let mut out = Vec::new();
+    for f in &figs {
+        out.extend(chart::write_figure(dir, f)?);
+    }
     Ok(out)
 }
