@@ -157,12 +157,18 @@ fn draw_map<DB: DrawingBackend>(
         .iter()
         .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
     let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 110);
+    // Equal scales on both axes (a circle stays round): widen the narrower range.
+    let (pw, ph) = main.dim_in_pixel();
+    let (pw, ph) = ((pw as f64 - 75.0).max(1.0), (ph as f64 - 85.0).max(1.0));
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let half_x = (0.5 * (x1 - x0) + h).max((0.5 * (y1 - y0) + h) * pw / ph);
+    let half_y = (0.5 * (y1 - y0) + h).max((0.5 * (x1 - x0) + h) * ph / pw);
     let mut c = ChartBuilder::on(&main)
         .caption(m.title.as_str(), ("sans-serif", 15))
         .margin(10)
         .x_label_area_size(45)
         .y_label_area_size(55)
-        .build_cartesian_2d(x0 - h..x1 + h, y0 - h..y1 + h)
+        .build_cartesian_2d(cx - half_x..cx + half_x, cy - half_y..cy + half_y)
         .map_err(err)?;
     c.configure_mesh()
         .disable_mesh()
