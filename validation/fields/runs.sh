@@ -8,7 +8,7 @@ PACKS=${PACKS:-/tmp/fields-packs}
 one() { # name v max_time [extra options]
   name=$1 v=$2 t=$3; shift 3; mkdir -p "$OUT/$name"
   nice -n 10 "$BIN" run --engine reference "$@" \
-    --set belt.velocity=$v --set run.mode=continuous --set run.max_exits=null \
+    --set belt.velocity=$v --set run.mode=continuous --set run.max_crossings=null \
     --set run.max_time=$t --packs "$PACKS" \
     --out "$OUT/$name" --fields "$OUT/$name" --fields-every 1000 > "$OUT/$name/run.txt" 2> "$OUT/$name/run.err"
 }
