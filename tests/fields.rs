@@ -266,3 +266,63 @@ fn bad_fields_options_are_refused_by_name() {
         assert!(!dir.join("f").join("fields.json").exists());
     }
 }
+
+/// The rapier engine, two outlets: one profile per outlet, and the fluxes across both lines add
+/// up to the sensor's Q as on the reference engine (the same continuity argument, per line).
+#[test]
+fn run_fields_covers_two_outlets_on_the_rapier_engine() {
+    let dir = std::env::temp_dir().join(format!("beltsim-fields-two-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+        .args([
+            "run",
+            "--engine",
+            "rapier",
+            "configs/geometries/double.json",
+        ])
+        .args([
+            "--set",
+            "disks.count=300",
+            "--set",
+            "belt.velocity=2",
+            "--set",
+            "measure.min_pile=100",
+        ])
+        .args([
+            "--set",
+            "run.mode=continuous",
+            "--set",
+            "run.max_crossings=null",
+        ])
+        .args([
+            "--set",
+            "run.max_time=60",
+            "--fields-every",
+            "100",
+            "--fields",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("fields.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let outlets = j["outlets"].as_array().unwrap();
+    assert_eq!(outlets.len(), 2);
+    let sum = |k: &str| -> f64 {
+        outlets
+            .iter()
+            .map(|o| o[k]["value"].as_f64().or(o[k].as_f64()).unwrap())
+            .sum()
+    };
+    let (fields, sensor) = (sum("flow_rate_fields"), sum("flow_rate_sensor"));
+    eprintln!("two outlets: fields {fields:.4}, sensor {sensor:.4} disks/sqrt(d/g)");
+    assert!(
+        (fields / sensor - 1.0).abs() < 0.02,
+        "fields {fields} vs sensor {sensor}"
+    );
+    assert!(dir.join("profiles.csv").exists() && dir.join("fields.csv").exists());
+}
