@@ -7,6 +7,7 @@ pub mod benchmark;
 pub mod cli;
 pub mod draw;
 pub mod engine;
+pub mod fields;
 pub mod figures;
 pub mod geometry;
 pub mod lammps;

@@ -13,6 +13,7 @@ pub mod timing;
 use crate::geometry::Wall;
 use crate::physics::{BeltLaw, ContactLaw, Vec2};
 pub use bodies::Bodies;
+pub use forces::ContactRecord;
 use serde::{Deserialize, Serialize};
 pub use timing::{StageSeconds, StageTimer, StepReport};
 
@@ -158,6 +159,16 @@ pub trait Engine {
     /// Cumulative time per stage, once the timers are on.
     fn stage_seconds(&self) -> Option<StageSeconds> {
         self.report().timer.seconds()
+    }
+    /// Keeps (or stops keeping) each contact's force and branch vector at the next force
+    /// passes, for a measurement such as the contact stress; off by default, and the forces are
+    /// the same either way.
+    fn record_contacts(&mut self, on: bool) {
+        self.report().contact_log.recording.set(on)
+    }
+    /// The contacts of the last force pass while recording was on (empty otherwise).
+    fn recorded_contacts(&self) -> &[ContactRecord] {
+        &self.report().contact_log.contacts
     }
 }
 

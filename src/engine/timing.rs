@@ -86,4 +86,6 @@ pub struct StepReport {
     /// Disk–disk and disk–wall contacts with positive overlap at the last force pass.
     pub contacts: usize,
     pub timer: StageTimer,
+    /// Each contact's force and branch vector, while a measurement asks for them.
+    pub contact_log: super::forces::ContactLog,
 }

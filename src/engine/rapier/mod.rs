@@ -435,6 +435,7 @@ impl RapierEngine {
             &self.walls,
             &mut self.disk_pairs,
             &mut self.wall_pairs,
+            &mut self.report.contact_log,
         );
         self.report.contacts = watch.contacts;
         watch

@@ -56,6 +56,7 @@ impl ReferenceEngine {
             &self.walls,
             &mut list.disk_pairs,
             &mut list.wall_pairs,
+            &mut self.report.contact_log,
         );
         self.report.contacts = watch.contacts;
         watch
