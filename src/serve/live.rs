@@ -3,10 +3,11 @@
 //! the last frame delivered, and the running Q ± error and P over the steady window so far.
 
 use crate::engine::Bodies;
-use crate::geometry::{Geometry, Wall};
+use crate::geometry::Wall;
 use crate::physics::Vec2;
+use crate::protocol::Moment;
 use crate::scenario::Scenario;
-use crate::sensor::{self, Sensor};
+use crate::sensor;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 
@@ -109,15 +110,12 @@ impl Start {
 
 /// Watches every step; hands out a frame when one is due.
 pub struct Feed {
-    sensor: Sensor,
-    geometry: Geometry,
     belt: Vec2,
     transient: usize,
     min_pile: u32,
     batches: usize,
     last_frame: Option<Instant>,
     delivered_crossings: usize,
-    pile: u32,
     dropped: u64,
 }
 
@@ -128,24 +126,20 @@ fn short(x: f64) -> f32 {
 
 impl Feed {
     pub fn new(s: &Scenario) -> Self {
-        let geometry = s.geometry();
         Feed {
-            sensor: Sensor::new(s.belt.velocity, s.measure.belt_velocity_tolerance),
-            belt: geometry.belt_direction * s.belt.velocity,
-            geometry,
+            belt: s.geometry().belt_direction * s.belt.velocity,
             transient: s.measure.transient_crossings as usize,
             min_pile: s.measure.min_pile,
             batches: s.measure.batches as usize,
             last_frame: None,
             delivered_crossings: 0,
-            pile: 0,
             dropped: 0,
         }
     }
 
-    /// Records the crossings of this step; returns a frame when [`FRAME_INTERVAL`] has passed.
-    pub fn observe(&mut self, t: f64, b: &Bodies) -> Option<Frame> {
-        self.pile = self.sensor.observe(t, b, &self.geometry);
+    /// Returns a frame when [`FRAME_INTERVAL`] has passed; the crossings and the pile are the
+    /// protocol's own sensor's, so the page counts exactly what the summary will.
+    pub fn observe(&mut self, m: &Moment, b: &Bodies) -> Option<Frame> {
         if self
             .last_frame
             .is_some_and(|l| l.elapsed() < FRAME_INTERVAL)
@@ -160,7 +154,7 @@ impl Feed {
             .iter()
             .map(|&vel| (((vel - self.belt).norm() / v).clamp(0.0, 1.0) * top).round() as u8)
             .collect();
-        let c = &self.sensor.crossings;
+        let c = m.crossings;
         let (q, q_err, p, window) =
             match sensor::measure(c, self.transient, self.min_pile, self.batches) {
                 Ok(m) => (
@@ -180,13 +174,13 @@ impl Feed {
                 ),
             };
         Some(Frame {
-            t,
+            t: m.t,
             x: b.pos.iter().map(|p| short(p.x)).collect(),
             y: b.pos.iter().map(|p| short(p.y)).collect(),
             level,
             new_crossings: c[self.delivered_crossings..].iter().map(|c| c.t).collect(),
             crossings: c.len(),
-            pile: self.pile,
+            pile: m.pile,
             q,
             q_err,
             p,

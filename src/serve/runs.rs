@@ -229,11 +229,11 @@ fn simulate(
     };
     let mut feed = Feed::new(s);
     let record = pack.and_then(|pack| {
-        protocol::discharge_observed(s, engine, &pack, &mut progress, &mut |t, b| {
+        protocol::discharge_observed(s, engine, &pack, &mut progress, &mut |m, e| {
             if stop.load(Ordering::Relaxed) {
                 return Err("stopped by the client (DELETE)".into());
             }
-            let Some(frame) = feed.observe(t, b) else {
+            let Some(frame) = feed.observe(m, e.bodies()) else {
                 return Ok(());
             };
             match tx.try_send(event("frame", &frame)) {
