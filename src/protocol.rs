@@ -305,9 +305,19 @@ pub fn run(
     run_observed(s, kind, progress, &mut |_, _| Ok(()))
 }
 
-/// Sees the disks after every step of the discharge, at discharge time `t` (snapshots, dumps);
-/// an error stops the run.
-pub type Observer<'a> = dyn FnMut(f64, &crate::engine::Bodies) -> Result<(), String> + 'a;
+/// Where the discharge stands after a step, as an observer sees it.
+pub struct Moment<'a> {
+    /// Discharge time [sqrt(d/g)].
+    pub t: f64,
+    /// The crossings recorded so far.
+    pub crossings: &'a [Crossing],
+    /// Disks inside the frame.
+    pub pile: u32,
+}
+
+/// Sees the engine after every step of the discharge (snapshots, dumps, fields: a measurement
+/// may ask the engine to record the contacts of its next step); an error stops the run.
+pub type Observer<'a> = dyn FnMut(&Moment, &mut dyn engine::Engine) -> Result<(), String> + 'a;
 
 /// [`run`], with `observe` called after every step of the discharge.
 pub fn run_observed(
@@ -547,7 +557,12 @@ pub fn discharge_from(
         let step_in_run = d.engine.steps();
         let t = step_in_run as f64 * dt;
         let pile = d.sensor.observe(t, d.engine.bodies(), &g);
-        observe(t, d.engine.bodies()).map_err(RunError::Observer)?;
+        let moment = Moment {
+            t,
+            crossings: &d.sensor.crossings,
+            pile,
+        };
+        observe(&moment, d.engine.as_mut()).map_err(RunError::Observer)?;
         if step_in_run % every == 0 || pile < s.measure.min_pile {
             d.feed.remove_and_refill(s, &g, d.engine.as_mut());
             if last_report.elapsed().as_secs_f64() > 0.2 {

@@ -3,11 +3,13 @@
 pub mod analyze;
 pub mod bench;
 pub mod export;
+pub mod fields;
 pub mod import;
 pub mod plot;
 pub mod progress;
 pub mod render;
 pub mod run;
+pub mod serve;
 pub mod sweep;
 pub mod validate;
 
@@ -43,12 +45,16 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Draw the paper's Figs. 2-5 from sweep results (PNG and SVG).
     Plot(plot::PlotArgs),
+    /// Draw the maps and outlet profiles of `run --fields` directories (PNG and SVG).
+    PlotFields(fields::PlotFieldsArgs),
     /// Draw the geometry of a config (frame, barrier, obstacles, outlets, initial placement).
     Render(render::RenderArgs),
     /// Write the scenario for another simulator: `export lammps` (input deck and data file).
     Export(export::ExportArgs),
     /// Read another simulator's run back as our crossings and summary: `import lammps`.
     Import(import::ImportArgs),
+    /// The geometry playground: a local web page to edit a barrier, see it and watch it discharge.
+    Serve(serve::ServeArgs),
 }
 
 /// The inputs of `analyze` and `plot`.
@@ -77,9 +83,11 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::execute(args),
         Command::Analyze(args) => analyze::execute(args),
         Command::Plot(args) => plot::execute(args),
+        Command::PlotFields(args) => fields::plot(args),
         Command::Render(args) => render::execute(args),
         Command::Export(args) => export::execute(args),
         Command::Import(args) => import::execute(args),
+        Command::Serve(args) => serve::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

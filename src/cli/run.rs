@@ -48,6 +48,12 @@ pub struct RunArgs {
     /// Continue the run checkpointed in DIR (its scenario and engine; checkpoints go on into DIR).
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
+    /// Keep the settled pack in DIR and reuse it (runs that differ only in belt velocity,
+    /// aperture, run or measure keys share a pack).
+    #[arg(long, value_name = "DIR")]
+    pub packs: Option<PathBuf>,
+    #[command(flatten)]
+    pub fields: super::fields::FieldsArgs,
 }
 
 impl RunArgs {
@@ -102,24 +108,39 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         Some(p) => Some(Dump::create(p, args.dump_every, &plan)?),
         None => None,
     };
-    let record = protocol::run_with(
-        &scenario,
-        engine,
-        &mut |p| super::progress::report(&bar, p),
-        &mut |t, b| {
-            if let Some(s) = snaps.as_mut() {
-                s.observe(t, b);
-            }
-            dump.as_mut().map_or(Ok(()), |d| d.observe(t, b))
-        },
-        &ctl,
-        from.as_ref(),
-    );
+    let mut sampler = args.fields.sampler(&scenario)?;
+    let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
+        if let Some(f) = sampler.as_mut() {
+            f.observe(m, e);
+        }
+        if let Some(s) = snaps.as_mut() {
+            s.observe(m.t, e.bodies());
+        }
+        dump.as_mut().map_or(Ok(()), |d| d.observe(m.t, e.bodies()))
+    };
+    let mut progress = |p| super::progress::report(&bar, p);
+    let record = match &args.packs {
+        None => protocol::run_with(
+            &scenario,
+            engine,
+            &mut progress,
+            &mut observe,
+            &ctl,
+            from.as_ref(),
+        ),
+        Some(dir) => crate::sweep::packs::PackCache::new(Some(dir.clone()))
+            .get(&scenario, engine)
+            .map_err(RunError::Observer)
+            .and_then(|(pack, _)| {
+                protocol::discharge_observed(&scenario, engine, &pack, &mut progress, &mut observe)
+            }),
+    };
     bar.finish_and_clear();
     let record = match record {
         Err(RunError::Stopped(StopError::Interrupted(i))) => exit_interrupted(&i, &args),
         r => r?,
     };
+    args.fields.finish(sampler, &scenario, &record)?;
     if let Some(d) = dump {
         d.finish()?;
     }

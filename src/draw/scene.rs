@@ -33,7 +33,7 @@ const TOP: u32 = 72;
 const MARGIN: u32 = 12;
 
 /// The data rectangle a scene shows [d]: every wall and outlet, the removal lines, a margin.
-fn extent(plan: &Plan) -> (Vec2, Vec2) {
+pub fn extent(plan: &Plan) -> (Vec2, Vec2) {
     let g = &plan.geometry;
     let (mut lo, mut hi) = (g.placement.min, g.placement.max);
     for w in &g.open {
@@ -74,12 +74,11 @@ fn pt(p: Vec2) -> (f64, f64) {
 pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> DrawResult<DB> {
     let plan = scene.plan;
     let (lo, hi) = extent(plan);
-    let (scale, (w_px, _)) = layout(plan);
+    let (scale, _) = layout(plan);
     root.fill(&WHITE)?;
     draw_heading(&root, scene)?;
     // Equal scales: the plotting area is exactly the data rectangle at `scale` px per d.
-    let data_w = ((hi.x - lo.x) * scale).round() as u32;
-    let left = (w_px - data_w) / 2;
+    let left = view(plan).left as u32;
     let area = root.margin(TOP, MARGIN, left, left);
     let mut chart = ChartBuilder::on(&area).build_cartesian_2d(lo.x..hi.x, lo.y..hi.y)?;
     // Disks first, so the walls stay visible on top.
@@ -248,12 +247,7 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("svg") => {
-            let mut text = String::new();
-            {
-                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-                draw(root, scene)
-                    .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
-            }
+            let text = scene_svg(scene).with_context(|| format!("drawing {}", path.display()))?;
             write_atomic(path, text.as_bytes())
                 .with_context(|| format!("cannot write {}", path.display()))?;
         }
@@ -334,8 +328,7 @@ pub fn title(s: &Scenario) -> String {
 }
 
 /// The scene `render` draws: the scenario's initial placement for its seed.
-pub fn write_initial_placement(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
-    let plan = scenario.geometry_plan();
+pub fn initial_placement<'a>(scenario: &Scenario, plan: &'a Plan) -> anyhow::Result<Scene<'a>> {
     let g = &plan.geometry;
     let disks = crate::placement::place(
         scenario.disks.count as usize,
@@ -343,11 +336,65 @@ pub fn write_initial_placement(scenario: &Scenario, out: &Path) -> anyhow::Resul
         &g.closed,
         scenario.seed,
     )?;
-    let scene = Scene {
-        plan: &plan,
+    Ok(Scene {
+        plan,
         disks: disks.iter().map(|d| (d.pos, DISK)).collect(),
         title: title(scenario),
         note: Some("initial placement; red: outlets (counting line), grey: removal line".into()),
-    };
-    write_scene(out, &scene)
+    })
+}
+
+/// Writes the scene `render` draws to `out`, PNG or SVG by its extension.
+pub fn write_initial_placement(scenario: &Scenario, out: &Path) -> anyhow::Result<()> {
+    let plan = scenario.geometry_plan();
+    write_scene(out, &initial_placement(scenario, &plan)?)
+}
+
+/// A scene as SVG text.
+pub fn scene_svg(scene: &Scene) -> anyhow::Result<String> {
+    register_fonts()?;
+    let (_, size) = layout(scene.plan);
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        draw(root, scene).map_err(|e| anyhow::anyhow!("drawing the scene: {e}"))?;
+    }
+    Ok(text)
+}
+
+/// The picture `render` draws of a scenario, as SVG text.
+pub fn initial_placement_svg(scenario: &Scenario) -> anyhow::Result<String> {
+    let plan = scenario.geometry_plan();
+    scene_svg(&initial_placement(scenario, &plan)?)
+}
+
+/// Where a picture puts the data rectangle: `[lo, hi]` in d onto the pixel box that starts at
+/// (`left`, `top`) and is `width` by `height`, in an image of `image` pixels (y up in d, down in
+/// px). The playground maps clicks on the drawing back to d with it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct View {
+    pub lo: [f64; 2],
+    pub hi: [f64; 2],
+    pub left: f64,
+    pub top: f64,
+    pub width: f64,
+    pub height: f64,
+    pub image: [u32; 2],
+}
+
+/// The [`View`] of a plan's picture (as [`draw`] lays it out).
+pub fn view(plan: &Plan) -> View {
+    let (lo, hi) = extent(plan);
+    let (scale, (w_px, h_px)) = layout(plan);
+    let data_w = ((hi.x - lo.x) * scale).round() as u32;
+    let left = (w_px - data_w) / 2;
+    View {
+        lo: [lo.x, lo.y],
+        hi: [hi.x, hi.y],
+        left: left as f64,
+        top: TOP as f64,
+        width: (w_px - 2 * left) as f64,
+        height: (h_px - TOP - MARGIN) as f64,
+        image: [w_px, h_px],
+    }
 }

@@ -72,9 +72,53 @@ impl OverlapWatch {
     }
 }
 
+/// One contact of a recorded force pass, for measurements such as the contact stress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// Centre of disk i at the force pass [d].
+    pub pos: Vec2,
+    /// Branch vector from the partner (a disk centre, or the contact point on a wall) to the
+    /// centre of disk i [d].
+    pub branch: Vec2,
+    /// The contact force on disk i [m g].
+    pub force: Vec2,
+    pub with_wall: bool,
+}
+
+/// The contacts of the last force pass, kept only while recording is on: a measurement turns
+/// it on for the steps it samples, so an unsampled step pays one predictable branch per contact.
+/// (A cell, so that turning it on needs no mutable access to the engine's report.)
+#[derive(Clone, Debug, Default)]
+pub struct ContactLog {
+    pub recording: std::cell::Cell<bool>,
+    pub contacts: Vec<ContactRecord>,
+}
+
+impl ContactLog {
+    /// Empties the log at the start of a force pass (nothing to do while not recording).
+    #[inline(always)]
+    pub fn start_pass(&mut self) {
+        if self.recording.get() || !self.contacts.is_empty() {
+            self.contacts.clear();
+        }
+    }
+
+    #[inline(always)]
+    fn see(&mut self, pos: Vec2, branch: Vec2, force: Vec2, with_wall: bool) {
+        if self.recording.get() {
+            self.contacts.push(ContactRecord {
+                pos,
+                branch,
+                force,
+                with_wall,
+            });
+        }
+    }
+}
+
 /// The force pass of one step: clears the forces, then adds the contact law over the disk–disk
 /// and disk–wall candidates and the belt law on every disk. Returns the pass's overlap watch
-/// (largest overlap, contacts).
+/// (largest overlap, contacts); `log` keeps the contacts while it records.
 pub fn force_pass(
     p: &EngineParams,
     dt: f64,
@@ -82,11 +126,13 @@ pub fn force_pass(
     walls: &[Wall],
     disk_pairs: &mut [DiskPair],
     wall_pairs: &mut [WallPair],
+    log: &mut ContactLog,
 ) -> OverlapWatch {
     let mut watch = OverlapWatch::default();
     clear(b);
-    disk_disk(&p.contact, dt, b, disk_pairs, &mut watch);
-    disk_wall(&p.contact, dt, b, walls, wall_pairs, &mut watch);
+    log.start_pass();
+    disk_disk(&p.contact, dt, b, disk_pairs, &mut watch, log);
+    disk_wall(&p.contact, dt, b, walls, wall_pairs, &mut watch, log);
     belt(&p.belt, p.belt_velocity, dt, b);
     watch
 }
@@ -104,6 +150,7 @@ pub fn disk_disk(
     b: &mut Bodies,
     pairs: &mut [DiskPair],
     watch: &mut OverlapWatch,
+    log: &mut ContactLog,
 ) {
     let r = units::RADIUS;
     for p in pairs.iter_mut() {
@@ -119,6 +166,7 @@ pub fn disk_disk(
                 let t = f.torque(r);
                 b.force[i] += fi;
                 b.force[j] -= fi;
+                log.see(b.pos[i], b.pos[i] - b.pos[j], fi, false);
                 b.torque[i] += t;
                 b.torque[j] += t;
             }
@@ -134,6 +182,7 @@ pub fn disk_wall(
     walls: &[Wall],
     pairs: &mut [WallPair],
     watch: &mut OverlapWatch,
+    log: &mut ContactLog,
 ) {
     let r = units::RADIUS;
     for p in pairs.iter_mut() {
@@ -144,8 +193,10 @@ pub fn disk_wall(
             Some(k) => {
                 watch.see(k.overlap, p.i, p.wall, true);
                 let f = law.force(&k, &mut p.zeta, dt);
-                b.force[i] += f.on_i(&k);
+                let fi = f.on_i(&k);
+                b.force[i] += fi;
                 b.torque[i] += f.torque(r);
+                log.see(b.pos[i], b.pos[i] - closest, fi, true);
             }
         }
     }

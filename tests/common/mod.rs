@@ -2,6 +2,8 @@
 //! (Each test crate uses a part of it, hence the allow.)
 #![allow(dead_code)]
 
+pub mod server;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
