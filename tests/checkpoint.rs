@@ -166,8 +166,8 @@ fn interrupted_at(s: &Scenario, kind: EngineKind, store: &Store, t_stop: f64) ->
         s,
         kind,
         &mut |_| {},
-        &mut |t, _| {
-            if t >= t_stop {
+        &mut |m, _| {
+            if m.t >= t_stop {
                 flag.store(15, Ordering::Relaxed);
             }
             Ok(())
@@ -427,8 +427,8 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         EngineKind::Reference,
         start,
         &mut |_| {},
-        &mut |t, _| {
-            if t >= 5.0 {
+        &mut |m, _| {
+            if m.t >= 5.0 {
                 flag.store(9, Ordering::Relaxed);
             }
             Ok(())
