@@ -348,6 +348,47 @@ fn delete_stops_a_run_and_frees_its_slot() {
     assert_eq!(status, 201, "the slot is free again: {body}");
 }
 
+/// DELETE stops a run while it settles too: a pack that never settles (a kinetic-energy threshold
+/// of 1e-300 m g d, a settling time limit of 1e6 sqrt(d/g)) would otherwise hold its slot for hours; the
+/// settling polls the stop request every 0.1 sqrt(d/g), well inside the 60 s read timeout.
+#[test]
+fn delete_stops_a_run_while_it_settles() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let mut c = long_run();
+    c["settle"] = json!({ "kinetic_energy": 1e-300, "max_time": 1e6 });
+    let (status, booked) = book(&agent, &s, "reference", &c);
+    assert_eq!(status, 201, "{booked}");
+    let id = booked["id"].as_str().unwrap().to_string();
+    let mut r = events(&agent, &s, &id);
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    loop {
+        let (name, data) = next_event(&mut lines).expect("a settling status");
+        if name == "status" && data["phase"] == "settling" {
+            break;
+        }
+    }
+    let d = agent
+        .delete(format!("{}/api/runs/{id}", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(d.status().as_u16(), 204);
+    let last = loop {
+        let (name, data) = next_event(&mut lines).expect("the stream ends with the reason");
+        if name != "status" {
+            break (name, data);
+        }
+    };
+    assert_eq!(last.0, "run_error", "{}", last.1);
+    assert!(
+        last.1["error"].as_str().unwrap().contains("while settling"),
+        "{}",
+        last.1
+    );
+    let (status, body) = book(&agent, &s, "reference", &small_obstacle());
+    assert_eq!(status, 201, "the slot is free again: {body}");
+}
+
 /// A client that goes away stops its run: with one run allowed, a new one is accepted again.
 #[test]
 fn a_disconnected_client_stops_its_run() {

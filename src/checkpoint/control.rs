@@ -66,6 +66,26 @@ pub fn check_every(every: Option<f64>) -> Result<(), String> {
     }
 }
 
+impl<'a> Control<'a> {
+    /// The control of one `run`: checkpoints into `store` every `every` (which needs a store and
+    /// must be a positive time), stopping on the signal left in `interrupt`.
+    pub fn for_run(
+        store: Option<&'a Store>,
+        every: Option<f64>,
+        interrupt: &'a AtomicUsize,
+    ) -> Result<Self, String> {
+        if every.is_some() && store.is_none() {
+            return Err("--checkpoint-every needs --checkpoint DIR (or --resume DIR)".into());
+        }
+        check_every(every)?;
+        Ok(Control {
+            store,
+            every,
+            interrupt: Some(interrupt),
+        })
+    }
+}
+
 impl Control<'_> {
     /// True when checkpoints are written (the engines then sum pairs in canonical order).
     pub fn checkpoints(&self) -> bool {

@@ -230,6 +230,30 @@ impl Store {
     }
 }
 
+/// The run `run` is asked for: resumed from the store's latest checkpoint when `resume` (its
+/// scenario and engine, which a given config or engine must match), else a fresh run of the
+/// given config (none: the paper's system) on the given engine (none: rapier). The warning says
+/// that the latest checkpoint was damaged and the previous one is used.
+pub fn run_to_do(
+    store: Option<&Store>,
+    resume: bool,
+    given: Option<Scenario>,
+    engine: Option<EngineKind>,
+) -> Result<(Option<Checkpoint>, Scenario, EngineKind, Option<String>), CheckpointError> {
+    match store.filter(|_| resume) {
+        Some(st) => {
+            let (c, s, kind, warning) = st.resume(given, engine)?;
+            Ok((Some(c), s, kind, warning))
+        }
+        None => Ok((
+            None,
+            given.unwrap_or_default(),
+            engine.unwrap_or(EngineKind::Rapier),
+            None,
+        )),
+    }
+}
+
 /// The first key whose value differs between two scenario JSON texts.
 fn first_difference(a: &str, b: &str) -> String {
     fn walk(path: &str, a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {

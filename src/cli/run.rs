@@ -1,7 +1,7 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
 use crate::checkpoint::{Control, Interrupted, StopError, Store};
-use crate::draw::snapshots::{write_frames, Snapshots};
+use crate::draw::snapshots::{write_frames_under, Snapshots};
 use crate::engine::EngineKind;
 use crate::output::{summary, xyz::Dump};
 use crate::protocol::{self, RunError};
@@ -73,34 +73,18 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         .then(|| Scenario::load(args.config.as_deref(), &args.sets))
         .transpose()?;
     let store = args.checkpoint_dir().map(Store::new);
-    let (from, scenario, engine) = match (&args.resume, &store) {
-        (Some(_), Some(st)) => {
-            let (c, s, kind, warning) = st.resume(given, args.engine)?;
-            if let Some(w) = warning {
-                eprintln!("warning: {w}");
-            }
-            (Some(c), s, kind)
-        }
-        _ => (
-            None,
-            given.unwrap_or_default(),
-            args.engine.unwrap_or(EngineKind::Rapier),
-        ),
-    };
-    if args.checkpoint_every.is_some() && store.is_none() {
-        anyhow::bail!("--checkpoint-every needs --checkpoint DIR (or --resume DIR)");
+    let (from, scenario, engine, warning) =
+        crate::checkpoint::run_to_do(store.as_ref(), args.resume.is_some(), given, args.engine)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
     }
-    crate::checkpoint::control::check_every(args.checkpoint_every).map_err(anyhow::Error::msg)?;
+    let interrupt = crate::signals::stop_request()?;
+    let ctl = Control::for_run(store.as_ref(), args.checkpoint_every, &interrupt)
+        .map_err(anyhow::Error::msg)?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
     }
-    let interrupt = crate::signals::stop_request()?;
-    let ctl = Control {
-        store: store.as_ref(),
-        every: args.checkpoint_every,
-        interrupt: Some(&interrupt),
-    };
     let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
     let mut snaps = args.frames.map(Snapshots::new);
@@ -128,12 +112,13 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
             &ctl,
             from.as_ref(),
         ),
-        Some(dir) => crate::sweep::packs::PackCache::new(Some(dir.clone()))
-            .get(&scenario, engine)
-            .map_err(RunError::Observer)
-            .and_then(|(pack, _)| {
-                protocol::discharge_observed(&scenario, engine, &pack, &mut progress, &mut observe)
-            }),
+        Some(dir) => crate::sweep::packs::discharge_from_cache(
+            dir,
+            &scenario,
+            engine,
+            &mut progress,
+            &mut observe,
+        ),
     };
     bar.finish_and_clear();
     let record = match record {
@@ -145,18 +130,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         d.finish()?;
     }
     if let Some(s) = &snaps {
-        let dir = args
-            .out
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("."))
-            .join("frames");
-        let written = write_frames(&dir, &scenario, &plan, s, args.gif)?;
-        let gif = if args.gif { ", animation.gif" } else { "" };
-        eprintln!(
-            "{} files (snapshots{gif}) in {}",
-            written.len(),
-            dir.display()
-        );
+        let said = write_frames_under(args.out.as_deref(), &scenario, &plan, s, args.gif)?;
+        eprintln!("{said}");
     }
     let summary = summary::Summary::new(&scenario, &record);
     if let Some(dir) = &args.out {

@@ -131,6 +131,29 @@ pub fn write_frames(
     Ok(out)
 }
 
+/// [`write_frames`] into OUT/frames (OUT: `out`, else the current directory); returns the line
+/// that tells the user what was written where.
+pub fn write_frames_under(
+    out: Option<&Path>,
+    s: &Scenario,
+    plan: &Plan,
+    snaps: &Snapshots,
+    gif: bool,
+) -> anyhow::Result<String> {
+    let dir = out.unwrap_or(Path::new(".")).join("frames");
+    let written = write_frames(&dir, s, plan, snaps, gif)?;
+    let what = if gif {
+        "snapshots, animation.gif"
+    } else {
+        "snapshots"
+    };
+    Ok(format!(
+        "{} files ({what}) in {}",
+        written.len(),
+        dir.display()
+    ))
+}
+
 /// Time each frame of the animation stays on screen [ms]: 10 frames per second reads as motion
 /// without hiding a jam.
 const GIF_FRAME_DELAY_MS: u32 = 100;

@@ -11,8 +11,9 @@ use super::api::{body_text, check_disks, scenario_of, ApiError};
 use super::live::{Feed, Start};
 use super::packs::Packs;
 use super::AppState;
+use crate::checkpoint::{Control, StopError};
 use crate::engine::EngineKind;
-use crate::protocol::{self, Progress};
+use crate::protocol::{self, Progress, RunError};
 use crate::scenario::Scenario;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -22,7 +23,7 @@ use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::Json;
 use serde_json::{json, Value};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc::{self, error::TrySendError};
@@ -39,7 +40,7 @@ enum Slot {
         booked: Instant,
     },
     Running {
-        stop: Arc<AtomicBool>,
+        stop: Arc<AtomicUsize>,
     },
 }
 
@@ -125,7 +126,7 @@ pub async fn events(
 ) -> Result<Sse<impl futures_util::Stream<Item = Result<Event, std::convert::Infallible>>>, ApiError>
 {
     let key = parse_id(&id)?;
-    let stop = Arc::new(AtomicBool::new(false));
+    let stop = Arc::new(AtomicUsize::new(0));
     let (scenario, engine) = {
         let mut table = st.runs.table();
         match table.remove(&key) {
@@ -172,7 +173,7 @@ pub async fn stop(
     let mut table = st.runs.table();
     match table.get(&key) {
         Some(Slot::Running { stop }) => {
-            stop.store(true, Ordering::Relaxed);
+            stop.store(STOP_REQUESTED, Ordering::Relaxed);
             Ok(StatusCode::NO_CONTENT)
         }
         Some(Slot::Pending { .. }) => {
@@ -194,6 +195,10 @@ fn event(name: &str, data: &impl serde::Serialize) -> Event {
         })
 }
 
+/// What the stop flag holds once DELETE arrives or the client is gone (0: keep going). The flag
+/// is the protocol's stop request, where `run` keeps a signal's number.
+const STOP_REQUESTED: usize = 1;
+
 /// The run itself, on its own thread: the pack (kept from an earlier run, or settled now), then
 /// the discharge with an observer that feeds the channel. Returns the last event (`summary` or
 /// `run_error`), or None if the client has gone.
@@ -202,7 +207,7 @@ fn simulate(
     engine: EngineKind,
     packs: &Packs,
     tx: &mpsc::Sender<Event>,
-    stop: &AtomicBool,
+    stop: &AtomicUsize,
 ) -> Option<Event> {
     tx.blocking_send(event("start", &Start::new(s, engine.name())))
         .ok()?;
@@ -211,8 +216,16 @@ fn simulate(
         if p.settling && last_status.is_none_or(|l| l.elapsed() > Duration::from_millis(200)) {
             last_status = Some(Instant::now());
             let status = json!({ "phase": "settling", "t": p.time, "particle_steps_per_second": p.particle_steps_per_second });
-            let _ = tx.try_send(event("status", &status));
+            if let Err(TrySendError::Closed(_)) = tx.try_send(event("status", &status)) {
+                stop.store(STOP_REQUESTED, Ordering::Relaxed);
+            }
         }
+    };
+    // The settling polls the same flag a signal would set, so DELETE or a client gone stops
+    // it too (at its next check, every 0.1 sqrt(d/g)), not only the discharge.
+    let settling = Control {
+        interrupt: Some(stop),
+        ..Control::default()
     };
     let key = protocol::pack_key(s, engine);
     let pack = match packs.get(&key) {
@@ -221,7 +234,7 @@ fn simulate(
             let _ = tx.try_send(event("status", &status));
             Ok(pack)
         }
-        None => protocol::settle(s, engine, &mut progress).map(|pack| {
+        None => protocol::settle_with(s, engine, &mut progress, &settling, None).map(|pack| {
             let pack = Arc::new(pack);
             packs.keep(key, pack.clone());
             pack
@@ -230,7 +243,7 @@ fn simulate(
     let mut feed = Feed::new(s);
     let record = pack.and_then(|pack| {
         protocol::discharge_observed(s, engine, &pack, &mut progress, &mut |m, e| {
-            if stop.load(Ordering::Relaxed) {
+            if stop.load(Ordering::Relaxed) != 0 {
                 return Err("stopped by the client (DELETE)".into());
             }
             let Some(frame) = feed.observe(m, e.bodies()) else {
@@ -246,6 +259,10 @@ fn simulate(
     });
     Some(match record {
         Ok(r) => event("summary", &crate::output::summary::Summary::new(s, &r)),
+        Err(RunError::Stopped(StopError::Interrupted(_))) => event(
+            "run_error",
+            &json!({ "error": "stopped by the client (DELETE, or the page closed) while settling" }),
+        ),
         Err(e) => event("run_error", &json!({ "error": e.to_string() })),
     })
 }

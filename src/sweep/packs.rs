@@ -86,3 +86,18 @@ impl PackCache {
         *self.settled.lock().unwrap()
     }
 }
+
+/// One discharge of `s` from the settled pack kept in `dir` (settled and kept there on first
+/// use), so that runs differing only in what happens after the opening skip the settling.
+pub fn discharge_from_cache(
+    dir: &std::path::Path,
+    s: &Scenario,
+    kind: EngineKind,
+    progress: &mut dyn FnMut(protocol::Progress),
+    observe: &mut protocol::Observer,
+) -> Result<protocol::RunRecord, protocol::RunError> {
+    let (pack, _) = PackCache::new(Some(dir.to_path_buf()))
+        .get(s, kind)
+        .map_err(protocol::RunError::Observer)?;
+    protocol::discharge_observed(s, kind, &pack, progress, observe)
+}
