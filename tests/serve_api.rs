@@ -303,6 +303,30 @@ fn long_run() -> Value {
     c
 }
 
+/// Sends DELETE for run `id` (204 expected), reads past the `skip` events still on their way and
+/// returns the error of the `run_error` event the stream must end with.
+fn delete_and_read_the_reason(
+    agent: &ureq::Agent,
+    s: &Server,
+    id: &str,
+    lines: &mut impl Iterator<Item = std::io::Result<String>>,
+    skip: &str,
+) -> String {
+    let d = agent
+        .delete(format!("{}/api/runs/{id}", s.url))
+        .call()
+        .unwrap();
+    assert_eq!(d.status().as_u16(), 204);
+    let (name, data) = loop {
+        let (name, data) = next_event(lines).expect("the stream ends with the reason");
+        if name != skip {
+            break (name, data);
+        }
+    };
+    assert_eq!(name, "run_error", "{data}");
+    data["error"].as_str().unwrap().to_string()
+}
+
 /// DELETE stops a run: its stream ends with a `run_error` saying so, and its slot is free again.
 #[test]
 fn delete_stops_a_run_and_frees_its_slot() {
@@ -319,26 +343,8 @@ fn delete_stops_a_run_and_frees_its_slot() {
         .call()
         .unwrap();
     assert_eq!(second.status().as_u16(), 409, "a run has one watcher");
-    let d = agent
-        .delete(format!("{}/api/runs/{id}", s.url))
-        .call()
-        .unwrap();
-    assert_eq!(d.status().as_u16(), 204);
-    let last = loop {
-        let (name, data) = next_event(&mut lines).expect("the stream ends with the reason");
-        if name != "frame" {
-            break (name, data);
-        }
-    };
-    assert_eq!(last.0, "run_error");
-    assert!(
-        last.1["error"]
-            .as_str()
-            .unwrap()
-            .contains("stopped by the client"),
-        "{}",
-        last.1
-    );
+    let error = delete_and_read_the_reason(&agent, &s, &id, &mut lines, "frame");
+    assert!(error.contains("stopped by the client"), "{error}");
     let d = agent
         .delete(format!("{}/api/runs/{id}", s.url))
         .call()
@@ -368,23 +374,8 @@ fn delete_stops_a_run_while_it_settles() {
             break;
         }
     }
-    let d = agent
-        .delete(format!("{}/api/runs/{id}", s.url))
-        .call()
-        .unwrap();
-    assert_eq!(d.status().as_u16(), 204);
-    let last = loop {
-        let (name, data) = next_event(&mut lines).expect("the stream ends with the reason");
-        if name != "status" {
-            break (name, data);
-        }
-    };
-    assert_eq!(last.0, "run_error", "{}", last.1);
-    assert!(
-        last.1["error"].as_str().unwrap().contains("while settling"),
-        "{}",
-        last.1
-    );
+    let error = delete_and_read_the_reason(&agent, &s, &id, &mut lines, "status");
+    assert!(error.contains("while settling"), "{error}");
     let (status, body) = book(&agent, &s, "reference", &small_obstacle());
     assert_eq!(status, 201, "the slot is free again: {body}");
 }
