@@ -21,6 +21,7 @@ pub mod scenario;
 pub mod sensor;
 pub mod serve;
 pub mod signals;
+pub mod sizes;
 pub mod stats;
 pub mod sweep;
 pub mod validation;

@@ -157,6 +157,17 @@ pub struct PackedDisk {
     pub vx: f64,
     pub vy: f64,
     pub omega: f64,
+    /// [d]; left out when it is d, so that a pack of equal disks reads and writes as before.
+    #[serde(default = "unit_diameter", skip_serializing_if = "is_unit_diameter")]
+    pub diameter: f64,
+}
+
+fn unit_diameter() -> f64 {
+    crate::physics::units::DIAMETER
+}
+
+fn is_unit_diameter(d: &f64) -> bool {
+    *d == crate::physics::units::DIAMETER
 }
 
 impl Pack {
@@ -168,6 +179,7 @@ impl Pack {
                 pos: Vec2::new(d.x, d.y),
                 vel: Vec2::new(d.vx, d.vy),
                 omega: d.omega,
+                radius: 0.5 * d.diameter,
             })
             .collect()
     }
@@ -216,7 +228,7 @@ fn settling_checkpoint(s: &Scenario, engine: &dyn Engine, ctl: &Control, ps: u64
         crossings: Vec::new(),
         feed_word_pos: 0,
         next_id: s.disks.count,
-        waiting: 0,
+        waiting: Vec::new(),
     }
 }
 
@@ -237,7 +249,7 @@ pub fn settle_with(
         ),
         None => {
             crate::resources::check_memory(s, kind)?;
-            let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)?;
+            let disks = placement::place(&s.diameters(), g.placement, &g.closed, s.seed)?;
             (engine::build(kind, params, &g.closed, &disks), 0)
         }
     };
@@ -274,6 +286,7 @@ pub fn settle_with(
                     vx: b.vel[i].x,
                     vy: b.vel[i].y,
                     omega: b.omega[i],
+                    diameter: 2.0 * b.radius[i],
                 })
                 .collect();
             return Ok(Pack {
@@ -395,12 +408,12 @@ pub enum Start<'a> {
     Resume(&'a Checkpoint),
 }
 
-/// The continuous feed's bookkeeping: disks removed and not yet put back, and where new ones
-/// come from.
+/// The continuous feed's bookkeeping: the radii of the disks removed and not yet put back (a
+/// disk comes back with its size, as a new disk), and where new ones come from.
 struct Feed {
     rng: ChaCha8Rng,
     next_id: u32,
-    waiting: usize,
+    waiting: std::collections::VecDeque<f64>,
     gone: Vec<u32>,
 }
 
@@ -409,48 +422,44 @@ impl Feed {
         Feed {
             rng: ChaCha8Rng::seed_from_u64(s.seed ^ 0x9e37_79b9_7f4a_7c15),
             next_id: s.disks.count,
-            waiting: 0,
+            waiting: Default::default(),
             gone: Vec::new(),
         }
     }
 
     /// Removes the disks past the removal line; in continuous mode puts as many back at the back
-    /// of the frame as fit there now (the rest wait for the next check).
+    /// of the frame as fit there now, in the order they left (the rest wait for the next check).
     fn remove_and_refill(&mut self, s: &Scenario, g: &Geometry, engine: &mut dyn Engine) {
         self.gone.clear();
         let b = engine.bodies();
-        self.gone.extend(
-            (0..b.len())
-                .filter(|&i| g.is_removed(b.pos[i]))
-                .map(|i| b.id[i]),
-        );
-        if !self.gone.is_empty() {
-            engine.remove(&self.gone);
+        for i in (0..b.len()).filter(|&i| g.is_removed(b.pos[i])) {
+            self.gone.push(b.id[i]);
             if s.run.mode == FeedMode::Continuous {
-                self.waiting += self.gone.len();
+                self.waiting.push_back(b.radius[i]);
             }
         }
-        if self.waiting == 0 {
+        if !self.gone.is_empty() {
+            engine.remove(&self.gone);
+        }
+        if self.waiting.is_empty() {
             return;
         }
         let back = crate::geometry::Rect {
             min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
             max: g.placement.max,
         };
-        while self.waiting > 0 {
+        while let Some(&radius) = self.waiting.front() {
             let Some(pos) =
-                placement::free_spot(back, &g.open, &engine.bodies().pos, &mut self.rng)
+                placement::free_spot(back, &g.open, engine.bodies(), radius, &mut self.rng)
             else {
                 break;
             };
             engine.insert(NewDisk {
-                id: self.next_id,
-                pos,
-                vel: Vec2::zeros(),
-                omega: 0.0,
+                radius,
+                ..NewDisk::at_rest(self.next_id, pos)
             });
             self.next_id += 1;
-            self.waiting -= 1;
+            self.waiting.pop_front();
         }
     }
 }
@@ -495,7 +504,7 @@ impl Discharge {
             Start::Resume(c) => {
                 feed.rng.set_word_pos(c.feed_word_pos);
                 feed.next_id = c.next_id;
-                feed.waiting = c.waiting as usize;
+                feed.waiting = c.waiting.iter().copied().collect();
                 Discharge {
                     engine: engine::restore(kind, params, &g.open, &c.engine_state)?,
                     sensor: Sensor::resumed(belt, eps, &c.crossed, c.crossings.clone()),
@@ -525,7 +534,7 @@ impl Discharge {
             crossings: self.sensor.crossings.clone(),
             feed_word_pos: self.feed.rng.get_word_pos(),
             next_id: self.feed.next_id,
-            waiting: self.feed.waiting as u64,
+            waiting: self.feed.waiting.iter().copied().collect(),
         }
     }
 }

@@ -5,6 +5,7 @@
 
 use crate::output::number;
 use crate::physics::{units, BeltLaw, ContactLaw};
+use crate::sizes::SizeDistribution;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -53,6 +54,10 @@ pub struct Scenario {
 pub struct Disks {
     /// Number of disks N.
     pub count: u32,
+    /// The size distribution (`crate::sizes`). Left out of the serialized scenario when it is
+    /// `mono`, so that pack keys, sweep ids and summaries of equal disks stay what they were.
+    #[serde(default, skip_serializing_if = "SizeDistribution::is_mono")]
+    pub size: SizeDistribution,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -371,9 +376,14 @@ impl Scenario {
         if self.disks.count == 0 {
             return Err(out_of_range("disks.count", 0, "[1, 4294967295]"));
         }
+        self.disks
+            .size
+            .validate()
+            .map_err(|e| out_of_range(&e.key, number(e.value), &e.allowed))?;
+        let (d_min, d_max) = self.disks.size.bounds();
         check("belt.velocity", self.belt.velocity, 0.0, 1e3, false)?;
         check("belt.friction", self.belt.friction, 0.0, 100.0, false)?;
-        check("frame.width", self.frame.width, units::DIAMETER, 1e6, false)?;
+        check("frame.width", self.frame.width, d_max, 1e6, false)?;
         let w = self.frame.width;
         if !(self.barrier.aperture.is_finite()
             && self.barrier.aperture >= units::DIAMETER
@@ -401,17 +411,28 @@ impl Scenario {
         check("contact.gamma_t", self.contact.gamma_t, 0.0, 1e9, true)?;
         check("contact.friction", self.contact.friction, 0.0, 100.0, true)?;
         check("time.dt", self.time.dt, 0.0, 1.0, false)?;
-        let steps_per_contact =
-            self.contact_law().contact_time_scale(0.5 * units::MASS) / self.time.dt;
+        // The shortest contact is between the two smallest disks.
+        let m_min = units::mass_of(d_min);
+        let shortest = self
+            .contact_law()
+            .contact_time_scale(crate::physics::contact::effective_mass(m_min, m_min));
+        let steps_per_contact = shortest / self.time.dt;
         if steps_per_contact < 20.0 && !self.time.force_dt {
+            let pair = if self.disks.size.is_mono() {
+                "disk–disk".to_string()
+            } else {
+                format!(
+                    "disk–disk contact of the smallest disks ({} d)",
+                    number(d_min)
+                )
+            };
             return Err(out_of_range(
                 "time.dt",
                 number(self.time.dt),
                 &format!(
-                    "at most {:.3e} sqrt(d/g): a disk–disk contact lasts {:.3e} and must span >= 20 steps \
+                    "at most {:.3e} sqrt(d/g): a {pair} contact lasts {shortest:.3e} and must span >= 20 steps \
                      (this dt gives {steps_per_contact:.1}); set time.force_dt=true to run anyway",
-                    self.contact_law().contact_time_scale(0.5) / 20.0,
-                    self.contact_law().contact_time_scale(0.5)
+                    shortest / 20.0,
                 ),
             ));
         }
@@ -443,7 +464,7 @@ impl Scenario {
             "run.max_overlap",
             self.run.max_overlap,
             0.0,
-            units::RADIUS,
+            0.5 * d_min,
             false,
         )?;
         if self.measure.batches < 2 {
@@ -484,12 +505,10 @@ impl Scenario {
     /// the barrier's highest point, for barriers that are not flat).
     pub fn frame_height(&self) -> f64 {
         self.frame.height.unwrap_or_else(|| {
-            let disk_area = std::f64::consts::FRAC_PI_4 * units::DIAMETER * units::DIAMETER;
-            let width = self.frame.width - units::DIAMETER;
-            let fill = (self.disks.count as f64 * disk_area
-                / (self.frame.placement_fraction * width))
-                .max(units::DIAMETER)
-                + units::DIAMETER;
+            let d_max = self.disks.size.bounds().1;
+            let width = self.frame.width - d_max;
+            let fill =
+                (self.disk_area() / (self.frame.placement_fraction * width)).max(d_max) + d_max;
             let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
             if floor > 0.0 {
                 fill + floor
@@ -497,6 +516,27 @@ impl Scenario {
                 fill
             }
         })
+    }
+
+    /// The diameters of the disks [d], drawn from the seed, largest first (the order of
+    /// placement, so disk id k has the k-th).
+    pub fn diameters(&self) -> Vec<f64> {
+        let mut d = self
+            .disks
+            .size
+            .diameters(self.disks.count as usize, self.seed);
+        d.sort_by(|a, b| b.total_cmp(a));
+        d
+    }
+
+    /// The disks' total area [d^2] (what the placement fraction is a fraction of).
+    pub fn disk_area(&self) -> f64 {
+        let disk = |d: f64| std::f64::consts::FRAC_PI_4 * d * d;
+        if self.disks.size.is_mono() {
+            self.disks.count as f64 * disk(units::DIAMETER)
+        } else {
+            self.diameters().into_iter().map(disk).sum()
+        }
     }
 
     /// The geometry of this scenario, with the origin of each wall.
@@ -532,13 +572,14 @@ impl Scenario {
         check::check_barrier(&self.barrier, self.frame.width).map_err(to_config)?;
         let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
         let h = self.frame_height();
-        if h < floor + units::DIAMETER {
+        let d_max = self.disks.size.bounds().1;
+        if h < floor + d_max {
             return Err(out_of_range(
                 "frame.height",
                 number(h),
                 &format!(
                     "above {:.3} d: the barrier reaches {floor:.3} d, and the disks need room above it",
-                    floor + units::DIAMETER
+                    floor + d_max
                 ),
             ));
         }

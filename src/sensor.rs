@@ -51,6 +51,8 @@ pub struct Crossing {
     pub class: SpeedClass,
     /// Disks still inside the frame just after this crossing.
     pub pile: u32,
+    /// Diameter of the disk [d].
+    pub diameter: f64,
 }
 
 /// Records crossings as the run goes.
@@ -122,6 +124,7 @@ impl Sensor {
                         vy: v.y,
                         class: SpeedClass::of(along, self.belt_speed, self.eps),
                         pile: 0,
+                        diameter: 2.0 * bodies.radius[i],
                     });
                 }
             }
@@ -300,6 +303,7 @@ mod tests {
                 } else {
                     SpeedClass::At
                 },
+                diameter: 1.0,
                 pile: (1000 - k) as u32,
             })
             .collect()

@@ -107,10 +107,8 @@ fn coulomb_cap_holds_for_a_spinning_disk_on_a_wall() {
 
 fn disk(id: u32, pos: (f64, f64), vel: (f64, f64)) -> NewDisk {
     NewDisk {
-        id,
-        pos: Vec2::new(pos.0, pos.1),
         vel: Vec2::new(vel.0, vel.1),
-        omega: 0.0,
+        ..NewDisk::at_rest(id, Vec2::new(pos.0, pos.1))
     }
 }
 

@@ -260,12 +260,7 @@ fn touching_is_a_contact(wall: Wall, at: Vec2, normal: Vec2, what: &str) {
         "{what}: setup"
     );
     for kind in ENGINES {
-        let disk = NewDisk {
-            id: 0,
-            pos,
-            vel: Vec2::zeros(),
-            omega: 0.0,
-        };
+        let disk = NewDisk::at_rest(0, pos);
         let mut e = engine::build(kind, params.clone(), &[wall.clone()], &[disk]);
         e.step().unwrap();
         assert_eq!(e.contact_count(), 1, "{what} on {}", kind.name());

@@ -60,7 +60,10 @@ fn same_crossings(engine: &str, dir: &Path) {
         }
     }
     if let Some(k) = got_h.iter().position(|h| h == "diameter") {
-        assert!(got.iter().all(|r| r[k] == "1"), "{engine}: a mono disk is 1 d");
+        assert!(
+            got.iter().all(|r| r[k] == "1"),
+            "{engine}: a mono disk is 1 d"
+        );
     }
 }
 

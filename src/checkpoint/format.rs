@@ -1,11 +1,11 @@
-//! The checkpoint file, version 1. All numbers little-endian; f64 as their IEEE bits, so every
+//! The checkpoint file, version 2 (version 1 had no sizes). All numbers little-endian; f64 as their IEEE bits, so every
 //! value round-trips exactly.
 //!
 //! Header (24 bytes):
 //! | offset | size | content                                   |
 //! |--------|------|-------------------------------------------|
 //! | 0      | 8    | magic `BSRCKPT\n`                         |
-//! | 8      | 4    | format version (u32, this is 1)           |
+//! | 8      | 4    | format version (u32, this is 2)           |
 //! | 12     | 4    | CRC-32 (zlib polynomial) of the body      |
 //! | 16     | 8    | body length in bytes (u64)                |
 //!
@@ -16,13 +16,13 @@
 //!   while settling); disk-steps of the current phase (u64);
 //! - engine: steps of the current phase's engine (u64); the disks: ids (u32), then positions,
 //!   velocities (2 f64 each), spins (f64), forces (2 f64), torques (f64), belt shear
-//!   displacements (2 f64), each a list in the engine's order; the disk–disk candidates
+//!   displacements (2 f64), radii (f64), each a list in the engine's order; the disk–disk candidates
 //!   (u32 id, u32 id, f64 zeta), the disk–wall candidates (u32 id, u32 wall, f64 zeta), the
 //!   candidate lists' anchor positions (2 f64);
 //! - sensor: the ids crossed (u32), the crossings (t, id u32, outlet u32, x, y, vx, vy, speed
-//!   class u8 (0 slower, 1 at, 2 faster), pile u32);
-//! - continuous feed: the random generator's word position (u128), the next id (u32), the disks
-//!   waiting to be put back (u64).
+//!   class u8 (0 slower, 1 at, 2 faster), pile u32, diameter f64);
+//! - continuous feed: the random generator's word position (u128), the next id (u32), the radii
+//!   of the disks waiting to be put back (a list of f64).
 
 use super::{Checkpoint, Phase};
 use crate::engine::state::{PairHistory, WallHistory};
@@ -31,7 +31,7 @@ use crate::physics::Vec2;
 use crate::sensor::{Crossing, SpeedClass};
 
 pub const MAGIC: &[u8; 8] = b"BSRCKPT\n";
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 pub const HEADER_LEN: usize = 24;
 
 /// Why a file is not a readable checkpoint.
@@ -159,6 +159,7 @@ fn body(c: &Checkpoint) -> Vec<u8> {
     w.list(&b.force, |w, x| w.vec2(*x));
     w.list(&b.torque, |w, x| w.f64(*x));
     w.list(&b.belt_zeta, |w, x| w.vec2(*x));
+    w.list(&b.radius, |w, x| w.f64(*x));
     w.list(&e.disk_pairs, |w, p| {
         w.u32(p.a);
         w.u32(p.b);
@@ -180,11 +181,12 @@ fn body(c: &Checkpoint) -> Vec<u8> {
         }
         w.u8(class_code(k.class));
         w.u32(k.pile);
+        w.f64(k.diameter);
     });
     w.u64(c.feed_word_pos as u64);
     w.u64((c.feed_word_pos >> 64) as u64);
     w.u32(c.next_id);
-    w.u64(c.waiting);
+    w.list(&c.waiting, |w, x| w.f64(*x));
     w.0
 }
 
@@ -222,7 +224,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
     let (settle_time, settle_steps, settle_particle_steps) = (r.f64()?, r.u64()?, r.u64()?);
     let particle_steps = r.u64()?;
     let steps = r.u64()?;
-    let bodies = Bodies {
+    let mut bodies = Bodies {
         id: r.list(4, |r| r.u32())?,
         pos: r.list(16, |r| r.vec2())?,
         vel: r.list(16, |r| r.vec2())?,
@@ -230,7 +232,9 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
         force: r.list(16, |r| r.vec2())?,
         torque: r.list(8, |r| r.f64())?,
         belt_zeta: r.list(16, |r| r.vec2())?,
+        ..Bodies::default()
     };
+    bodies.set_radii(r.list(8, |r| r.f64())?);
     let disk_pairs = r.list(16, |r| {
         Ok(PairHistory {
             a: r.u32()?,
@@ -247,7 +251,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
     })?;
     let list_anchor = r.list(16, |r| r.vec2())?;
     let crossed = r.list(4, |r| r.u32())?;
-    let crossings = r.list(49, |r| {
+    let crossings = r.list(57, |r| {
         let (t, id, outlet) = (r.f64()?, r.u32()?, r.u32()? as usize);
         let (x, y, vx, vy) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
         let class = enum_code(r.u8()?, "speed class", |c| match c {
@@ -266,10 +270,11 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
             vy,
             class,
             pile: r.u32()?,
+            diameter: r.f64()?,
         })
     })?;
     let feed_word_pos = r.u64()? as u128 | (r.u64()? as u128) << 64;
-    let (next_id, waiting) = (r.u32()?, r.u64()?);
+    let (next_id, waiting) = (r.u32()?, r.list(8, |r| r.f64())?);
     if r.at != r.bytes.len() {
         return Err(FormatError::Body(format!(
             "{} bytes after the last field",

@@ -49,11 +49,11 @@ pub struct Checkpoint {
     /// The sensor: ids that have crossed, and the crossings so far.
     pub crossed: Vec<u32>,
     pub crossings: Vec<Crossing>,
-    /// The continuous feed: its generator's word position, the next new id, the disks removed
-    /// and not yet put back.
+    /// The continuous feed: its generator's word position, the next new id, the radii of the
+    /// disks removed and not yet put back [d].
     pub feed_word_pos: u128,
     pub next_id: u32,
-    pub waiting: u64,
+    pub waiting: Vec<f64>,
 }
 
 impl Checkpoint {

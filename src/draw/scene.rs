@@ -6,7 +6,7 @@ use super::font::register_fonts;
 use crate::geometry::builders::Plan;
 use crate::geometry::Wall;
 use crate::output::write_atomic;
-use crate::physics::{units, Vec2};
+use crate::physics::Vec2;
 use crate::scenario::Scenario;
 use anyhow::Context;
 use plotters::coord::types::RangedCoordf64;
@@ -17,8 +17,8 @@ use std::path::Path;
 /// What one picture shows.
 pub struct Scene<'a> {
     pub plan: &'a Plan,
-    /// Disk centres and their fill colours.
-    pub disks: Vec<(Vec2, RGBColor)>,
+    /// Disk centres, radii [d] and fill colours.
+    pub disks: Vec<(Vec2, f64, RGBColor)>,
     pub title: String,
     /// Up to two lines of text under the title (e.g. the time and the colour scale).
     pub note: Option<String>,
@@ -112,24 +112,30 @@ fn draw_heading<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The disks, filled, with a thin outline while they are few and large enough to show it.
+/// The disks, filled, each with its own radius, with a thin outline while they are few and
+/// large enough to show it.
 fn draw_disks<DB: DrawingBackend>(
     chart: &mut Chart<DB>,
     scene: &Scene,
     scale: f64,
 ) -> DrawResult<DB> {
-    let r_px = (units::RADIUS * scale).max(1.0) as i32;
+    let px = |r: f64| (r * scale).max(1.0) as i32;
     chart.draw_series(
         scene
             .disks
             .iter()
-            .map(|(p, c)| Circle::new(pt(*p), r_px, ShapeStyle::from(c).filled())),
+            .map(|(p, r, c)| Circle::new(pt(*p), px(*r), ShapeStyle::from(c).filled())),
     )?;
-    if scene.disks.len() < 5000 && r_px >= 3 {
-        chart.draw_series(scene.disks.iter().map(|(p, _)| {
+    let smallest = scene
+        .disks
+        .iter()
+        .map(|d| d.1)
+        .fold(f64::INFINITY, f64::min);
+    if scene.disks.len() < 5000 && px(smallest) >= 3 {
+        chart.draw_series(scene.disks.iter().map(|(p, r, _)| {
             Circle::new(
                 pt(*p),
-                r_px,
+                px(*r),
                 ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(1),
             )
         }))?;
@@ -330,15 +336,11 @@ pub fn title(s: &Scenario) -> String {
 /// The scene `render` draws: the scenario's initial placement for its seed.
 pub fn initial_placement<'a>(scenario: &Scenario, plan: &'a Plan) -> anyhow::Result<Scene<'a>> {
     let g = &plan.geometry;
-    let disks = crate::placement::place(
-        scenario.disks.count as usize,
-        g.placement,
-        &g.closed,
-        scenario.seed,
-    )?;
+    let disks =
+        crate::placement::place(&scenario.diameters(), g.placement, &g.closed, scenario.seed)?;
     Ok(Scene {
         plan,
-        disks: disks.iter().map(|d| (d.pos, DISK)).collect(),
+        disks: disks.iter().map(|d| (d.pos, d.radius, DISK)).collect(),
         title: title(scenario),
         note: Some("initial placement; red: outlets (counting line), grey: removal line".into()),
     })

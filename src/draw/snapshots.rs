@@ -16,7 +16,8 @@ pub struct Snapshots {
     n: usize,
     interval: f64,
     next: f64,
-    kept: Vec<(f64, Vec<(Vec2, Vec2)>)>,
+    /// (time, every disk's position, velocity and radius).
+    kept: Vec<(f64, Vec<(Vec2, Vec2, f64)>)>,
 }
 
 impl Snapshots {
@@ -35,7 +36,9 @@ impl Snapshots {
         }
         self.kept.push((
             t,
-            b.pos.iter().copied().zip(b.vel.iter().copied()).collect(),
+            (0..b.len())
+                .map(|i| (b.pos[i], b.vel[i], b.radius[i]))
+                .collect(),
         ));
         self.next = t + self.interval;
         if self.kept.len() >= 2 * self.n {
@@ -50,7 +53,7 @@ impl Snapshots {
     }
 
     /// N snapshots (fewer if the run was short), evenly spread over the kept ones.
-    pub fn chosen(&self) -> Vec<&(f64, Vec<(Vec2, Vec2)>)> {
+    pub fn chosen(&self) -> Vec<&(f64, Vec<(Vec2, Vec2, f64)>)> {
         let m = self.kept.len();
         if m <= self.n {
             return self.kept.iter().collect();
@@ -92,7 +95,7 @@ fn scenes<'a>(s: &Scenario, plan: &'a Plan, snaps: &Snapshots) -> Vec<Scene<'a>>
             plan,
             disks: disks
                 .iter()
-                .map(|(p, v)| (*p, speed_colour(*v, belt)))
+                .map(|(p, v, r)| (*p, *r, speed_colour(*v, belt)))
                 .collect(),
             title: scene::title(s),
             note: Some(format!(

@@ -1,7 +1,7 @@
 //! The state of the disks, stored as one array per quantity (the force pass streams them).
 
 use super::NewDisk;
-use crate::physics::Vec2;
+use crate::physics::{units, Vec2};
 
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Bodies {
@@ -19,6 +19,10 @@ pub struct Bodies {
     pub torque: Vec<f64>,
     /// Shear displacement of each disk's belt contact [d].
     pub belt_zeta: Vec<Vec2>,
+    /// Radius [d], mass [m] (proportional to the area) and moment of inertia m d^2 / 8 [m d^2].
+    pub radius: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub inertia: Vec<f64>,
 }
 
 impl Bodies {
@@ -46,6 +50,29 @@ impl Bodies {
         self.force.push(Vec2::zeros());
         self.torque.push(0.0);
         self.belt_zeta.push(Vec2::zeros());
+        let (mass, inertia) = Self::mass_properties(d.radius);
+        self.radius.push(d.radius);
+        self.mass.push(mass);
+        self.inertia.push(inertia);
+    }
+
+    /// Mass [m] and moment of inertia [m d^2] of a disk of radius `radius` [d].
+    pub fn mass_properties(radius: f64) -> (f64, f64) {
+        let diameter = 2.0 * radius;
+        let mass = units::mass_of(diameter);
+        (mass, units::inertia_of(mass, diameter))
+    }
+
+    /// Sets the radii (and with them masses and moments of inertia), one per disk.
+    pub fn set_radii(&mut self, radius: Vec<f64>) {
+        (self.mass, self.inertia) = radius.iter().map(|&r| Self::mass_properties(r)).unzip();
+        self.radius = radius;
+    }
+
+    /// The largest radius [d] (0 without disks): the reach of the largest pair sizes the
+    /// neighbour search.
+    pub fn max_radius(&self) -> f64 {
+        self.radius.iter().copied().fold(0.0, f64::max)
     }
 
     /// Removes the disk at index `i`, moving the last disk into its place.
@@ -57,6 +84,9 @@ impl Bodies {
         self.force.swap_remove(i);
         self.torque.swap_remove(i);
         self.belt_zeta.swap_remove(i);
+        self.radius.swap_remove(i);
+        self.mass.swap_remove(i);
+        self.inertia.swap_remove(i);
     }
 
     /// Removes every disk whose id is in `ids`; returns how many were removed.
@@ -76,15 +106,14 @@ impl Bodies {
 
     /// Kinetic energy per disk, translational and rotational [m g d].
     pub fn kinetic_energy_per_disk(&self) -> f64 {
-        use crate::physics::units::{INERTIA, MASS};
         if self.is_empty() {
             return 0.0;
         }
-        let e: f64 = self
-            .vel
-            .iter()
-            .zip(&self.omega)
-            .map(|(v, w)| 0.5 * MASS * v.norm_squared() + 0.5 * INERTIA * w * w)
+        let e: f64 = (0..self.len())
+            .map(|i| {
+                let (v, w) = (self.vel[i], self.omega[i]);
+                0.5 * self.mass[i] * v.norm_squared() + 0.5 * self.inertia[i] * w * w
+            })
             .sum();
         e / self.len() as f64
     }

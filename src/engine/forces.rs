@@ -6,7 +6,7 @@
 
 use super::{Bodies, EngineParams, SimError};
 use crate::geometry::Wall;
-use crate::physics::{contact, units, BeltLaw, ContactLaw, Vec2};
+use crate::physics::{contact, BeltLaw, ContactLaw, Vec2};
 
 /// A candidate disk–disk contact (indices into [`Bodies`]) with its shear displacement [d].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -152,23 +152,22 @@ pub fn disk_disk(
     watch: &mut OverlapWatch,
     log: &mut ContactLog,
 ) {
-    let r = units::RADIUS;
     for p in pairs.iter_mut() {
         let (i, j) = (p.i as usize, p.j as usize);
+        let (ri, rj) = (b.radius[i], b.radius[j]);
         match contact::disk_disk(
-            b.pos[i], b.pos[j], b.vel[i], b.vel[j], b.omega[i], b.omega[j], r, r,
+            b.pos[i], b.pos[j], b.vel[i], b.vel[j], b.omega[i], b.omega[j], ri, rj,
         ) {
             None => p.zeta = 0.0,
             Some(k) => {
                 watch.see(k.overlap, p.i, p.j, false);
-                let f = law.force(&k, &mut p.zeta, dt);
+                let f = law.between(b.mass[i], b.mass[j]).force(&k, &mut p.zeta, dt);
                 let fi = f.on_i(&k);
-                let t = f.torque(r);
                 b.force[i] += fi;
                 b.force[j] -= fi;
                 log.see(b.pos[i], b.pos[i] - b.pos[j], fi, false);
-                b.torque[i] += t;
-                b.torque[j] += t;
+                b.torque[i] += f.torque(ri);
+                b.torque[j] += f.torque(rj);
             }
         }
     }
@@ -184,15 +183,15 @@ pub fn disk_wall(
     watch: &mut OverlapWatch,
     log: &mut ContactLog,
 ) {
-    let r = units::RADIUS;
     for p in pairs.iter_mut() {
         let i = p.i as usize;
+        let r = b.radius[i];
         let closest = walls[p.wall as usize].closest_point(b.pos[i]);
         match contact::disk_wall(b.pos[i], b.vel[i], b.omega[i], r, closest) {
             None => p.zeta = 0.0,
             Some(k) => {
                 watch.see(k.overlap, p.i, p.wall, true);
-                let f = law.force(&k, &mut p.zeta, dt);
+                let f = law.against_wall(b.mass[i]).force(&k, &mut p.zeta, dt);
                 let fi = f.on_i(&k);
                 b.force[i] += fi;
                 b.torque[i] += f.torque(r);
@@ -202,9 +201,15 @@ pub fn disk_wall(
     }
 }
 
-/// Adds the belt force to every disk.
+/// Adds the belt force to every disk (capped at mu m_i g, each disk's own weight).
 pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
-    for ((f, v), zeta) in b.force.iter_mut().zip(&b.vel).zip(b.belt_zeta.iter_mut()) {
-        *f += law.force(*v - belt_velocity, zeta, dt);
+    for (((f, v), zeta), m) in b
+        .force
+        .iter_mut()
+        .zip(&b.vel)
+        .zip(b.belt_zeta.iter_mut())
+        .zip(&b.mass)
+    {
+        *f += law.force(*v - belt_velocity, zeta, dt, *m);
     }
 }

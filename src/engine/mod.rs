@@ -95,6 +95,21 @@ pub struct NewDisk {
     pub pos: Vec2,
     pub vel: Vec2,
     pub omega: f64,
+    /// Radius [d]; the mass and the moment of inertia follow from it ([`crate::physics::units`]).
+    pub radius: f64,
+}
+
+impl NewDisk {
+    /// A disk of diameter d at rest.
+    pub fn at_rest(id: u32, pos: Vec2) -> Self {
+        NewDisk {
+            id,
+            pos,
+            vel: Vec2::zeros(),
+            omega: 0.0,
+            radius: crate::physics::units::RADIUS,
+        }
+    }
 }
 
 /// A run that blew up: says where and when.
@@ -198,6 +213,7 @@ pub fn restore(
             pos: b.pos[i],
             vel: b.vel[i],
             omega: b.omega[i],
+            radius: b.radius[i],
         })
         .collect();
     let mut engine = build(kind, params, walls, &disks);

@@ -281,7 +281,7 @@ impl<'a> Deck<'a> {
         let y0 = exit_line(&geo)?;
         let disks = match &bench {
             Some(b) => b.pack.to_vec(),
-            None => placement::place(s.disks.count as usize, geo.placement, &geo.closed, s.seed)
+            None => placement::place(&s.diameters(), geo.placement, &geo.closed, s.seed)
                 .map_err(|e| LammpsError::Placement(e.to_string()))?,
         };
         let dt = s.time.dt;
@@ -615,7 +615,7 @@ fix             stop_pile all halt {every} v_pile < {min_pile} error continue
         let k_dump = self.k_dump;
         format!(
             "\
-dump            cross all custom {k_dump} {DUMP} id x y vx vy
+dump            cross all custom {k_dump} {DUMP} id x y vx vy diameter
 dump_modify     cross thresh y > {yb_lo} thresh y < {yb_hi} thresh x > {xb_lo} thresh x < {xb_hi} format float %.10g
 print           \"beltsim: open t = 0 belt {v} dump_every {k_dump}\"
 run             {max_steps}

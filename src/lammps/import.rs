@@ -131,6 +131,7 @@ struct Seen {
     t: f64,
     p: Vec2,
     v: Vec2,
+    diameter: f64,
 }
 
 /// One atom row of a LAMMPS text dump with (at least) the columns `id x y vx vy`.
@@ -140,9 +141,12 @@ pub struct DumpRow {
     pub id: u32,
     pub p: Vec2,
     pub v: Vec2,
+    /// [d]; d when the dump has no `diameter` column.
+    pub diameter: f64,
 }
 
-/// Reads a LAMMPS text dump (`dump custom` or `write_dump`, columns `id x y vx vy` in any order)
+/// Reads a LAMMPS text dump (`dump custom` or `write_dump`, columns `id x y vx vy` and optionally
+/// `diameter`, in any order)
 /// frame by frame, calling `frame(step, rows)` for each in file order. Timesteps must increase.
 /// Returns the smallest interval between two frames, in steps (0 for a single frame).
 pub fn read_dump(
@@ -215,6 +219,7 @@ pub fn read_dump(
             })
         };
         let (ci, cx, cy, cvx, cvy) = (col("id")?, col("x")?, col("y")?, col("vx")?, col("vy")?);
+        let cd = col("diameter").ok();
         rows.clear();
         for _ in 0..count {
             let (ln, row) = need("an atom row")?;
@@ -228,6 +233,10 @@ pub fn read_dump(
                 id: num(ci)? as u32,
                 p: Vec2::new(num(cx)?, num(cy)?),
                 v: Vec2::new(num(cvx)?, num(cvy)?),
+                diameter: match cd {
+                    Some(c) => num(c)?,
+                    None => crate::physics::units::DIAMETER,
+                },
             });
         }
         frame(step, &rows);
@@ -258,6 +267,7 @@ pub fn crossings_from_dump(
                     t,
                     p: row.p,
                     v: row.v,
+                    diameter: row.diameter,
                 },
             );
             if crossed.contains(&id) {
@@ -302,6 +312,7 @@ pub fn crossings_from_dump(
                     s.measure.belt_velocity_tolerance,
                 ),
                 pile: 0,
+                diameter: seen.diameter,
             });
         }
         frame += 1;

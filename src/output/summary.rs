@@ -154,11 +154,11 @@ impl Summary {
 
 /// `crossings.csv`: one row per crossing.
 pub fn crossings_csv(crossings: &[Crossing]) -> String {
-    let mut o = String::from("t,id,x,vx,vy,at_belt_velocity,class,pile\n");
+    let mut o = String::from("t,id,x,vx,vy,at_belt_velocity,class,pile,diameter\n");
     for c in crossings {
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
             c.t,
             c.id,
             c.x,
@@ -169,7 +169,8 @@ pub fn crossings_csv(crossings: &[Crossing]) -> String {
                 .ok()
                 .and_then(|v| v.as_str().map(String::from))
                 .unwrap_or_default(),
-            c.pile
+            c.pile,
+            c.diameter
         );
     }
     o

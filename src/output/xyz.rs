@@ -5,7 +5,6 @@
 
 use crate::engine::Bodies;
 use crate::geometry::Rect;
-use crate::physics::units;
 use anyhow::Context;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -24,12 +23,7 @@ pub fn write_frame(w: &mut impl Write, t: f64, bodies: &Bodies, box_: Rect) -> s
         writeln!(
             w,
             "{} {} {} 0 {} {} 0 {}",
-            bodies.id[i],
-            p.x,
-            p.y,
-            v.x,
-            v.y,
-            units::RADIUS
+            bodies.id[i], p.x, p.y, v.x, v.y, bodies.radius[i]
         )?;
     }
     Ok(())

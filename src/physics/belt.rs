@@ -1,5 +1,6 @@
-//! The belt friction (paper Section 3): every disk is always on the belt with normal load m g;
-//! the belt acts through a 2-D shear spring–dashpot with per-disk history, capped at mu m g.
+//! The belt friction (paper Section 3): every disk is always on the belt with normal load m_i g
+//! (its own weight); the belt acts through a 2-D shear spring–dashpot with per-disk history,
+//! capped at mu m_i g. The spring and dashpot are the same for every disk.
 //! This is a per-step force (a LAMMPS "fix"), not a contact: it is applied to every disk.
 //!
 //! `belt.shear_spring = false` drops the spring: F = -u min(gamma_s, mu m g / |u|), a capped
@@ -25,23 +26,23 @@ pub struct BeltLaw {
 }
 
 impl BeltLaw {
-    /// The largest belt force on a disk, mu m g [m g].
+    /// The largest belt force on a disk of mass `mass` [m], mu m g [m g].
     #[inline(always)]
-    pub fn cap(&self) -> f64 {
-        self.friction * units::MASS * units::GRAVITY
+    pub fn cap(&self, mass: f64) -> f64 {
+        self.friction * mass * units::GRAVITY
     }
 
-    /// Advances the disk's belt shear displacement `zeta` by `u dt` (u = disk velocity minus
-    /// belt velocity) and returns the belt force. Over the cap the force is mu m g along the
+    /// Advances the belt shear displacement `zeta` of a disk of mass `mass` [m] by `u dt` (u =
+    /// disk velocity minus belt velocity) and returns the belt force. Over the cap the force is mu m g along the
     /// spring–dashpot force and zeta is rescaled to match it: without that, a long slide would
     /// wind zeta up and throw the disk past the belt speed.
     ///
     /// Without the shear spring zeta stays zero and the force is the capped dashpot
     /// -u min(gamma_s, mu m g / |u|).
     #[inline(always)]
-    pub fn force(&self, u: Vec2, zeta: &mut Vec2, dt: f64) -> Vec2 {
+    pub fn force(&self, u: Vec2, zeta: &mut Vec2, dt: f64, mass: f64) -> Vec2 {
         if !self.shear_spring {
-            let cap = self.cap();
+            let cap = self.cap(mass);
             let f = -u * self.gamma_t;
             let f2 = f.norm_squared();
             return if f2 > cap * cap {
@@ -52,7 +53,7 @@ impl BeltLaw {
         }
         *zeta += u * dt;
         let f = -*zeta * self.kt - u * self.gamma_t;
-        let cap = self.cap();
+        let cap = self.cap(mass);
         let f2 = f.norm_squared();
         if f2 > cap * cap {
             let capped = f * (cap / f2.sqrt());
@@ -79,7 +80,7 @@ mod tests {
         let mut zeta = Vec2::zeros();
         let mut f = Vec2::zeros();
         for _ in 0..1000 {
-            f = belt.force(Vec2::new(0.0, 2.0), &mut zeta, 1e-4);
+            f = belt.force(Vec2::new(0.0, 2.0), &mut zeta, 1e-4, units::MASS);
         }
         assert!((f.norm() - 0.3).abs() < 1e-12);
         assert!(f.y < 0.0 && f.x.abs() < 1e-15);
@@ -98,14 +99,17 @@ mod tests {
         let mut zeta = Vec2::zeros();
         // Below the cap the force is the dashpot's: a disk held with F = 0.1 m g creeps at
         // u = F / gamma_s = 5e-4 sqrt(d g).
-        let f = belt.force(Vec2::new(0.0, 0.1 / 200.0), &mut zeta, 1e-4);
+        let f = belt.force(Vec2::new(0.0, 0.1 / 200.0), &mut zeta, 1e-4, units::MASS);
         assert!((f.y + 0.1).abs() < 1e-12 && f.x == 0.0);
         // Sliding: mu m g against the slip, and no history is kept.
-        let f = belt.force(Vec2::new(3.0, -4.0), &mut zeta, 1e-4);
+        let f = belt.force(Vec2::new(3.0, -4.0), &mut zeta, 1e-4, units::MASS);
         assert!((f.norm() - 0.5).abs() < 1e-12);
         assert!((f.x / f.norm() + 0.6).abs() < 1e-12);
         assert_eq!(zeta, Vec2::zeros());
         // At rest relative to the belt: no force (the 0/0 of mu m g / |u| never arises).
-        assert_eq!(belt.force(Vec2::zeros(), &mut zeta, 1e-4), Vec2::zeros());
+        assert_eq!(
+            belt.force(Vec2::zeros(), &mut zeta, 1e-4, units::MASS),
+            Vec2::zeros()
+        );
     }
 }

@@ -2,10 +2,12 @@
 //! granular models: a normal spring, a normal damping sub-model and a tangential sub-model.
 //!
 //! Conventions: `n` is the unit normal pointing from the partner j towards disk i, `s = perp(n)`.
-//! The force on i is `fn * n + ft * s`; the force on j is its opposite. The tangential force acts
-//! at the contact point, so each disk of radius r gets the torque `-r * ft` (same sign for both).
+//! The force on i is `fn * n + ft * s`; the force on j is its opposite. The disks may differ in
+//! size: the overlap is r_i + r_j - |x_i - x_j|, and the tangential force acts at the contact
+//! point, so each disk gets the torque `-r * ft` with its own radius r (same sign for both).
+//! Between disks of unequal mass the damping follows [`DampingMass`].
 
-use super::{perp, Vec2};
+use super::{perp, units, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// How the normal damping force behaves at the end of a contact.
@@ -29,6 +31,29 @@ pub enum TangentialModel {
     PaperSign,
 }
 
+/// How the damping coefficients of a contact depend on the masses of its two bodies.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingMass {
+    /// LAMMPS's convention (`gran/hooke/history`): damping per unit effective mass. gamma_n and
+    /// gamma_s are the coefficients of a contact between two disks of mass m (m_eff = m/2), or of
+    /// a disk of mass m and a wall (m_eff = m); a contact of effective mass m_eff gets them times
+    /// m_eff / (that m_eff), so every contact has the same damping rate gamma / (2 m_eff), and
+    /// small disks are damped no more than large ones. The same numbers as `constant` between
+    /// disks of one size.
+    #[default]
+    Effective,
+    /// The paper's constant coefficients: every contact has gamma_n and gamma_s whatever the
+    /// masses (a contact of two small disks is then damped more strongly than one of two large).
+    Constant,
+}
+
+impl DampingMass {
+    pub fn is_default(&self) -> bool {
+        *self == DampingMass::default()
+    }
+}
+
 /// The parameters of one contact law (shared by disk–disk and disk–wall contacts); the config's
 /// `contact` section.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -48,6 +73,11 @@ pub struct ContactLaw {
     pub damping: NormalDamping,
     /// `rescale` (LAMMPS convention, default) or `paper_sign` (Eq. 5 literally).
     pub tangential: TangentialModel,
+    /// `effective` (default: damping per unit effective mass, LAMMPS's) or `constant` (the
+    /// paper's gamma for every pair); the same between disks of one size. Left out of the
+    /// serialized scenario when it is the default, so that pack keys and sweep ids stay.
+    #[serde(default, skip_serializing_if = "DampingMass::is_default")]
+    pub damping_mass: DampingMass,
 }
 
 /// The relative geometry and motion of one contact, seen from disk i.
@@ -135,7 +165,43 @@ pub fn disk_wall(x: Vec2, v: Vec2, w: f64, r: f64, closest: Vec2) -> Option<Cont
     })
 }
 
+/// The effective mass m_i m_j / (m_i + m_j) of two bodies [m].
+#[inline(always)]
+pub fn effective_mass(mi: f64, mj: f64) -> f64 {
+    mi * mj / (mi + mj)
+}
+
 impl ContactLaw {
+    /// The law with its damping coefficients times `scale`.
+    #[inline(always)]
+    fn damped(&self, scale: f64) -> ContactLaw {
+        ContactLaw {
+            gamma_n: self.gamma_n * scale,
+            gamma_t: self.gamma_t * scale,
+            ..*self
+        }
+    }
+
+    /// The law of a contact between disks of masses `mi` and `mj` [m] (see [`DampingMass`]).
+    #[inline(always)]
+    pub fn between(&self, mi: f64, mj: f64) -> ContactLaw {
+        match self.damping_mass {
+            DampingMass::Constant => *self,
+            DampingMass::Effective => {
+                self.damped(effective_mass(mi, mj) / effective_mass(units::MASS, units::MASS))
+            }
+        }
+    }
+
+    /// The law of a contact between a disk of mass `mi` [m] and a wall (infinite mass).
+    #[inline(always)]
+    pub fn against_wall(&self, mi: f64) -> ContactLaw {
+        match self.damping_mass {
+            DampingMass::Constant => *self,
+            DampingMass::Effective => self.damped(mi / units::MASS),
+        }
+    }
+
     /// Normal sub-model: linear spring plus linear dashpot, F_n = k_n xi + gamma_n dxi/dt.
     #[inline(always)]
     pub fn normal_force(&self, overlap: f64, approach_rate: f64) -> f64 {

@@ -8,7 +8,9 @@ pub mod contact;
 pub mod units;
 
 pub use belt::BeltLaw;
-pub use contact::{ContactForce, ContactKinematics, ContactLaw, NormalDamping, TangentialModel};
+pub use contact::{
+    ContactForce, ContactKinematics, ContactLaw, DampingMass, NormalDamping, TangentialModel,
+};
 
 /// The vector type of the whole crate: 2-D, f64 (f32 cannot resolve v·dt = 1e-6 at |x| = 25).
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -57,24 +57,25 @@ fn collide(
 
 /// Two disks approaching head-on at relative speed 2 sqrt(d g), no spin.
 pub fn head_on_disk_disk(kind: EngineKind, dt: f64) -> Collision {
+    head_on_disks(kind, dt, [units::RADIUS, units::RADIUS])
+}
+
+/// Two disks of these radii [d] approaching head-on at 1 sqrt(d g) each, no spin, from 0.04 d
+/// apart.
+pub fn head_on_disks(kind: EngineKind, dt: f64, radii: [f64; 2]) -> Collision {
+    let at = |id: u32, x: f64, vx: f64, radius: f64| NewDisk {
+        vel: Vec2::new(vx, 0.0),
+        radius,
+        ..NewDisk::at_rest(id, Vec2::new(x, 0.0))
+    };
     let disks = [
-        NewDisk {
-            id: 0,
-            pos: Vec2::new(-0.52, 0.0),
-            vel: Vec2::new(1.0, 0.0),
-            omega: 0.0,
-        },
-        NewDisk {
-            id: 1,
-            pos: Vec2::new(0.52, 0.0),
-            vel: Vec2::new(-1.0, 0.0),
-            omega: 0.0,
-        },
+        at(0, -(radii[0] + 0.02), 1.0, radii[0]),
+        at(1, radii[1] + 0.02, -1.0, radii[1]),
     ];
     collide(kind, beltless_params(dt), &[], &disks, |b| {
         // (overlap, normal relative velocity of 0 with respect to 1 along +x)
         (
-            units::DIAMETER - (b.pos[1] - b.pos[0]).norm(),
+            radii[0] + radii[1] - (b.pos[1] - b.pos[0]).norm(),
             b.vel[0].x - b.vel[1].x,
         )
     })
@@ -90,10 +91,8 @@ pub fn head_on_disk_wall(kind: EngineKind, dt: f64) -> Collision {
 pub fn head_on_disk_wall_from(kind: EngineKind, dt: f64, gap: f64) -> Collision {
     let walls = [Wall::Segment(Segment::new((-5.0, 0.0), (5.0, 0.0)))];
     let disks = [NewDisk {
-        id: 0,
-        pos: Vec2::new(0.0, units::RADIUS + gap),
         vel: Vec2::new(0.0, -1.0),
-        omega: 0.0,
+        ..NewDisk::at_rest(0, Vec2::new(0.0, units::RADIUS + gap))
     }];
     collide(kind, beltless_params(dt), &walls, &disks, |b| {
         (units::RADIUS - b.pos[0].y, -b.vel[0].y)
@@ -114,14 +113,17 @@ pub struct BeltStart {
 
 /// A lone disk released at rest on a belt of speed `v` and friction `mu`.
 pub fn belt_start(kind: EngineKind, v: f64, mu: f64, dt: f64) -> BeltStart {
+    belt_start_of(kind, v, mu, dt, units::RADIUS)
+}
+
+/// [`belt_start`] for a disk of radius `radius` [d].
+pub fn belt_start_of(kind: EngineKind, v: f64, mu: f64, dt: f64, radius: f64) -> BeltStart {
     let mut p = beltless_params(dt);
     p.belt.friction = mu;
     p.belt_velocity = Vec2::new(0.0, -v);
     let disks = [NewDisk {
-        id: 0,
-        pos: Vec2::zeros(),
-        vel: Vec2::zeros(),
-        omega: 0.0,
+        radius,
+        ..NewDisk::at_rest(0, Vec2::zeros())
     }];
     let mut e = engine::build(kind, p, &[], &disks);
     let limit = (2.0 * v / mu / dt) as u64;
@@ -178,10 +180,8 @@ pub fn spinning_disk_on_wall(kind: EngineKind, omega0: f64, dt: f64) -> Spinning
     // Rest on the wall at the static overlap mu m g / k_n, so the contact starts loaded.
     let y0 = units::RADIUS - mu_belt / p.contact.kn;
     let disks = [NewDisk {
-        id: 0,
-        pos: Vec2::new(0.0, y0),
-        vel: Vec2::zeros(),
         omega: omega0,
+        ..NewDisk::at_rest(0, Vec2::new(0.0, y0))
     }];
     let mut e = engine::build(kind, p, &walls, &disks);
     let normal_load = mu_belt * units::MASS * units::GRAVITY;

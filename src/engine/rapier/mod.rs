@@ -1,7 +1,8 @@
 //! The rapier engine: rapier's broad phase finds the candidate pairs and rapier's integrator
 //! moves the bodies; the forces come only from the shared force pass ([`forces`]).
 //!
-//! Every disk is a dynamic rigid body with a ball collider (mass m, inertia m d^2 / 8); every
+//! Every disk is a dynamic rigid body with a ball collider of its own radius (mass m_i, inertia
+//! m_i d_i^2 / 8, one density for all); every
 //! wall segment is a fixed collider. The pair filter ([`hooks::NoResponse`]) refuses every pair,
 //! so the narrow phase computes no manifold and the constraint solver applies nothing; the pairs
 //! stay in the narrow phase's contact graph as candidates while their loosened bounding boxes
@@ -60,7 +61,8 @@ const NONE: u32 = u32::MAX;
 /// `owner` flag of a wall collider (the low bits are the wall index).
 const WALL: u32 = 1 << 31;
 
-/// Density that gives a ball of radius d/2 the mass m.
+/// Density that gives a ball of radius d/2 the mass m (and every disk a mass proportional to its
+/// area, as [`units::mass_of`]).
 fn disk_density() -> f64 {
     units::MASS / (std::f64::consts::PI * units::RADIUS * units::RADIUS)
 }
@@ -331,7 +333,7 @@ impl RapierEngine {
             .ccd_enabled(false)
             .build();
         let h = self.world.bodies.insert(rb);
-        let co = ColliderBuilder::ball(units::RADIUS)
+        let co = ColliderBuilder::ball(d.radius)
             .density(disk_density())
             .friction(0.0)
             .restitution(0.0)
@@ -661,12 +663,7 @@ mod tests {
     }
 
     fn disk(id: u32, x: f64, y: f64) -> NewDisk {
-        NewDisk {
-            id,
-            pos: Vec2::new(x, y),
-            vel: Vec2::zeros(),
-            omega: 0.0,
-        }
+        NewDisk::at_rest(id, Vec2::new(x, y))
     }
 
     #[test]
@@ -678,6 +675,21 @@ mod tests {
             (i - units::INERTIA).abs() < 1e-12 * units::INERTIA,
             "inertia {i}"
         );
+    }
+
+    #[test]
+    fn a_larger_disk_has_the_mass_of_its_area_and_agrees_with_the_bodies() {
+        // d = 1.4: the area, so the mass, is 1.96 times the unit disk's.
+        let big = NewDisk {
+            radius: 0.7,
+            ..disk(0, 0.0, 0.0)
+        };
+        let e = RapierEngine::new(params(), &[], &[big]);
+        let (m, i) = e.rapier_mass_properties(0);
+        let b = e.bodies();
+        assert!((m - 1.96 * units::MASS).abs() < 1e-12, "mass {m}");
+        assert!((i - 1.96 * 1.96 / 8.0).abs() < 1e-12, "inertia {i}");
+        assert!((b.mass[0] - m).abs() < 1e-12 && (b.inertia[0] - i).abs() < 1e-12);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use super::forces::{self, OverlapWatch};
 use super::StepReport;
 use super::{Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimError, StateError};
 use crate::geometry::Wall;
-use crate::physics::{units, Vec2};
+use crate::physics::Vec2;
 use neighbor::NeighborList;
 
 pub struct ReferenceEngine {
@@ -63,13 +63,12 @@ impl ReferenceEngine {
     }
 
     fn kick(&mut self, half_dt: f64) {
-        let (kv, kw) = (half_dt / units::MASS, half_dt / units::INERTIA);
         let b = &mut self.bodies;
-        for (v, f) in b.vel.iter_mut().zip(&b.force) {
-            *v += f * kv;
+        for ((v, f), m) in b.vel.iter_mut().zip(&b.force).zip(&b.mass) {
+            *v += f * (half_dt / m);
         }
-        for (w, t) in b.omega.iter_mut().zip(&b.torque) {
-            *w += t * kw;
+        for ((w, t), i) in b.omega.iter_mut().zip(&b.torque).zip(&b.inertia) {
+            *w += t * (half_dt / i);
         }
     }
 

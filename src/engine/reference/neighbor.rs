@@ -1,11 +1,13 @@
-//! Verlet lists built over a uniform cell grid: every pair closer than d + skin is a candidate,
-//! and the lists stay valid until some disk has moved more than skin/2. Building costs O(N).
+//! Verlet lists built over a uniform cell grid: every pair closer than the largest pair's reach
+//! (twice the largest radius) plus the skin is a candidate, and the lists stay valid until some
+//! disk has moved more than skin/2. Building costs O(N) (times the number of disks a cell of that
+//! size holds, which grows as (largest / smallest diameter)^2).
 
 use crate::engine::forces::{DiskPair, WallPair};
 use crate::engine::state::{self, EngineState, PairHistory, WallHistory};
 use crate::engine::Bodies;
 use crate::geometry::Wall;
-use crate::physics::{units, Vec2};
+use crate::physics::Vec2;
 use std::collections::HashMap;
 
 /// The candidate lists and what is needed to tell when they go stale.
@@ -91,8 +93,8 @@ impl NeighborList {
         }
 
         self.wall_pairs.clear();
-        let reach = units::RADIUS + self.skin;
         for (i, &x) in b.pos.iter().enumerate() {
+            let reach = b.radius[i] + self.skin;
             for (w, wall) in walls.iter().enumerate() {
                 if wall.distance(x) < reach {
                     let zeta = old_wall.get(&(b.id[i], w as u32)).copied().unwrap_or(0.0);
@@ -111,14 +113,15 @@ impl NeighborList {
         self.anchor_ids.extend_from_slice(&b.id);
     }
 
-    /// All pairs i < j closer than d + skin, found through a grid of cells at least that wide.
+    /// All pairs i < j closer than the largest pair's reach plus the skin, found through a grid of
+    /// cells at least that wide.
     fn build_disk_pairs(&mut self, b: &Bodies) {
         self.disk_pairs.clear();
         let n = b.len();
         if n < 2 {
             return;
         }
-        let cutoff = units::DIAMETER + self.skin;
+        let cutoff = 2.0 * b.max_radius() + self.skin;
         let (mut lo, mut hi) = (b.pos[0], b.pos[0]);
         for p in &b.pos {
             lo = lo.inf(p);
@@ -203,11 +206,11 @@ mod tests {
     fn grid_finds_exactly_the_pairs_a_brute_force_search_finds() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let disks: Vec<NewDisk> = (0..400)
-            .map(|id| NewDisk {
-                id,
-                pos: Vec2::new(rng.random_range(-10.0..10.0), rng.random_range(-3.0..30.0)),
-                vel: Vec2::zeros(),
-                omega: 0.0,
+            .map(|id| {
+                NewDisk::at_rest(
+                    id,
+                    Vec2::new(rng.random_range(-10.0..10.0), rng.random_range(-3.0..30.0)),
+                )
             })
             .collect();
         let b = Bodies::new(&disks);
