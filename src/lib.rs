@@ -12,6 +12,7 @@ pub mod fields;
 pub mod figures;
 pub mod geometry;
 pub mod lammps;
+pub mod order;
 pub mod output;
 pub mod physics;
 pub mod placement;

@@ -99,6 +99,9 @@ pub struct RunRecord {
     pub steps: u64,
     pub particle_steps: u64,
     pub wall_seconds: f64,
+    /// The hexatic order psi_6 of the settled pack the discharge started from
+    /// ([`crate::order::psi_6`]), when it is known.
+    pub psi_6: Option<f64>,
 }
 
 /// The parameters of the engine for this scenario, with the belt at `belt_speed`.
@@ -171,6 +174,13 @@ fn is_unit_diameter(d: &f64) -> bool {
 }
 
 impl Pack {
+    /// The pack's crystalline order, the mean |psi_6| ([`crate::order::psi_6`]).
+    pub fn psi_6(&self) -> f64 {
+        let pos: Vec<Vec2> = self.disks.iter().map(|d| Vec2::new(d.x, d.y)).collect();
+        let radius: Vec<f64> = self.disks.iter().map(|d| 0.5 * d.diameter).collect();
+        crate::order::psi_6(&pos, &radius).0
+    }
+
     pub fn new_disks(&self) -> Vec<NewDisk> {
         self.disks
             .iter()
@@ -222,6 +232,7 @@ fn settling_checkpoint(s: &Scenario, engine: &dyn Engine, ctl: &Control, ps: u64
         settle_time: 0.0,
         settle_steps: 0,
         settle_particle_steps: 0,
+        settle_psi_6: 0.0,
         particle_steps: ps,
         engine_state: engine.export_state(),
         crossed: Vec::new(),
@@ -485,6 +496,8 @@ struct Discharge {
     particle_steps: u64,
     /// The settling this discharge started from: time [sqrt(d/g)], steps, disk-steps.
     settle: (f64, u64, u64),
+    /// The settled pack's psi_6.
+    psi_6: f64,
 }
 
 impl Discharge {
@@ -500,6 +513,7 @@ impl Discharge {
                 feed,
                 particle_steps: 0,
                 settle: (pack.settle_time, pack.settle_steps, pack.particle_steps),
+                psi_6: pack.psi_6(),
             },
             Start::Resume(c) => {
                 feed.rng.set_word_pos(c.feed_word_pos);
@@ -511,6 +525,7 @@ impl Discharge {
                     feed,
                     particle_steps: c.particle_steps,
                     settle: (c.settle_time, c.settle_steps, c.settle_particle_steps),
+                    psi_6: c.settle_psi_6,
                 }
             }
         };
@@ -528,6 +543,7 @@ impl Discharge {
             settle_time: self.settle.0,
             settle_steps: self.settle.1,
             settle_particle_steps: self.settle.2,
+            settle_psi_6: self.psi_6,
             particle_steps: self.particle_steps,
             engine_state: self.engine.export_state(),
             crossed: self.sensor.crossed_ids(),
@@ -609,5 +625,6 @@ pub fn discharge_from(
         steps: d.engine.steps(),
         particle_steps: d.particle_steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        psi_6: Some(d.psi_6),
     })
 }

@@ -211,6 +211,38 @@ pub struct WindowError {
     pub needed: usize,
 }
 
+/// The steady window of `crossings`: the index of its last crossing, its start t0 and its span
+/// [sqrt(d/g)] (see [`measure`]).
+fn steady_window(
+    crossings: &[Crossing],
+    transient: usize,
+    min_pile: u32,
+    batches: usize,
+) -> Result<(usize, f64, f64), WindowError> {
+    let end = crossings.iter().rposition(|c| c.pile >= min_pile);
+    let needed = 2 * batches;
+    let in_window = match end {
+        Some(e) if e > transient => e - transient,
+        _ => 0,
+    };
+    let error = |in_window| WindowError {
+        total: crossings.len(),
+        in_window,
+        transient,
+        min_pile,
+        needed,
+    };
+    if in_window < needed {
+        return Err(error(in_window));
+    }
+    let end = end.unwrap();
+    let (t0, t1) = (crossings[transient].t, crossings[end].t);
+    if t1 - t0 <= 0.0 {
+        return Err(error(0));
+    }
+    Ok((end, t0, t1 - t0))
+}
+
 /// The steady window opens at crossing number `transient` (the start-up transient is dropped)
 /// and closes at the last crossing after which at least `min_pile` disks remain (a shallower
 /// pile flows differently). Q = crossings in the window / its duration; its error is the
@@ -221,34 +253,9 @@ pub fn measure(
     min_pile: u32,
     batches: usize,
 ) -> Result<FlowMeasurement, WindowError> {
-    let end = crossings.iter().rposition(|c| c.pile >= min_pile);
-    let needed = 2 * batches;
-    let in_window = match end {
-        Some(e) if e > transient => e - transient,
-        _ => 0,
-    };
-    if in_window < needed {
-        return Err(WindowError {
-            total: crossings.len(),
-            in_window,
-            transient,
-            min_pile,
-            needed,
-        });
-    }
-    let (first, last) = (&crossings[transient], &crossings[end.unwrap()]);
-    let (t0, t1) = (first.t, last.t);
-    let span = t1 - t0;
-    if span <= 0.0 {
-        return Err(WindowError {
-            total: crossings.len(),
-            in_window: 0,
-            transient,
-            min_pile,
-            needed,
-        });
-    }
-    let window = &crossings[transient + 1..=end.unwrap()];
+    let (end, t0, span) = steady_window(crossings, transient, min_pile, batches)?;
+    let (first, last) = (&crossings[transient], &crossings[end]);
+    let window = &crossings[transient + 1..=end];
     let flow_rate = window.len() as f64 / span;
     let (_, flow_rate_err, _) = rate_and_error(window, t0, span, batches, |_| true);
     let outlets = crossings.iter().map(|c| c.outlet + 1).max().unwrap_or(1);
@@ -278,10 +285,65 @@ pub fn measure(
         p_faster,
         crossings: crossings.len(),
         window_crossings: window.len(),
-        steady_window: [t0, t1],
+        steady_window: [first.t, last.t],
         pile_window: [first.pile, last.pile],
         per_outlet,
     })
+}
+
+/// The flow of one size class over the steady window.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ClassFlow {
+    /// The class's diameter [d] (the mean over its window crossings).
+    pub diameter: f64,
+    /// [disks / sqrt(d/g)]
+    pub flow_rate: f64,
+    pub flow_rate_err: f64,
+    /// Fraction of the class's window crossings that reached the belt velocity.
+    pub p_belt_velocity: f64,
+    #[serde(rename = "window_exits")]
+    pub window_crossings: usize,
+}
+
+/// Q (with its batch-means error) and P of each size class over the steady window of
+/// [`measure`]; `class_of` names the class of a diameter (None: not split). Empty without a
+/// steady window.
+pub fn measure_classes(
+    crossings: &[Crossing],
+    transient: usize,
+    min_pile: u32,
+    batches: usize,
+    class_of: impl Fn(f64) -> Option<&'static str>,
+) -> std::collections::BTreeMap<String, ClassFlow> {
+    let mut out = std::collections::BTreeMap::new();
+    let Ok((end, t0, span)) = steady_window(crossings, transient, min_pile, batches) else {
+        return out;
+    };
+    let window = &crossings[transient + 1..=end];
+    let mut names: Vec<&str> = window.iter().filter_map(|c| class_of(c.diameter)).collect();
+    names.sort_unstable();
+    names.dedup();
+    for name in names {
+        let of = |c: &Crossing| class_of(c.diameter) == Some(name);
+        let (q, e, n) = rate_and_error(window, t0, span, batches, of);
+        let members = window.iter().filter(|c| of(c));
+        let (mut d, mut reached) = (0.0, 0usize);
+        for c in members {
+            d += c.diameter;
+            reached += c.class.reached_belt_velocity() as usize;
+        }
+        out.insert(
+            name.to_string(),
+            ClassFlow {
+                diameter: d / n as f64,
+                flow_rate: q,
+                flow_rate_err: e,
+                p_belt_velocity: reached as f64 / n as f64,
+                window_crossings: n,
+            },
+        );
+    }
+    out
 }
 
 #[cfg(test)]

@@ -91,20 +91,15 @@ impl SizeDistribution {
                 within("ratio", ratio, 1.0, MAX_RATIO, &r)?;
                 within("large_fraction", large_fraction, 0.0, 1.0, "[0, 1]")
             }
-            SizeDistribution::Uniform { min, max } => {
-                within("min", min, lo, hi, &diameter)?;
-                within("max", max, min, (MAX_RATIO * min).min(hi), &upper(min))
-            }
-            SizeDistribution::Lognormal {
-                mean,
-                sigma,
-                min,
-                max,
-            } => {
+            SizeDistribution::Uniform { min, max }
+            | SizeDistribution::Lognormal { min, max, .. } => {
                 within("min", min, lo, hi, &diameter)?;
                 within("max", max, min, (MAX_RATIO * min).min(hi), &upper(min))?;
-                within("mean", mean, min, max, "[disks.size.min, disks.size.max] d")?;
-                within("sigma", sigma, 0.0, 2.0, "[0, 2] (of ln d)")
+                if let SizeDistribution::Lognormal { mean, sigma, .. } = *self {
+                    within("mean", mean, min, max, "[disks.size.min, disks.size.max] d")?;
+                    within("sigma", sigma, 0.0, 2.0, "[0, 2] (of ln d)")?;
+                }
+                Ok(())
             }
         }
     }

@@ -2,6 +2,8 @@
 //! tolerances `validate` uses, from `beltsim::validation::cases`), persistence of the shear history, no missed contacts, determinism and
 //! blow-up detection. Every test runs on every engine.
 
+mod common;
+
 use beltsim::engine::{self, Bodies, EngineKind, EngineParams, NewDisk};
 use beltsim::geometry::{Segment, Wall};
 use beltsim::physics::{units, ContactLaw, Vec2};
@@ -21,16 +23,7 @@ fn within(measured: f64, expected: f64, rel: f64, what: &str) {
     );
 }
 
-/// Asserts every case of a group on every engine (the cases and their tolerances are
-/// `beltsim::validation::cases`, the same `validate` tabulates).
-fn assert_cases(group: impl Fn(EngineKind) -> Vec<cases::Checked>) {
-    for kind in ENGINES {
-        for c in group(kind) {
-            eprintln!("{}: {}", kind.name(), c.describe());
-            assert!(c.pass(), "{}: {}", kind.name(), c.describe());
-        }
-    }
-}
+use common::assert_cases;
 
 // The model's head-on values (docs/model.md): e = 0.0583, t_c = 0.00947 sqrt(d/g) disk–disk;
 // e = 0.184, t_c = 0.01128 sqrt(d/g) disk–wall. The law's closed form must give them to the

@@ -72,8 +72,17 @@ fn the_deck_carries_the_contact_law_with_damping_per_unit_effective_mass() {
 #[test]
 fn what_lammps_cannot_express_is_refused_by_name() {
     let dir = temp_dir("refused");
-    let cases: [(&[&str], &str); 6] = [
+    let bidisperse = format!("disks.size={BIDISPERSE}");
+    let cases: [(&[&str], &str); 7] = [
         (&[], "belt.shear_spring"),
+        (
+            &[
+                "belt.shear_spring=false",
+                &bidisperse,
+                "contact.damping_mass=constant",
+            ],
+            "contact.damping_mass = \"constant\" with disks of several sizes",
+        ),
         (
             &["belt.shear_spring=false", "run.mode=continuous"],
             "run.mode",
@@ -104,6 +113,41 @@ fn what_lammps_cannot_express_is_refused_by_name() {
     let e = deck::export(&s, &dir).unwrap();
     let text = std::fs::read_to_string(e.input).unwrap();
     assert!(text.contains("cylinder z 0 6 2 -0.5 0.5 side out"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+const BIDISPERSE: &str = r#"{"kind": "bidisperse", "ratio": 1.4, "large_fraction": 0.5}"#;
+
+#[test]
+fn the_data_file_gives_each_disk_its_diameter_and_the_density_of_its_mass() {
+    let size = format!("disks.size={BIDISPERSE}");
+    let s = scenario(&["belt.shear_spring=false", "disks.count=60", &size]);
+    let dir = temp_dir("sizes-deck");
+    let e = deck::export(&s, &dir).unwrap();
+    let data = std::fs::read_to_string(dir.join(deck::DATA)).unwrap();
+    let rows: Vec<Vec<f64>> = data
+        .lines()
+        .skip_while(|l| !l.starts_with("Atoms"))
+        .skip(2)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 60);
+    let large = rows.iter().filter(|r| r[2] == 1.4).count();
+    assert_eq!(large, 30, "half the disks are 1.4 d");
+    for r in &rows {
+        // LAMMPS's atom_style sphere: mass = density 4/3 pi (d/2)^3; ours (d/d_unit)^2 m.
+        let (d, density) = (r[2], r[3]);
+        let mass = density * 4.0 / 3.0 * std::f64::consts::PI * (0.5 * d).powi(3);
+        assert!((mass - d * d).abs() < 1e-12, "d = {d}: mass {mass}");
+    }
+    let text = std::fs::read_to_string(&e.input).unwrap();
+    assert!(!text.contains("set             type 1 mass"));
+    // The belt's cap is mu m_i g: each disk's own mass in the atom-style variable.
+    assert!(
+        text.contains(&format!("({}*mass*1)", s.belt.friction)),
+        "no per-disk cap"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -272,12 +316,23 @@ fn lammps_and_reference_after(
 // whose damping alone exceeds mu_p |F_n| on a contact with zero shear history, a one-off at setup
 // that a settled pack with residual velocities would show (measured: up to 0.23 m g on a few
 // contacts, then the trajectories diverge from that kick); at rest there is no tangential damping.
+// The same for a bidisperse pack (ratio 1.4, half large): the diameters, masses (through the
+// data file's densities), the damping per unit effective mass of unequal pairs and the belt's cap
+// mu m_i g must all agree for the bound to hold.
 #[test]
 fn lammps_and_the_reference_engine_step_the_same_trajectory() {
     if !lammps_or_skip() {
         return;
     }
-    let mut s = beltsim::benchmark::scenario(300);
+    let mono = beltsim::benchmark::scenario(300);
+    let mut bidisperse = mono.clone();
+    bidisperse.disks.size = serde_json::from_str(BIDISPERSE).unwrap();
+    for (name, s) in [("mono", mono), ("bidisperse", bidisperse)] {
+        same_trajectory(name, s);
+    }
+}
+
+fn same_trajectory(name: &str, mut s: Scenario) {
     s.belt.shear_spring = false;
     let mut pack = beltsim::benchmark::settled_pack(&s).unwrap();
     for d in &mut pack {
@@ -285,7 +340,7 @@ fn lammps_and_the_reference_engine_step_the_same_trajectory() {
         d.omega = 0.0;
     }
     let steps = 1000;
-    let rows = lammps_and_reference_after(&s, &pack, steps, "trajectory");
+    let rows = lammps_and_reference_after(&s, &pack, steps, &format!("trajectory-{name}"));
     assert_eq!(rows.len(), pack.len(), "LAMMPS lost disks");
     let dx = rows
         .iter()
@@ -301,15 +356,15 @@ fn lammps_and_the_reference_engine_step_the_same_trajectory() {
         .map(|(_, _, v, _)| v[0].hypot(v[1]))
         .fold(0.0, f64::max);
     eprintln!(
-        "after {steps} steps: max |x_ours - x_lammps| = {dx:e} d, max |v_ours - v_lammps| = {dv:e} sqrt(d g), fastest disk {moved} sqrt(d g)"
+        "{name}: after {steps} steps: max |x_ours - x_lammps| = {dx:e} d, max |v_ours - v_lammps| = {dv:e} sqrt(d g), fastest disk {moved} sqrt(d g)"
     );
-    assert!(moved > 1e-3, "no disk moved: {moved} sqrt(d g)");
+    assert!(moved > 1e-3, "{name}: no disk moved: {moved} sqrt(d g)");
     assert!(
         dx < 1e-10,
-        "trajectories differ by {dx} d after {steps} steps"
+        "{name}: trajectories differ by {dx} d after {steps} steps"
     );
     assert!(
         dv < 1e-8,
-        "velocities differ by {dv} sqrt(d g) after {steps} steps"
+        "{name}: velocities differ by {dv} sqrt(d g) after {steps} steps"
     );
 }

@@ -103,18 +103,19 @@ fn same_summary(engine: &str, dir: &Path) {
     assert!(got["scenario"]["disks"].get("size").is_none());
 }
 
-#[test]
-fn mono_reproduces_the_fixture_bit_for_bit_on_the_reference_engine() {
-    let dir = rerun("reference");
-    same_crossings("reference", &dir);
-    same_summary("reference", &dir);
+fn reproduces(engine: &str) {
+    let dir = rerun(engine);
+    same_crossings(engine, &dir);
+    same_summary(engine, &dir);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
+fn mono_reproduces_the_fixture_bit_for_bit_on_the_reference_engine() {
+    reproduces("reference");
+}
+
+#[test]
 fn mono_reproduces_the_fixture_bit_for_bit_on_rapier() {
-    let dir = rerun("rapier");
-    same_crossings("rapier", &dir);
-    same_summary("rapier", &dir);
-    let _ = std::fs::remove_dir_all(&dir);
+    reproduces("rapier");
 }

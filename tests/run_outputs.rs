@@ -6,18 +6,7 @@ use beltsim::engine::EngineKind;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
 
-const SMALL: [&str; 10] = [
-    "--set",
-    "disks.count=150",
-    "--set",
-    "run.max_crossings=60",
-    "--set",
-    "measure.transient_crossings=10",
-    "--set",
-    "measure.min_pile=20",
-    "--set",
-    "belt.velocity=3",
-];
+const SMALL: [&str; 10] = common::SMALL_RUN;
 
 #[test]
 fn json_summary_and_output_files_agree() {

@@ -12,8 +12,8 @@
 //! Body, in this order (a list is a u64 count, then its items):
 //! - the scenario as JSON (u64 length, UTF-8), the engine (u8: 0 reference, 1 rapier), the
 //!   phase (u8: 0 settling, 1 discharging), the canonical pair order flag (u8);
-//! - settling record: settle time (f64), settle steps (u64), settle disk-steps (u64) (zeros
-//!   while settling); disk-steps of the current phase (u64);
+//! - settling record: settle time (f64), settle steps (u64), settle disk-steps (u64), the
+//!   settled pack's psi_6 (f64) (zeros while settling); disk-steps of the current phase (u64);
 //! - engine: steps of the current phase's engine (u64); the disks: ids (u32), then positions,
 //!   velocities (2 f64 each), spins (f64), forces (2 f64), torques (f64), belt shear
 //!   displacements (2 f64), radii (f64), each a list in the engine's order; the disk–disk candidates
@@ -147,6 +147,7 @@ fn body(c: &Checkpoint) -> Vec<u8> {
     w.f64(c.settle_time);
     w.u64(c.settle_steps);
     w.u64(c.settle_particle_steps);
+    w.f64(c.settle_psi_6);
     w.u64(c.particle_steps);
     let e = &c.engine_state;
     let b = &e.bodies;
@@ -222,6 +223,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
     })?;
     let canonical_pairs = r.u8()? != 0;
     let (settle_time, settle_steps, settle_particle_steps) = (r.f64()?, r.u64()?, r.u64()?);
+    let settle_psi_6 = r.f64()?;
     let particle_steps = r.u64()?;
     let steps = r.u64()?;
     let mut bodies = Bodies {
@@ -289,6 +291,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
         settle_time,
         settle_steps,
         settle_particle_steps,
+        settle_psi_6,
         particle_steps,
         engine_state: EngineState {
             steps,

@@ -42,6 +42,8 @@ pub struct Checkpoint {
     pub settle_time: f64,
     pub settle_steps: u64,
     pub settle_particle_steps: u64,
+    /// psi_6 of the settled pack ([`crate::order`]; 0 while settling).
+    pub settle_psi_6: f64,
     /// Disk-steps of the current phase so far.
     pub particle_steps: u64,
     /// The engine of the current phase (its step count starts at 0 when the aperture opens).

@@ -11,7 +11,7 @@
 
 use super::LammpsError;
 use crate::geometry::{Geometry, Wall};
-use crate::physics::{units, NormalDamping, TangentialModel};
+use crate::physics::{units, DampingMass, NormalDamping, TangentialModel};
 use crate::placement;
 use crate::protocol;
 use crate::scenario::{FeedMode, Scenario};
@@ -26,6 +26,9 @@ pub const DATA: &str = "data.beltsim";
 pub const SCENARIO: &str = "scenario.json";
 /// The band dump around the barrier plane, written by LAMMPS.
 pub const DUMP: &str = "dump.crossings";
+/// The settled pack (id x y vx vy diameter), written by LAMMPS just before the opening: the
+/// importer measures its order (psi_6) from it.
+pub const SETTLED: &str = "settled.beltsim";
 /// The log, written by LAMMPS.
 pub const LOG: &str = "log.lammps";
 
@@ -169,6 +172,14 @@ fn check_expressible(s: &Scenario) -> Result<(), LammpsError> {
         return Err(LammpsError::Unsupported {
             what: "contact.damping = \"limit_damping\" (fix wall/gran/region of LAMMPS 29Sep2021, Debian 12's, \
                    has no limit_damping keyword, so the walls could not clip; use \"linear\", LAMMPS's default and ours)"
+                .into(),
+        });
+    }
+    if s.contact.damping_mass == DampingMass::Constant && !s.disks.size.is_mono() {
+        return Err(LammpsError::Unsupported {
+            what: "contact.damping_mass = \"constant\" with disks of several sizes (gran/hooke/history and \
+                   fix wall/gran/region multiply the damping by each contact's effective mass, so one damping for \
+                   every pair of unequal disks cannot be given; use \"effective\", the default, which they express exactly)"
                 .into(),
         });
     }
@@ -353,12 +364,17 @@ impl<'a> Deck<'a> {
         );
         let _ = writeln!(data, "-0.5 0.5 zlo zhi\n\nAtoms # sphere\n");
         for d in disks {
-            // diameter, density (replaced by `set ... mass` below), x, y, z
+            // id, type, diameter, density, x, y, z. `atom_style sphere` takes the mass as density
+            // times the volume of a sphere, 4/3 pi r^3, even in 2-D: the density written is the
+            // one that gives the disk its mass m_i (ours, proportional to its area).
+            let (mass, _) = crate::engine::Bodies::mass_properties(d.radius);
+            let density = mass / (4.0 / 3.0 * std::f64::consts::PI * d.radius.powi(3));
             let _ = writeln!(
                 data,
-                "{} 1 {} 1 {} {} 0",
+                "{} 1 {} {} {} {} 0",
                 d.id + 1,
-                g(units::DIAMETER),
+                g(2.0 * d.radius),
+                g(density),
                 g(d.pos.x),
                 g(d.pos.y)
             );
@@ -400,7 +416,9 @@ impl<'a> Deck<'a> {
 #             Normal damping linear (paper): LAMMPS does not clip the attractive damping force
 #             unless limit_damping is given, and our default (contact.damping = linear) does not
 #             clip either.
-#   disks     diameter 1, mass 1 (set ... mass), fix nve/sphere disc: I = m r^2/2 = m d^2/8.
+#   disks     {disks}, fix nve/sphere disc: I = m r^2/2 = m d^2/8.
+#   damping   contact.damping_mass = effective (LAMMPS's convention): between disks of masses m_i, m_j
+#             the damping is gamma^LAMMPS m_i m_j/(m_i + m_j), ours gamma (m_eff / (m/2)): the same.
 #   walls     fix wall/gran/region, one per wall, zero-thickness blocks (segments) and z cylinders
 #             (circles): the nearest point of a region seen from outside, as ours.
 #   time      dt = {dt}, velocity Verlet; damping at the half-step velocity (our reference engine).
@@ -431,6 +449,15 @@ impl<'a> Deck<'a> {
 
 ",
             scenario_file = SCENARIO,
+            disks = if s.disks.size.is_mono() {
+                "diameter 1, mass 1 (set ... mass)".to_string()
+            } else {
+                format!(
+                    "diameters {:?} (data file; ids in order of placement, largest first), mass m (d_i/d)^2 \
+                     through the density column (LAMMPS takes density x 4/3 pi r^3); belt cap mu m_i g",
+                    s.disks.size
+                )
+            },
             n = s.disks.count,
             a = g(s.barrier.aperture),
             l = g(s.frame.width),
@@ -472,8 +499,7 @@ boundary        f f p
 newton          off
 comm_modify     vel yes
 read_data       {data}
-set             type 1 mass 1.0
-neighbor        {skin} bin
+{set_mass}neighbor        {skin} bin
 neigh_modify    delay 0 every 1 check yes
 timestep        {dt}
 
@@ -507,6 +533,12 @@ variable        t equal step*dt
 ",
             n = s.disks.count,
             data = DATA,
+            // Equal disks: the mass m exactly (the density above gives it to rounding).
+            set_mass = if s.disks.size.is_mono() {
+                "set             type 1 mass 1.0\n"
+            } else {
+                ""
+            },
             skin = g(s.neighbor.skin),
             dt = g(self.dt),
             kn = g(c.kn),
@@ -516,9 +548,20 @@ variable        t equal step*dt
             xmu = g(c.friction),
             v_s = g(self.v_s),
             gt = g(c.gamma_t),
-            cap = g(s.belt.friction * units::MASS * units::GRAVITY),
+            cap = self.belt_cap(),
             y0 = g(self.y0),
         )
+    }
+
+    /// The belt's cap mu m g in the atom-style variable: a number for equal disks, mu times
+    /// each disk's mass (g = 1) otherwise.
+    fn belt_cap(&self) -> String {
+        let s = self.s;
+        if s.disks.size.is_mono() {
+            g(s.belt.friction * units::MASS * units::GRAVITY)
+        } else {
+            format!("({}*mass*{})", g(s.belt.friction), g(units::GRAVITY))
+        }
     }
 
     /// One wall: its region and its `wall/gran/region` fix.
@@ -576,6 +619,10 @@ print           \"beltsim: settled t = $(step*dt:%.10g) steps $(step) ke_per_dis
     fn open_section(&self, o: &mut String) {
         let s = self.s;
         let every = self.every;
+        let _ = writeln!(
+            o,
+            "write_dump      all custom {SETTLED} id x y vx vy diameter modify format float %.17g"
+        );
         for k in 0..self.closing.len() {
             let _ = writeln!(
                 o,
@@ -623,8 +670,8 @@ print           \"beltsim: done t = $(step*dt:%.10g) steps $(step) pile ${{pile}
 ",
             yb_lo = g(self.y0 - BAND),
             yb_hi = g(self.y0 + BAND),
-            xb_lo = g(self.x_lo - units::RADIUS),
-            xb_hi = g(self.x_hi + units::RADIUS),
+            xb_lo = g(self.x_lo - 0.5 * self.s.disks.size.bounds().1),
+            xb_hi = g(self.x_hi + 0.5 * self.s.disks.size.bounds().1),
             v = g(self.v),
             max_steps = self.max_steps,
         )

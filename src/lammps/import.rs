@@ -363,6 +363,21 @@ pub fn apply_stops(s: &Scenario, crossings: &mut Vec<Crossing>) -> StopReason {
     }
 }
 
+/// psi_6 of the settled pack the deck wrote before opening ([`deck::SETTLED`]); None for a run
+/// exported before the deck wrote it.
+fn settled_psi_6(dir: &Path) -> Result<Option<f64>, LammpsError> {
+    let path = dir.join(deck::SETTLED);
+    let Ok(f) = std::fs::File::open(&path) else {
+        return Ok(None);
+    };
+    let (mut pos, mut radius) = (Vec::new(), Vec::new());
+    read_dump(std::io::BufReader::new(f), |_, rows| {
+        pos = rows.iter().map(|r| r.p).collect();
+        radius = rows.iter().map(|r| 0.5 * r.diameter).collect();
+    })?;
+    Ok(Some(crate::order::psi_6(&pos, &radius).0))
+}
+
 /// The run directory and the dump of `path` (the directory itself, its dump, or its log).
 fn locate(path: &Path) -> (PathBuf, PathBuf) {
     if path.is_dir() {
@@ -418,6 +433,7 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
         steps: log.settle_steps + log.discharge_steps,
         particle_steps: log.particle_steps,
         wall_seconds: log.loop_seconds,
+        psi_6: settled_psi_6(&dir)?,
     };
     Ok(Imported {
         scenario,

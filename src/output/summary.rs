@@ -4,7 +4,7 @@ use crate::engine::Simulator;
 use crate::protocol::{RunRecord, StopReason};
 use crate::scenario::Scenario;
 use crate::sensor::Crossing;
-use crate::sensor::{FlowMeasurement, OutletFlow};
+use crate::sensor::{ClassFlow, FlowMeasurement, OutletFlow};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -46,6 +46,13 @@ pub struct Summary {
     pub flow: FlowMeasurement,
     /// Q ± error of each outlet, by the outlet's name.
     pub flow_per_outlet: BTreeMap<String, OutletFlow>,
+    /// Q ± error and P of each size class (`small`, `large`) of a bidisperse run.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub size_classes: BTreeMap<String, ClassFlow>,
+    /// The crystalline order of the settled pack, the mean |psi_6| (1: triangular lattice; see
+    /// `crate::order`), when known.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub psi_6: Option<f64>,
     pub stop: StopReason,
     pub settle_time: f64,
     pub discharge_time: f64,
@@ -73,10 +80,19 @@ impl Summary {
                 )
             })
             .collect();
+        let size_classes = crate::sensor::measure_classes(
+            &r.crossings,
+            s.measure.transient_crossings as usize,
+            s.measure.min_pile,
+            s.measure.batches as usize,
+            |d| s.disks.size.class_of(d),
+        );
         Summary {
             engine: r.engine,
             flow: m.clone(),
             flow_per_outlet,
+            size_classes,
+            psi_6: r.psi_6,
             stop: r.stop,
             settle_time: r.settle_time,
             discharge_time: r.discharge_time,
@@ -124,6 +140,19 @@ impl Summary {
             "P (reached v)     {:.3}   (slower {:.3}, at {:.3}, faster {:.3})",
             m.p_belt_velocity, m.p_slower, m.p_at, m.p_faster
         );
+        for (name, c) in &self.size_classes {
+            let _ = writeln!(
+                o,
+                "  {name:<5} disks     d = {} d: Q {:.4} ± {:.4} disks per sqrt(d/g), P {:.3}",
+                c.diameter, c.flow_rate, c.flow_rate_err, c.p_belt_velocity
+            );
+        }
+        if let Some(p) = self.psi_6 {
+            let _ = writeln!(
+                o,
+                "pack order        psi_6 = {p:.3} (1: triangular lattice)"
+            );
+        }
         let _ = writeln!(
             o,
             "steady window     t = {:.2} .. {:.2} sqrt(d/g), {} crossings, pile {} -> {} disks",

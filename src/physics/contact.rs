@@ -38,13 +38,13 @@ pub enum DampingMass {
     /// LAMMPS's convention (`gran/hooke/history`): damping per unit effective mass. gamma_n and
     /// gamma_s are the coefficients of a contact between two disks of mass m (m_eff = m/2), or of
     /// a disk of mass m and a wall (m_eff = m); a contact of effective mass m_eff gets them times
-    /// m_eff / (that m_eff), so every contact has the same damping rate gamma / (2 m_eff), and
-    /// small disks are damped no more than large ones. The same numbers as `constant` between
-    /// disks of one size.
+    /// m_eff / (that m_eff), so every contact has the same damping rate gamma / (2 m_eff) (with
+    /// one k_n, heavier pairs then bounce less: docs/model.md tabulates it). The same numbers as
+    /// `constant` between disks of one size.
     #[default]
     Effective,
     /// The paper's constant coefficients: every contact has gamma_n and gamma_s whatever the
-    /// masses (a contact of two small disks is then damped more strongly than one of two large).
+    /// masses (lighter pairs then bounce less).
     Constant,
 }
 

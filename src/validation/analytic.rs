@@ -57,12 +57,12 @@ fn collide(
 
 /// Two disks approaching head-on at relative speed 2 sqrt(d g), no spin.
 pub fn head_on_disk_disk(kind: EngineKind, dt: f64) -> Collision {
-    head_on_disks(kind, dt, [units::RADIUS, units::RADIUS])
+    head_on_disks(kind, beltless_params(dt), [units::RADIUS, units::RADIUS])
 }
 
 /// Two disks of these radii [d] approaching head-on at 1 sqrt(d g) each, no spin, from 0.04 d
-/// apart.
-pub fn head_on_disks(kind: EngineKind, dt: f64, radii: [f64; 2]) -> Collision {
+/// apart, under `params` (their contact law, its damping convention, dt).
+pub fn head_on_disks(kind: EngineKind, params: EngineParams, radii: [f64; 2]) -> Collision {
     let at = |id: u32, x: f64, vx: f64, radius: f64| NewDisk {
         vel: Vec2::new(vx, 0.0),
         radius,
@@ -72,7 +72,7 @@ pub fn head_on_disks(kind: EngineKind, dt: f64, radii: [f64; 2]) -> Collision {
         at(0, -(radii[0] + 0.02), 1.0, radii[0]),
         at(1, radii[1] + 0.02, -1.0, radii[1]),
     ];
-    collide(kind, beltless_params(dt), &[], &disks, |b| {
+    collide(kind, params, &[], &disks, |b| {
         // (overlap, normal relative velocity of 0 with respect to 1 along +x)
         (
             radii[0] + radii[1] - (b.pos[1] - b.pos[0]).norm(),

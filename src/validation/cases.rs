@@ -124,18 +124,82 @@ pub fn head_on(kind: EngineKind, wall: bool) -> Vec<Checked> {
     out
 }
 
+/// The radii of the unequal head-on collision [d]: d and sqrt(2) d, masses m and 2 m.
+pub const UNEQUAL_RADII: [f64; 2] = [0.5, std::f64::consts::FRAC_1_SQRT_2];
+
+/// Head-on collision of two unequal disks (mass ratio 1:2) under each damping convention:
+/// restitution and contact time from the analytic solution with the effective mass
+/// m_1 m_2 / (m_1 + m_2) = 2m/3 (and, under `effective`, the damping that mass gives), at each
+/// of [`HEAD_ON_STEPS`] with their tolerances.
+pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
+    use crate::physics::{contact::effective_mass, units, DampingMass};
+    let [m1, m2] = UNEQUAL_RADII.map(|r| units::mass_of(2.0 * r));
+    let mut out = Vec::new();
+    for damping in [DampingMass::Effective, DampingMass::Constant] {
+        let mut law = protocol::engine_params(&Scenario::default(), 0.0).contact;
+        law.damping_mass = damping;
+        let (e, tc) = law
+            .between(m1, m2)
+            .head_on(effective_mass(m1, m2))
+            .expect("underdamped");
+        for (dt, rel, why) in HEAD_ON_STEPS {
+            let mut p = analytic::beltless_params(dt);
+            p.contact = law;
+            let c = analytic::head_on_disks(kind, p, UNEQUAL_RADII);
+            let what = format!("disks 1:2 in mass, damping_mass = {damping:?}, dt = {dt:e}");
+            let tol = Tolerance::Relative(rel);
+            out.push(checked(
+                format!("{what}: restitution"),
+                e,
+                c.restitution,
+                tol,
+                why,
+            ));
+            out.push(checked(
+                format!("{what}: contact time [sqrt(d/g)]"),
+                tc,
+                c.contact_time,
+                tol,
+                why,
+            ));
+        }
+    }
+    out
+}
+
 /// The belt cases: (v, mu) of the disk started at rest on the belt.
 pub const BELT_CASES: [(f64, f64); 2] = [(1.0, 0.5), (2.0, 0.2)];
 
 /// A disk at rest on the belt reaches the belt speed after v/(mu g), having travelled
 /// v²/(2 mu g), and then rides with it (the static regime).
 pub fn belt(kind: EngineKind) -> Vec<Checked> {
+    belt_of(kind, crate::physics::units::RADIUS)
+}
+
+/// Diameters of the belt cases of [`belt_sizes`] [d].
+pub const BELT_DIAMETERS: [f64; 2] = [0.5, 1.4];
+
+/// [`belt`] for disks of other sizes: the belt's force mu m_i g is proportional to the mass, so
+/// the times and distances are those of the unit disk.
+pub fn belt_sizes(kind: EngineKind) -> Vec<Checked> {
+    BELT_DIAMETERS
+        .iter()
+        .flat_map(|&d| {
+            belt_of(kind, 0.5 * d).into_iter().map(move |mut c| {
+                c.case = format!("d = {d} d, {}", c.case);
+                c
+            })
+        })
+        .collect()
+}
+
+fn belt_of(kind: EngineKind, radius: f64) -> Vec<Checked> {
     let why_time = "the acceleration is mu g exactly while the disk slides; 1 % covers the last \
                     step and the shear spring's loading as it sticks";
     let why_slip = "once stuck, the belt's shear spring holds the disk: only rounding is left";
     let mut out = Vec::new();
     for (v, mu) in BELT_CASES {
-        let r = analytic::belt_start(kind, v, mu, 1e-4);
+        let r = analytic::belt_start_of(kind, v, mu, 1e-4, radius);
         let rel = Tolerance::Relative(0.01);
         out.push(checked(
             format!("belt: time to v = {v}, mu = {mu} [sqrt(d/g)]"),
@@ -212,7 +276,9 @@ pub fn coulomb_cap(kind: EngineKind) -> Vec<Checked> {
 pub fn all(kind: EngineKind) -> Vec<Checked> {
     let mut out = head_on(kind, false);
     out.extend(head_on(kind, true));
+    out.extend(head_on_unequal(kind));
     out.extend(belt(kind));
+    out.extend(belt_sizes(kind));
     out.extend(coulomb_cap(kind));
     out
 }

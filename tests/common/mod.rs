@@ -25,6 +25,33 @@ pub fn run_bin(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// The `--set` arguments of a short discharge: 150 disks at v = 3 sqrt(d g), 60 crossings.
+pub const SMALL_RUN: [&str; 10] = [
+    "--set",
+    "disks.count=150",
+    "--set",
+    "run.max_crossings=60",
+    "--set",
+    "measure.transient_crossings=10",
+    "--set",
+    "measure.min_pile=20",
+    "--set",
+    "belt.velocity=3",
+];
+
+/// Asserts every case of a group on every engine (the cases and their tolerances are
+/// `beltsim::validation::cases`, the same `validate` tabulates).
+pub fn assert_cases(
+    group: impl Fn(beltsim::engine::EngineKind) -> Vec<beltsim::validation::cases::Checked>,
+) {
+    for kind in beltsim::validation::engines::ENGINES {
+        for c in group(kind) {
+            eprintln!("{}: {}", kind.name(), c.describe());
+            assert!(c.pass(), "{}: {}", kind.name(), c.describe());
+        }
+    }
+}
+
 /// An empty directory of its own for one test: `beltsim-NAME-PID` under the system's temporary
 /// directory, emptied first if a previous run left it.
 pub fn scratch(name: &str) -> PathBuf {
