@@ -73,8 +73,9 @@ mod tests {
             .flat_map(|r| (0..10).map(move |c| (r, c)))
             .map(|(r, c)| Vec2::new(c as f64 + 0.5 * (r % 2) as f64, r as f64 * 0.75f64.sqrt()))
             .collect();
+        // Two corners of the 10 x 10 patch have only two neighbours and are not counted.
         let (p, n) = psi_6(&tri, &vec![0.5; tri.len()]);
-        assert!((p - 1.0).abs() < 1e-12 && n == tri.len(), "{p} {n}");
+        assert!((p - 1.0).abs() < 1e-12 && n == tri.len() - 2, "{p} {n}");
         // Square: four bonds at multiples of 90 degrees, exp(6 i theta) = +1, -1, +1, -1.
         let sq: Vec<Vec2> = (0..10)
             .flat_map(|r| (0..10).map(move |c| Vec2::new(c as f64, r as f64)))

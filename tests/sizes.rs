@@ -144,8 +144,9 @@ fn a_bidisperse_run_writes_diameters_classes_and_order() {
     assert_eq!(v["scenario"]["disks"]["size"]["kind"], "bidisperse");
     let classes = &v["size_classes"];
     let (small, large) = (&classes["small"], &classes["large"]);
-    assert_eq!(small["diameter"], 1.0);
-    assert_eq!(large["diameter"], 1.4);
+    // The class diameter is the mean over its crossings: 1.4 d to rounding.
+    let d = |c: &serde_json::Value| c["diameter"].as_f64().unwrap();
+    assert!((d(small) - 1.0).abs() < 1e-12 && (d(large) - 1.4).abs() < 1e-12);
     // The classes split the window: their crossings and flow rates add up to the whole.
     let n = |c: &serde_json::Value| c["window_exits"].as_u64().unwrap();
     assert_eq!(n(small) + n(large), v["window_exits"].as_u64().unwrap());
