@@ -3,6 +3,7 @@
 //! Reduced units throughout: disk diameter d, disk mass m, gravity g (see [`physics::units`]).
 
 pub mod analysis;
+pub mod arch_model;
 pub mod benchmark;
 pub mod checkpoint;
 pub mod cli;

@@ -2,10 +2,13 @@
 
 pub mod analyze;
 pub mod bench;
+pub mod compare_model;
 pub mod export;
 pub mod fields;
+pub mod fit_model;
 pub mod import;
 pub mod plot;
+pub mod predict;
 pub mod progress;
 pub mod render;
 pub mod run;
@@ -53,6 +56,12 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Read another simulator's run back as our crossings and summary: `import lammps`.
     Import(import::ImportArgs),
+    /// Q, P and v_c from the arch-and-belt model of the outflow, without a simulation.
+    Predict(predict::PredictArgs),
+    /// Fit the arch-and-belt model's constants to sweep results (and outlet packings).
+    FitModel(fit_model::FitModelArgs),
+    /// The arch-and-belt model and the paper's piecewise law against sweep results.
+    CompareModel(compare_model::CompareModelArgs),
     /// The geometry playground: a local web page to edit a barrier, see it and watch it discharge.
     Serve(serve::ServeArgs),
 }
@@ -88,6 +97,9 @@ pub fn main() -> ExitCode {
         Command::Export(args) => export::execute(args),
         Command::Import(args) => import::execute(args),
         Command::Serve(args) => serve::execute(args),
+        Command::Predict(args) => predict::execute(args),
+        Command::FitModel(args) => fit_model::execute(args),
+        Command::CompareModel(args) => compare_model::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -382,7 +382,7 @@ fn figure(
         (x0, x1) = (-1.0, 1.0);
     }
     chart::Fig {
-        name,
+        name: name.into(),
         title,
         x_label: x.into(),
         y_label: y.into(),

@@ -58,7 +58,7 @@ pub struct Arrow {
 }
 
 pub struct Fig {
-    pub name: &'static str,
+    pub name: String,
     pub title: String,
     pub x_label: String,
     pub y_label: String,

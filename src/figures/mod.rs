@@ -1,4 +1,5 @@
 //! Figures: a small chart model ([`chart`]) and the paper's figures drawn with it ([`paper`]).
 
 pub mod chart;
+pub mod model;
 pub mod paper;

@@ -97,7 +97,7 @@ fn fig_q_of_v(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
         .flat_map(|g| g.points.iter().filter(|p| p.q > 0.0).map(|p| p.q));
     let (q0, q1) = qs.fold((f64::INFINITY, 0.0f64), |(a, b), q| (a.min(q), b.max(q)));
     let mut fig = Fig {
-        name: if by_friction { "fig2a" } else { "fig2b" },
+        name: if by_friction { "fig2a" } else { "fig2b" }.into(),
         title: format!(
             "Flow rate Q vs belt velocity v at {}",
             fixed_of(k, by_friction)
@@ -115,17 +115,7 @@ fn fig_q_of_v(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
     };
     for (i, g) in groups.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
-        let pts = g
-            .points
-            .iter()
-            .filter(|p| p.q > 0.0)
-            .map(|p| Pt {
-                x: p.v,
-                y: p.q,
-                lo: (p.q - p.q_err).max(p.q * 0.2),
-                hi: p.q + p.q_err,
-            })
-            .collect();
+        let pts = q_points(g, 0.2);
         fig.series.push(Ser {
             label: label_of(g, by_friction),
             color,
@@ -179,7 +169,7 @@ fn fig_p_of_v(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
     };
     let (x0, x1) = v_range(&groups);
     let mut fig = Fig {
-        name: if by_friction { "fig4a" } else { "fig4b" },
+        name: if by_friction { "fig4a" } else { "fig4b" }.into(),
         title: format!(
             "Fraction P at the belt velocity vs v at {}",
             fixed_of(k, by_friction)
@@ -207,16 +197,7 @@ fn fig_p_of_v(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
             label: label_of(g, by_friction),
             color,
             shape: i,
-            pts: g
-                .points
-                .iter()
-                .map(|p| Pt {
-                    x: p.v,
-                    y: p.p,
-                    lo: (p.p - p.p_err).max(0.0),
-                    hi: (p.p + p.p_err).min(1.0),
-                })
-                .collect(),
+            pts: p_points(g),
             connect: true,
         });
         if let Some(vc) = g.v_c.value() {
@@ -228,6 +209,33 @@ fn fig_p_of_v(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
         }
     }
     Ok(fig)
+}
+
+/// Q(v) of a series (Q > 0 only: log axes), the error bars' lower end kept above floor x Q.
+pub fn q_points(g: &GroupAnalysis, floor: f64) -> Vec<Pt> {
+    g.points
+        .iter()
+        .filter(|p| p.q > 0.0)
+        .map(|p| Pt {
+            x: p.v,
+            y: p.q,
+            lo: (p.q - p.q_err).max(p.q * floor),
+            hi: p.q + p.q_err,
+        })
+        .collect()
+}
+
+/// P(v) of a series with its binomial error bars, clipped to [0, 1].
+pub fn p_points(g: &GroupAnalysis) -> Vec<Pt> {
+    g.points
+        .iter()
+        .map(|p| Pt {
+            x: p.v,
+            y: p.p,
+            lo: (p.p - p.p_err).max(0.0),
+            hi: (p.p + p.p_err).min(1.0),
+        })
+        .collect()
 }
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -336,7 +344,7 @@ fn fig_qsat(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
         k,
     );
     Ok(Fig {
-        name,
+        name: name.into(),
         title,
         x_label,
         y_label: format!("Q_sat [{Q_UNIT}]"),
@@ -413,7 +421,7 @@ fn fig_vc(a: &Analysis, by_friction: bool) -> Result<Fig, String> {
     let (name, title, x_label) =
         against(by_friction, ["fig5a", "fig5b"], "Critical velocity v_c", k);
     Ok(Fig {
-        name,
+        name: name.into(),
         title,
         x_label,
         y_label: format!("v_c [{V_UNIT}]"),

@@ -1,0 +1,147 @@
+//! The arch-and-belt model of the outflow: Q(v) and P(v) at every belt velocity, without a
+//! simulation (validation/model/REPORT.md derives it and checks it against the simulations).
+//!
+//! Across the outlet, the centres of the disks that leave lie within the lane width W = A - d
+//! (a centre passes no closer than d/2 to an edge). A disk in lane x leaves the slowly moving pile
+//! at an arch of height H(x) = H0 (1 - (2x/W)^2), H0 = lambda W / 2, and is accelerated by the
+//! belt's Coulomb friction mu m g over that distance: it crosses the exit line at
+//! u(x) = min(v, U(x)), U(x) = sqrt(2 mu g H(x)). The stream at the exit line is a dense flow
+//! whose packing falls with the inertial number I ~ (d/W) min(v, U0)/U0 (shear rate u/(W/2),
+//! pressure ~ n m mu g H0): n = n0 (1 - beta (d/W) r), r = min(v/U0, 1), U0 = U(0).
+//! The flow rate is the integral of n u across the lanes, in closed form:
+//!
+//!   Q(v) = n0 (1 - beta r d/W) (W/2) [v sqrt(1 - r^2) + U0 asin r],  U0 = sqrt(mu g lambda W).
+//!
+//! - low v: Q -> n0 W v (every lane at belt speed; the line of the paper's Q = A_eff v);
+//! - v >= U0: Q = Q_sat = (pi/4) n0 (1 - beta d/W) sqrt(mu g lambda) W^(3/2), a Beverloo law
+//!   whose packing factor (1 - beta d/W) is the finite-size correction;
+//! - P(v), the fraction of the flow in lanes where the disks reach the belt speed (U(x) >= v):
+//!   P = 2 v sqrt(1 - r^2) / [v sqrt(1 - r^2) + U0 asin r]; it vanishes at v_c = U0.
+//!
+//! Three constants: n0 (disks per d^2), lambda (arch height over half the lane width), beta
+//! (dilatancy). Reduced units: d = m = g = 1.
+//!
+//! - [`stored`]: the model file (constants, what they were fitted on, the range), the committed
+//!   one compiled in;
+//! - [`predict`]: a prediction for one (A, mu) at given belt velocities, with its range checks;
+//! - [`fit`]: the constants from sweep results (Q) and outlet packings (`run --fields`);
+//! - [`compare`]: the model and the paper's piecewise law against sweep results.
+
+pub mod compare;
+pub mod fit;
+pub mod predict;
+pub mod stored;
+
+use serde::{Deserialize, Serialize};
+
+/// The model's three constants.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Constants {
+    /// n0: areal density of the stream at the exit line as v -> 0, disks per d^2.
+    pub density: f64,
+    /// lambda: arch height at the outlet's centre over half the lane width, H0 = lambda W / 2.
+    pub arch_height_ratio: f64,
+    /// beta: packing loss per unit inertial number, n = n0 (1 - beta r d / W).
+    pub dilatancy: f64,
+}
+
+/// The lane width W = A - d, in d.
+pub fn lane_width(aperture: f64) -> f64 {
+    aperture - 1.0
+}
+
+impl Constants {
+    /// U0 = sqrt(2 mu g H0): the exit speed under the arch's apex, and v_c, in sqrt(d g).
+    pub fn critical_velocity(&self, aperture: f64, friction: f64) -> f64 {
+        (friction * self.arch_height_ratio * lane_width(aperture)).sqrt()
+    }
+
+    /// r = min(v / U0, 1).
+    fn speed_ratio(&self, aperture: f64, friction: f64, v: f64) -> f64 {
+        (v / self.critical_velocity(aperture, friction)).min(1.0)
+    }
+
+    /// n / n0 = 1 - beta r d / W: the packing at the exit line relative to the slow limit.
+    pub fn packing_factor(&self, aperture: f64, friction: f64, v: f64) -> f64 {
+        1.0 - self.dilatancy * self.speed_ratio(aperture, friction, v) / lane_width(aperture)
+    }
+
+    /// The integral of u(x) across the lanes over W/2: v sqrt(1 - r^2) + U0 asin r, in sqrt(d g).
+    fn lane_speed_sum(&self, aperture: f64, friction: f64, v: f64) -> f64 {
+        let u0 = self.critical_velocity(aperture, friction);
+        let r = self.speed_ratio(aperture, friction, v);
+        v.min(u0) * (1.0 - r * r).sqrt() + u0 * r.asin()
+    }
+
+    /// Q(v), disks per sqrt(d/g).
+    pub fn flow_rate(&self, aperture: f64, friction: f64, v: f64) -> f64 {
+        self.density * self.packing_factor(aperture, friction, v) * lane_width(aperture) / 2.0
+            * self.lane_speed_sum(aperture, friction, v)
+    }
+
+    /// P(v): the fraction of the flow in the lanes whose disks reach the belt speed.
+    pub fn p_belt_velocity(&self, aperture: f64, friction: f64, v: f64) -> f64 {
+        let r = self.speed_ratio(aperture, friction, v);
+        let at_belt =
+            2.0 * v.min(self.critical_velocity(aperture, friction)) * (1.0 - r * r).sqrt();
+        at_belt / self.lane_speed_sum(aperture, friction, v)
+    }
+
+    /// The low-v line's slope dQ/dv at v = 0: n0 W, disks per d.
+    pub fn low_v_slope(&self, aperture: f64) -> f64 {
+        self.density * lane_width(aperture)
+    }
+
+    /// The plateau, Q for every v >= v_c: (pi/4) n0 (1 - beta d/W) W U0, disks per sqrt(d/g).
+    pub fn plateau(&self, aperture: f64, friction: f64) -> f64 {
+        let w = lane_width(aperture);
+        std::f64::consts::FRAC_PI_4
+            * self.density
+            * (1.0 - self.dilatancy / w)
+            * w
+            * self.critical_velocity(aperture, friction)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const C: Constants = Constants {
+        density: 1.1,
+        arch_height_ratio: 1.6,
+        dilatancy: 1.5,
+    };
+
+    #[test]
+    fn the_closed_form_is_the_integral_across_the_lanes() {
+        // n0 (1 - beta r/W) * integral over |x| < W/2 of min(v, U0 sqrt(1 - (2x/W)^2)) dx, by the
+        // midpoint rule with 20000 lanes: error O(1/m^1.5) from the square-root edges.
+        let (a, mu) = (9.0, 0.4);
+        let w = lane_width(a);
+        let u0 = C.critical_velocity(a, mu);
+        for v in [0.1, 0.7, 1.5, u0, 4.0] {
+            let m = 20000;
+            let sum: f64 = (0..m)
+                .map(|i| {
+                    let s = -1.0 + (i as f64 + 0.5) * 2.0 / m as f64;
+                    v.min(u0 * (1.0 - s * s).sqrt())
+                })
+                .sum();
+            let q = C.density * C.packing_factor(a, mu, v) * sum * w / m as f64;
+            let got = C.flow_rate(a, mu, v);
+            assert!((got / q - 1.0).abs() < 1e-5, "v = {v}: {got} against {q}");
+        }
+    }
+
+    #[test]
+    fn flow_and_p_are_continuous_at_the_critical_velocity() {
+        let (a, mu) = (12.0, 0.8);
+        let vc = C.critical_velocity(a, mu);
+        let below = C.flow_rate(a, mu, vc * (1.0 - 1e-9));
+        assert!((below / C.plateau(a, mu) - 1.0).abs() < 1e-6);
+        assert!(C.p_belt_velocity(a, mu, vc * (1.0 - 1e-12)) < 1e-4);
+        assert_eq!(C.p_belt_velocity(a, mu, vc * 1.5), 0.0);
+    }
+}

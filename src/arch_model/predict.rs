@@ -1,0 +1,142 @@
+//! A prediction of the model for one (A, mu) at one or more belt velocities, with the range
+//! checks: an aperture below [`MIN_APERTURE`] and non-physical inputs are refused (the error
+//! names the key and the value); a friction outside the fitted range widened by
+//! [`FRICTION_FACTOR`] is computed but flagged (`in_range = false` and a warning), never passed
+//! off as covered.
+
+use super::stored::{ModelFile, FRICTION_FACTOR, MIN_APERTURE};
+use serde::Serialize;
+
+/// One belt velocity's prediction.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PredictedPoint {
+    /// A in d, mu, v in sqrt(d g).
+    pub aperture: f64,
+    pub friction: f64,
+    pub belt_velocity: f64,
+    /// Q, disks per sqrt(d/g).
+    pub flow_rate: f64,
+    /// P, the fraction of the crossings at the belt velocity.
+    pub p_belt_velocity: f64,
+    /// "low" (v <= 0.1 v_c), "transition" or "plateau" (v >= v_c).
+    pub regime: &'static str,
+}
+
+/// The prediction for one (A, mu).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Prediction {
+    pub aperture: f64,
+    pub friction: f64,
+    /// v_c = U0, sqrt(d g).
+    pub critical_velocity: f64,
+    /// dQ/dv at v = 0, disks per d; the plateau Q_sat, disks per sqrt(d/g).
+    pub low_v_slope: f64,
+    pub plateau_flow_rate: f64,
+    /// False when the friction lies outside the covered range (see `warnings`).
+    pub in_range: bool,
+    pub warnings: Vec<String>,
+    pub points: Vec<PredictedPoint>,
+    pub units: PredictionUnits,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PredictionUnits {
+    pub aperture: &'static str,
+    pub velocity: &'static str,
+    pub flow_rate: &'static str,
+    pub low_v_slope: &'static str,
+}
+
+const UNITS: PredictionUnits = PredictionUnits {
+    aperture: "d",
+    velocity: "sqrt(d g)",
+    flow_rate: "disks per sqrt(d/g)",
+    low_v_slope: "disks per d",
+};
+
+/// Refuses what the model cannot answer; the message names the key and the value.
+fn check_inputs(aperture: f64, friction: f64, velocities: &[f64]) -> anyhow::Result<()> {
+    if !(aperture.is_finite() && aperture >= MIN_APERTURE) {
+        anyhow::bail!(
+            "aperture = {aperture} d: outside the model's range (A >= {MIN_APERTURE} d; below it arches jam the outlet)"
+        );
+    }
+    if !(friction.is_finite() && friction > 0.0) {
+        anyhow::bail!("friction = {friction}: must be a positive number");
+    }
+    if velocities.is_empty() {
+        anyhow::bail!("velocity: give at least one belt velocity");
+    }
+    if let Some(v) = velocities.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        anyhow::bail!("velocity = {v} sqrt(d g): must be a positive number");
+    }
+    Ok(())
+}
+
+/// The model's Q, P and v_c for one (A, mu) at the given belt velocities.
+pub fn predict(
+    model: &ModelFile,
+    aperture: f64,
+    friction: f64,
+    velocities: &[f64],
+) -> anyhow::Result<Prediction> {
+    check_inputs(aperture, friction, velocities)?;
+    let c = &model.constants;
+    let vc = c.critical_velocity(aperture, friction);
+    let [lo, hi] = model.friction_range();
+    let mut warnings = Vec::new();
+    if friction < lo || friction > hi {
+        warnings.push(format!(
+            "friction = {friction} is an extrapolation: the model was fitted on mu in [{}, {}] and covers a factor {FRICTION_FACTOR} around it, [{lo}, {hi}]",
+            lo * FRICTION_FACTOR,
+            hi / FRICTION_FACTOR
+        ));
+    }
+    let points = velocities
+        .iter()
+        .map(|&v| PredictedPoint {
+            aperture,
+            friction,
+            belt_velocity: v,
+            flow_rate: c.flow_rate(aperture, friction, v),
+            p_belt_velocity: c.p_belt_velocity(aperture, friction, v),
+            regime: if v <= 0.1 * vc {
+                "low"
+            } else if v < vc {
+                "transition"
+            } else {
+                "plateau"
+            },
+        })
+        .collect();
+    Ok(Prediction {
+        aperture,
+        friction,
+        critical_velocity: vc,
+        low_v_slope: c.low_v_slope(aperture),
+        plateau_flow_rate: c.plateau(aperture, friction),
+        in_range: warnings.is_empty(),
+        warnings,
+        points,
+        units: UNITS,
+    })
+}
+
+/// The prediction as readable text with units.
+pub fn text(p: &Prediction) -> String {
+    let mut s = format!(
+        "arch-and-belt model, A = {} d, mu = {}: v_c = {:.3} sqrt(d g), low-v slope {:.3} disks per d, plateau Q_sat = {:.3} disks per sqrt(d/g)\n",
+        p.aperture, p.friction, p.critical_velocity, p.low_v_slope, p.plateau_flow_rate
+    );
+    for w in &p.warnings {
+        s.push_str(&format!("WARNING: {w}\n"));
+    }
+    s.push_str("  v [sqrt(d g)]   Q [disks per sqrt(d/g)]   P      regime\n");
+    for q in &p.points {
+        s.push_str(&format!(
+            "  {:>13.4}   {:>23.4}   {:.3}  {}\n",
+            q.belt_velocity, q.flow_rate, q.p_belt_velocity, q.regime
+        ));
+    }
+    s
+}

@@ -1,0 +1,241 @@
+//! `predict`, `fit-model` and their range checks (the arch-and-belt model, src/arch_model/).
+//! No simulation: every test takes well under a second.
+
+mod common;
+
+use common::{run_bin as run, scratch};
+use serde_json::Value;
+
+/// The committed model's constants, read from the file `predict` compiles in.
+fn committed() -> (f64, f64, f64) {
+    let text = std::fs::read_to_string("validation/model/model.json").unwrap();
+    let m: Value = serde_json::from_str(&text).unwrap();
+    let c = &m["constants"];
+    let f = |k: &str| c[k].as_f64().unwrap();
+    (f("density"), f("arch_height_ratio"), f("dilatancy"))
+}
+
+fn predict_json(args: &[&str]) -> Value {
+    let mut all = vec!["predict", "--json"];
+    all.extend_from_slice(args);
+    let (ok, stdout, stderr) = run(&all);
+    assert!(ok, "{all:?}: {stderr}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+#[test]
+fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
+    let (n0, lambda, beta) = committed();
+    let (a, mu) = (9.0, 0.6);
+    let w = a - 1.0;
+    let u0 = (mu * lambda * w).sqrt(); // sqrt(2 mu g H0), H0 = lambda W / 2, g = 1
+    let q_sat = std::f64::consts::FRAC_PI_4 * n0 * (1.0 - beta / w) * w * u0;
+    let vs = [1e-4 * u0, 1e-3 * u0, u0, 1.5 * u0, 10.0 * u0];
+    let args: Vec<String> = vs
+        .iter()
+        .flat_map(|v| ["--velocity".into(), v.to_string()])
+        .collect();
+    let mut all = vec!["--aperture", "9", "--friction", "0.6"];
+    all.extend(args.iter().map(|s| s.as_str()));
+    let p = predict_json(&all);
+    assert!((p["critical_velocity"].as_f64().unwrap() / u0 - 1.0).abs() < 1e-12);
+    assert_eq!(p["in_range"], Value::Bool(true));
+    let points = p["points"].as_array().unwrap();
+    assert_eq!(points.len(), vs.len());
+    for (pt, &v) in points.iter().zip(&vs) {
+        for key in [
+            "aperture",
+            "friction",
+            "belt_velocity",
+            "flow_rate",
+            "p_belt_velocity",
+        ] {
+            assert!(pt[key].is_number(), "{key} missing in {pt}");
+        }
+        let (q, pb) = (
+            pt["flow_rate"].as_f64().unwrap(),
+            pt["p_belt_velocity"].as_f64().unwrap(),
+        );
+        let r = v / u0;
+        if r < 0.01 {
+            // Q/v = n0 W (1 - beta r/W)(1 - r^2/6 + O(r^4)); P = 1 - O(r^2)
+            let bound = beta * r / w + r * r / 6.0 + 1e-12;
+            assert!(
+                (q / (n0 * w * v) - 1.0).abs() <= bound,
+                "v = {v}: Q/v = {}",
+                q / v
+            );
+            assert!(1.0 - pb <= r * r, "v = {v}: P = {pb}");
+        } else {
+            // at and above v_c every lane is arch-limited: the plateau, P = 0
+            assert!(
+                (q / q_sat - 1.0).abs() < 1e-12,
+                "v = {v}: Q = {q}, plateau {q_sat}"
+            );
+            assert_eq!(pb, 0.0, "v = {v}");
+        }
+    }
+    assert!((p["low_v_slope"].as_f64().unwrap() / (n0 * w) - 1.0).abs() < 1e-12);
+    assert!((p["plateau_flow_rate"].as_f64().unwrap() / q_sat - 1.0).abs() < 1e-12);
+}
+
+/// A results line of `sweep` with the given measurement (the other fields as a run has them).
+fn results_line(a: f64, mu: f64, v: f64, q: f64) -> String {
+    format!(
+        r#"{{"sweep":"synthetic","index":0,"point":{{}},"summary":{{"engine":"reference","flow_rate":{q},"flow_rate_err":{e},"p_belt_velocity":0.5,"p_slower":0.5,"p_at":0.5,"p_faster":0.0,"exits":600,"window_exits":550,"steady_window":[10.0,100.0],"pile_window":[950,400],"disks":1000,"belt_velocity":{v},"belt_friction":{mu},"aperture":{a},"seed":1}}}}"#,
+        e = 0.02 * q
+    )
+}
+
+#[test]
+fn fit_model_recovers_known_constants_from_synthetic_data() {
+    // Q and the outlet packing made by the model's own laws (written out here, not called),
+    // noise-free: the fit must land on the constants to the solver's precision.
+    let (n0, lambda, beta, phi0) = (1.2, 2.1, 1.3, 0.8);
+    let flow = |a: f64, mu: f64, v: f64| {
+        let w = a - 1.0;
+        let u0 = (mu * lambda * w).sqrt();
+        let r = (v / u0).min(1.0);
+        n0 * (1.0 - beta * r / w) * w / 2.0 * (v.min(u0) * (1.0 - r * r).sqrt() + u0 * r.asin())
+    };
+    let dir = scratch("fit-model");
+    let vs = [0.05, 0.1, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0];
+    let text: String = vs
+        .iter()
+        .map(|&v| results_line(8.0, 0.5, v, flow(8.0, 0.5, v)) + "\n")
+        .collect();
+    let results = dir.join("results.jsonl");
+    std::fs::write(&results, text).unwrap();
+    let mut args = vec!["fit-model".to_string(), results.display().to_string()];
+    for v in [0.3, 1.0, 2.0, 3.0, 6.0] {
+        let u0 = (0.5 * lambda * 7.0f64).sqrt();
+        let phi = phi0 * (1.0 - beta * (v / u0).min(1.0) / 7.0);
+        let d = dir.join(format!("fields-v{v}"));
+        std::fs::create_dir_all(&d).unwrap();
+        let j = serde_json::json!({"belt_velocity": v, "scenario": {"belt": {"friction": 0.5}},
+            "outlets": [{"aperture": 8.0, "phi_fit": {"y0": {"value": phi, "err": 0.005}}}]});
+        std::fs::write(d.join("fields.json"), j.to_string()).unwrap();
+        args.extend(["--fields".into(), d.display().to_string()]);
+    }
+    let out = dir.join("model.json");
+    args.extend(["--out".into(), out.display().to_string()]);
+    let args: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let (ok, stdout, stderr) = run(&args);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("12 flow points and 5 packings"), "{stdout}");
+    let m: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    for (key, want) in [
+        ("density", n0),
+        ("arch_height_ratio", lambda),
+        ("dilatancy", beta),
+    ] {
+        let got = m["constants"][key].as_f64().unwrap();
+        assert!(
+            (got / want - 1.0).abs() < 1e-6,
+            "{key}: {got} against {want}"
+        );
+    }
+    let got = m["fit"]["reference_packing"]["value"].as_f64().unwrap();
+    assert!((got / phi0 - 1.0).abs() < 1e-6, "phi0: {got}");
+    assert_eq!(m["fitted_on"]["groups"], serde_json::json!([[8.0, 0.5]]));
+    // the fitted file is a model `predict --model` takes, and it reproduces the data
+    let p = predict_json(&[
+        "--model",
+        out.to_str().unwrap(),
+        "--aperture",
+        "8",
+        "--friction",
+        "0.5",
+        "--velocity",
+        "1.5",
+    ]);
+    let q = p["points"][0]["flow_rate"].as_f64().unwrap();
+    assert!((q / flow(8.0, 0.5, 1.5) - 1.0).abs() < 1e-6, "{q}");
+}
+
+fn refused(args: &[&str], must_name: &[&str]) {
+    let (ok, stdout, stderr) = run(args);
+    assert!(!ok, "{args:?} was accepted: {stdout}");
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("{args:?}: {stderr}"));
+    for w in must_name {
+        assert!(line.contains(w), "{args:?}: {line:?} does not name {w:?}");
+    }
+}
+
+#[test]
+fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
+    // (A, mu, v) as the command line gives them, and what the error must name
+    for (a, mu, v, names) in [
+        ("3", "0.5", "1", ["aperture", "3"]),
+        ("8", "-0.5", "1", ["friction", "-0.5"]),
+        ("8", "0.5", "0", ["velocity", "0"]),
+        ("8", "0.5", "NaN", ["velocity", "NaN"]),
+    ] {
+        let (a, mu, v) = (
+            format!("--aperture={a}"),
+            format!("--friction={mu}"),
+            format!("--velocity={v}"),
+        );
+        refused(&["predict", &a, &mu, &v], &names);
+    }
+    let dir = scratch("predict-bad-model");
+    let bad = dir.join("model.json");
+    let text = std::fs::read_to_string("validation/model/model.json").unwrap();
+    let mut m: Value = serde_json::from_str(&text).unwrap();
+    m["constants"]["dilatancy"] = serde_json::json!(5.0);
+    std::fs::write(&bad, m.to_string()).unwrap();
+    let b = bad.to_str().unwrap();
+    let with_model = [
+        "predict",
+        "--model",
+        b,
+        "--aperture",
+        "8",
+        "--friction",
+        "0.5",
+        "--velocity",
+        "1",
+    ];
+    refused(&with_model, &["constants.dilatancy", "5"]);
+    m["constants"].as_object_mut().unwrap().remove("density");
+    std::fs::write(&bad, m.to_string()).unwrap();
+    refused(&with_model, &["density"]);
+    refused(
+        &[
+            "fit-model",
+            b,
+            "--out",
+            dir.join("x.json").to_str().unwrap(),
+        ],
+        &[b],
+    );
+    let results = dir.join("results.jsonl");
+    std::fs::write(&results, results_line(8.0, 0.5, 1.0, 6.0) + "\n").unwrap();
+    let r = results.to_str().unwrap();
+    refused(
+        &[
+            "fit-model",
+            r,
+            "--fields",
+            dir.to_str().unwrap(),
+            "--out",
+            "x.json",
+        ],
+        &["--fields", "fields.json"],
+    );
+    // a friction more than a factor 2 outside the fitted mu = 0.5 is computed but flagged
+    for mu in ["0.2", "1.2"] {
+        let p = predict_json(&["--aperture", "8", "--friction", mu, "--velocity", "1"]);
+        assert_eq!(p["in_range"], Value::Bool(false), "mu = {mu}");
+        assert!(p["warnings"][0]
+            .as_str()
+            .unwrap()
+            .contains(&format!("friction = {mu}")));
+    }
+    let p = predict_json(&["--aperture", "8", "--friction", "0.3", "--velocity", "1"]);
+    assert_eq!(p["in_range"], Value::Bool(true));
+}
