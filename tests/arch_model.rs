@@ -238,4 +238,11 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
     }
     let p = predict_json(&["--aperture", "8", "--friction", "0.3", "--velocity", "1"]);
     assert_eq!(p["in_range"], Value::Bool(true));
+    let p = predict_json(&["--aperture", "5", "--friction", "0.5", "--velocity", "1"]);
+    assert_eq!(
+        p["in_range"],
+        Value::Bool(false),
+        "A = 5 d is below the validated 6 d"
+    );
+    assert!(p["warnings"][0].as_str().unwrap().contains("aperture = 5"));
 }

@@ -1,10 +1,10 @@
 //! A prediction of the model for one (A, mu) at one or more belt velocities, with the range
 //! checks: an aperture below [`MIN_APERTURE`] and non-physical inputs are refused (the error
 //! names the key and the value); a friction outside the fitted range widened by
-//! [`FRICTION_FACTOR`] is computed but flagged (`in_range = false` and a warning), never passed
-//! off as covered.
+//! [`FRICTION_FACTOR`], or an aperture below [`MIN_VALIDATED_APERTURE`], is computed but flagged
+//! (`in_range = false` and a warning), never passed off as covered.
 
-use super::stored::{ModelFile, FRICTION_FACTOR, MIN_APERTURE};
+use super::stored::{ModelFile, FRICTION_FACTOR, MIN_APERTURE, MIN_VALIDATED_APERTURE};
 use serde::Serialize;
 
 /// One belt velocity's prediction.
@@ -32,7 +32,7 @@ pub struct Prediction {
     /// dQ/dv at v = 0, disks per d; the plateau Q_sat, disks per sqrt(d/g).
     pub low_v_slope: f64,
     pub plateau_flow_rate: f64,
-    /// False when the friction lies outside the covered range (see `warnings`).
+    /// False when the friction or the aperture lies outside the covered range (see `warnings`).
     pub in_range: bool,
     pub warnings: Vec<String>,
     pub points: Vec<PredictedPoint>,
@@ -90,6 +90,11 @@ pub fn predict(
             "friction = {friction} is an extrapolation: the model was fitted on mu in [{}, {}] and covers a factor {FRICTION_FACTOR} around it, [{lo}, {hi}]",
             lo * FRICTION_FACTOR,
             hi / FRICTION_FACTOR
+        ));
+    }
+    if aperture < MIN_VALIDATED_APERTURE {
+        warnings.push(format!(
+            "aperture = {aperture} d is below the smallest validated aperture, {MIN_VALIDATED_APERTURE} d: at A = 5 d the measured plateau lies 15 % above the model"
         ));
     }
     let points = velocities
