@@ -36,8 +36,8 @@ fn size_set() -> String {
 // measured psi_6 = MONO_MEASURED for mono and BIDISPERSE_MEASURED for bidisperse (see the
 // constants); the test asks mono above the midpoint's upper half and bidisperse below its lower
 // half, a margin of a quarter of the gap on each side.
-const MONO_MEASURED: f64 = 0.0;
-const BIDISPERSE_MEASURED: f64 = 0.0;
+const MONO_MEASURED: f64 = 0.7734;
+const BIDISPERSE_MEASURED: f64 = 0.5478;
 
 #[test]
 fn a_bidisperse_pack_is_far_less_ordered_than_a_mono_one() {
@@ -67,6 +67,7 @@ fn the_continuous_feed_puts_each_disk_back_with_its_size() {
         "run.mode=\"continuous\"",
         "run.max_crossings=80",
         "measure.transient_crossings=10",
+        "measure.min_pile=20",
         "belt.velocity=3",
     ]);
     let n = s.disks.count;
