@@ -15,7 +15,8 @@ use rapier2d_f64::geometry::{BroadPhaseBvh, ColliderSet, NarrowPhase};
 use rapier2d_f64::math::Vector as RVec;
 use rapier2d_f64::pipeline::PhysicsPipeline;
 
-/// Density that gives a ball of radius d/2 the mass m.
+/// Density that gives a ball of radius d/2 the mass m (and every disk a mass proportional to its
+/// area, as [`units::mass_of`]).
 fn disk_density() -> f64 {
     units::MASS / (std::f64::consts::PI * units::RADIUS * units::RADIUS)
 }
@@ -58,13 +59,13 @@ impl Dynamics {
         }
     }
 
-    /// Adds the body of disk `d` (radius `radius`) as the last disk index.
-    pub(super) fn add_disk(&mut self, d: &NewDisk, radius: f64) {
+    /// Adds the body of disk `d` as the last disk index.
+    pub(super) fn add_disk(&mut self, d: &NewDisk) {
         let rb = RigidBodyBuilder::dynamic()
             .translation(to_r(d.pos))
             .linvel(to_r(d.vel))
             .angvel(d.omega)
-            .additional_mass_properties(MassProperties::from_ball(disk_density(), radius))
+            .additional_mass_properties(MassProperties::from_ball(disk_density(), d.radius))
             .can_sleep(false)
             .ccd_enabled(false)
             .build();

@@ -1,9 +1,9 @@
 //! The rapier engine: rapier's broad phase finds the candidate pairs and rapier's integrator
 //! moves the bodies; the forces come only from the shared force pass ([`forces`]).
 //!
-//! Every disk is a dynamic rigid body (mass m, inertia m d^2 / 8, from rapier's mass properties
-//! of a uniform ball) in rapier's dynamics world ([`dynamics`]), and a ball collider of the
-//! disk's radius in rapier's collision world ([`detection`]), next to a fixed collider per
+//! Every disk is a dynamic rigid body (mass m_i, inertia m_i d_i^2 / 8: rapier's mass properties
+//! of a uniform ball of its own radius, one density for all) in rapier's dynamics world
+//! ([`dynamics`]), and a ball collider of its radius in rapier's collision world ([`detection`]), next to a fixed collider per
 //! wall. The two are apart so that rapier's collision detection runs only when the candidates
 //! may have gone stale, not on every step, while rapier integrates every step. The pair filter
 //! ([`hooks::NoResponse`]) refuses every pair, so the narrow phase computes no manifold and no
@@ -57,7 +57,7 @@ use super::state;
 use super::StepReport;
 use super::{Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimError, StateError};
 use crate::geometry::Wall;
-use crate::physics::{units, Vec2};
+use crate::physics::Vec2;
 use detection::{Detection, NONE};
 use dynamics::Dynamics;
 use history::History;
@@ -144,8 +144,8 @@ impl RapierEngine {
     }
 
     fn add_disk(&mut self, d: NewDisk) {
-        self.dynamics.add_disk(&d, units::RADIUS);
-        self.detection.add_disk(d.pos, units::RADIUS);
+        self.dynamics.add_disk(&d);
+        self.detection.add_disk(d.pos, d.radius);
         self.bodies.push(d);
         self.anchor.push(d.pos);
         self.graph_stale = true;
@@ -366,6 +366,7 @@ impl Engine for RapierEngine {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::units;
 
     fn params() -> EngineParams {
         let mut p = crate::protocol::engine_params(&crate::scenario::Scenario::default(), 0.0);
@@ -374,12 +375,7 @@ mod tests {
     }
 
     fn disk(id: u32, x: f64, y: f64) -> NewDisk {
-        NewDisk {
-            id,
-            pos: Vec2::new(x, y),
-            vel: Vec2::zeros(),
-            omega: 0.0,
-        }
+        NewDisk::at_rest(id, Vec2::new(x, y))
     }
 
     #[test]
@@ -391,6 +387,21 @@ mod tests {
             (i - units::INERTIA).abs() < 1e-12 * units::INERTIA,
             "inertia {i}"
         );
+    }
+
+    #[test]
+    fn a_larger_disk_has_the_mass_of_its_area_and_agrees_with_the_bodies() {
+        // d = 1.4: the area, so the mass, is 1.96 times the unit disk's.
+        let big = NewDisk {
+            radius: 0.7,
+            ..disk(0, 0.0, 0.0)
+        };
+        let e = RapierEngine::new(params(), &[], &[big]);
+        let (m, i) = e.rapier_mass_properties(0);
+        let b = e.bodies();
+        assert!((m - 1.96 * units::MASS).abs() < 1e-12, "mass {m}");
+        assert!((i - 1.96 * 1.96 / 8.0).abs() < 1e-12, "inertia {i}");
+        assert!((b.mass[0] - m).abs() < 1e-12 && (b.inertia[0] - i).abs() < 1e-12);
     }
 
     #[test]
