@@ -267,7 +267,7 @@ fn two_identical_runs_are_identical_on(kind: EngineKind) {
     let s = Scenario::default();
     let g = s.geometry();
     let run = || {
-        let disks = beltsim::placement::place(150, g.placement, &g.closed, 3).unwrap();
+        let disks = beltsim::placement::place(&[1.0; 150], g.placement, &g.closed, 3).unwrap();
         let mut e = engine::build(kind, engine_params(&s, 3.0), &g.closed, &disks);
         for _ in 0..5000 {
             e.step().unwrap();
