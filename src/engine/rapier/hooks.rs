@@ -1,8 +1,9 @@
-//! The physics hooks that keep rapier's constraint solver out of the dynamics.
+//! The physics hooks that keep rapier's contact computation out of the dynamics.
 //!
 //! Rapier's broad phase still finds the candidate pairs and registers them in the narrow phase's
 //! contact graph, but the pair filter refuses every pair: the narrow phase then computes no
-//! contact manifold and the solver applies no impulse. The pair itself stays in the contact graph
+//! contact manifold, so no solver could apply an impulse (and the disks' bodies, in a world of
+//! their own, have no colliders for one to act on). The pair itself stays in the contact graph
 //! for as long as the broad phase keeps it (its loosened bounding boxes overlap), which is all the
 //! engine reads. The contact forces come from the shared force pass instead.
 
