@@ -584,12 +584,7 @@ pub fn discharge_from(
         ctl.boundary(t, &mut next_save, || d.checkpoint(s, ctl))?;
     };
     let discharge_time = d.engine.steps() as f64 * dt;
-    let measurement = sensor::measure(
-        &d.sensor.crossings,
-        s.measure.transient_crossings as usize,
-        s.measure.min_pile,
-        s.measure.batches as usize,
-    )?;
+    let measurement = sensor::measure_with(&d.sensor.crossings, &s.measure)?;
     Ok(RunRecord {
         engine: kind.into(),
         measurement,

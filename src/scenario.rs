@@ -146,6 +146,14 @@ pub struct Measure {
     pub batches: u32,
     /// A disk has reached the belt velocity when its speed along the belt is >= (1 - eps) v.
     pub belt_velocity_tolerance: f64,
+    /// `at_least` (>= (1 - eps) v, the default) or `within` (|u - v| <= eps v). Absent from
+    /// written configs while the default, so that existing scenarios keep their keys.
+    #[serde(default, skip_serializing_if = "is_default_criterion")]
+    pub p_criterion: crate::sensor::PCriterion,
+}
+
+fn is_default_criterion(c: &crate::sensor::PCriterion) -> bool {
+    *c == crate::sensor::PCriterion::AtLeast
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -34,6 +34,26 @@ impl SpeedClass {
     }
 }
 
+/// Which crossings P counts as having reached the belt velocity (the paper says only
+/// "reached"): `at_least` (the default) counts every disk at or faster than (1 - eps) v, since
+/// most disks at low v are pushed out faster than the belt; `within` only those within eps v.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PCriterion {
+    #[default]
+    AtLeast,
+    Within,
+}
+
+impl PCriterion {
+    pub fn counts(self, class: SpeedClass) -> bool {
+        match self {
+            PCriterion::AtLeast => class.reached_belt_velocity(),
+            PCriterion::Within => class == SpeedClass::At,
+        }
+    }
+}
+
 /// One disk centre crossing an outlet plane.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Crossing {
@@ -281,6 +301,23 @@ pub fn measure(
     })
 }
 
+/// [`measure`] with the window and the P criterion of a scenario's `measure` section.
+pub fn measure_with(
+    crossings: &[Crossing],
+    m: &crate::scenario::Measure,
+) -> Result<FlowMeasurement, WindowError> {
+    let mut flow = measure(
+        crossings,
+        m.transient_crossings as usize,
+        m.min_pile,
+        m.batches as usize,
+    )?;
+    if m.p_criterion == PCriterion::Within {
+        flow.p_belt_velocity = flow.p_at;
+    }
+    Ok(flow)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -332,6 +369,31 @@ mod tests {
             "{:?}",
             m.per_outlet
         );
+    }
+
+    #[test]
+    fn p_counts_the_faster_disks_only_under_at_least() {
+        // A fifth slower, then alternately at and faster than the belt: 0.8 reached it, 0.4 of
+        // them within eps of it.
+        let mut c = steady(4.0, 500);
+        for (k, x) in c.iter_mut().enumerate().filter(|(k, _)| k % 5 != 0) {
+            if k % 2 == 0 {
+                x.class = SpeedClass::Faster;
+            }
+        }
+        let section = |criterion: &str| -> crate::scenario::Measure {
+            serde_json::from_value(serde_json::json!({
+                "transient_crossings": 50, "min_pile": 600, "batches": 10,
+                "belt_velocity_tolerance": 0.01, "p_criterion": criterion
+            }))
+            .unwrap()
+        };
+        let at_least = measure_with(&c, &section("at_least")).unwrap();
+        let within = measure_with(&c, &section("within")).unwrap();
+        assert!((at_least.p_belt_velocity - 0.8).abs() < 0.01);
+        assert!((within.p_belt_velocity - 0.4).abs() < 0.01);
+        assert!((within.p_belt_velocity - within.p_at).abs() < 1e-12);
+        assert_eq!(at_least.flow_rate, within.flow_rate);
     }
 
     #[test]

@@ -414,3 +414,166 @@ fn every_example_discharges_on_both_engines() {
         }
     }
 }
+
+/// The barrier's edge variants of the ablation (geometry/barrier_edges.rs): each edge is one
+/// wall contact, the disk-built barrier holds a disk where its geometry says, bad keys refused.
+mod barrier_edges {
+    use super::*;
+    use beltsim::validation::analytic::{head_on_at, head_on_disk_wall};
+
+    const DT: f64 = 1e-5;
+
+    /// A corner or edge hit head-on must act as one wall: the flat wall's restitution and
+    /// contact time on the same engine and dt, within the onset-phase spread of one step of
+    /// damping (2 % in e) and two steps in time. Two faces meeting at the corner would double
+    /// the stiffness there: the contact time would fall by 1/sqrt(2), 29 %.
+    fn one_wall_contact(sets: &[&str], at: Vec2, normal: Vec2, what: &str) {
+        let walls = scenario(sets).unwrap().geometry().open;
+        for kind in ENGINES {
+            let flat = head_on_disk_wall(kind, DT);
+            let edge = head_on_at(kind, DT, &walls, at, normal.normalize(), 0.02);
+            assert!(
+                (edge.restitution - flat.restitution).abs() < 0.02 * flat.restitution,
+                "{what} on {}: e = {} against a flat wall's {}",
+                kind.name(),
+                edge.restitution,
+                flat.restitution
+            );
+            assert!(
+                (edge.contact_time - flat.contact_time).abs() <= 2.0 * DT,
+                "{what} on {}: contact time {} against {}",
+                kind.name(),
+                edge.contact_time,
+                flat.contact_time
+            );
+        }
+    }
+
+    #[test]
+    fn a_thick_barriers_corner_and_round_edge_are_one_wall_contact() {
+        // A = 8: the right block's top corner is (4, 0); hit along its outward diagonal.
+        one_wall_contact(
+            &["barrier.thickness=1"],
+            Vec2::new(4.0, 0.0),
+            Vec2::new(-1.0, 1.0),
+            "square corner",
+        );
+        // The round edge's innermost point (4, -0.5), hit from the opening's centre.
+        one_wall_contact(
+            &["barrier.thickness=1", "barrier.edge=\"round\""],
+            Vec2::new(4.0, -0.5),
+            Vec2::new(-1.0, 0.0),
+            "round edge",
+        );
+        // The slot's face of a square barrier, sideways.
+        one_wall_contact(
+            &["barrier.thickness=1"],
+            Vec2::new(4.0, -0.5),
+            Vec2::new(-1.0, 0.0),
+            "square slot face",
+        );
+    }
+
+    #[test]
+    fn a_disk_built_barrier_holds_a_disk_in_its_dimple() {
+        // Barrier disks of diameter 1 touch, centres at y = -0.5, x = 4.5, 5.5, ... for A = 8:
+        // a disk pulled down by the belt comes to rest on two of them, its centre over their
+        // contact point at the height sqrt(1 - 1/4) above their centres. The overlaps at rest
+        // are mu m g / (2 cos 30 deg k_n) = 3e-6 d, so 1e-4 d is the bound.
+        let s = scenario(&["barrier.kind=\"disks\""]).unwrap();
+        let walls = s.geometry().open;
+        let params = engine_params(&s, 0.5);
+        let rest = Vec2::new(7.0, -0.5 + 0.75f64.sqrt());
+        for kind in ENGINES {
+            let disk = NewDisk {
+                id: 0,
+                pos: Vec2::new(7.1, 1.5),
+                vel: Vec2::zeros(),
+                omega: 0.0,
+            };
+            let mut e = engine::build(kind, params.clone(), &walls, &[disk]);
+            for _ in 0..(8.0 / params.dt) as usize {
+                e.step().unwrap();
+            }
+            let p = e.bodies().pos[0];
+            assert!(
+                (p - rest).norm() < 1e-4,
+                "{} rests at {p:?}, not {rest:?}",
+                kind.name()
+            );
+        }
+    }
+
+    #[test]
+    fn bad_edge_keys_are_refused_naming_the_key() {
+        // Each error names the key and the offending value (an unknown key would name neither
+        // the value nor the range).
+        for (sets, key, value) in [
+            (vec!["barrier.thickness=-1"], "barrier.thickness", "-1"),
+            (vec!["barrier.thickness=30"], "barrier.thickness", "30"),
+            (
+                vec!["barrier.kind=\"funnel\"", "barrier.thickness=1"],
+                "barrier.thickness",
+                "funnel",
+            ),
+            (vec!["barrier.edge=\"round\""], "barrier.edge", "round"),
+            (
+                vec!["barrier.kind=\"disks\"", "barrier.disk_diameter=0"],
+                "barrier.disk_diameter",
+                "= 0",
+            ),
+            (
+                vec![
+                    "barrier.kind=\"disks\"",
+                    "barrier.aperture_between=\"centres\"",
+                    "barrier.aperture=1",
+                ],
+                "barrier.aperture",
+                "centres",
+            ),
+        ] {
+            let e = refused(&sets);
+            assert!(
+                e.contains(key) && e.contains(value) && !e.contains("unknown key"),
+                "{sets:?}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_edge_variant_discharges_on_both_engines() {
+        for sets in [
+            vec!["barrier.thickness=1"],
+            vec!["barrier.thickness=1", "barrier.edge=\"round\""],
+            vec!["barrier.kind=\"disks\""],
+            vec![
+                "barrier.kind=\"disks\"",
+                "barrier.aperture_between=\"centres\"",
+            ],
+        ] {
+            let mut all = vec![
+                "disks.count=120",
+                "belt.velocity=2",
+                "run.max_crossings=40",
+                "measure.transient_crossings=5",
+                "measure.min_pile=0",
+                "measure.batches=4",
+            ];
+            all.extend(sets.iter().copied());
+            let s = scenario(&all).unwrap();
+            outlets_open_and_close(&s);
+            // The contacts with every wall shape are checked on both engines above; one
+            // discharge on rapier (the disk-built barrier, the most walls) keeps this short.
+            let kinds: &[EngineKind] = if sets.contains(&"barrier.kind=\"disks\"") {
+                &[EngineKind::Reference, EngineKind::Rapier]
+            } else {
+                &[EngineKind::Reference]
+            };
+            for &kind in kinds {
+                let r = protocol::run(&s, kind, &mut |_| {})
+                    .unwrap_or_else(|e| panic!("{sets:?} on {}: {e}", kind.name()));
+                assert!(r.measurement.flow_rate > 0.0, "{sets:?}");
+            }
+        }
+    }
+}

@@ -104,6 +104,27 @@ fn what_lammps_cannot_express_is_refused_by_name() {
     let e = deck::export(&s, &dir).unwrap();
     let text = std::fs::read_to_string(e.input).unwrap();
     assert!(text.contains("cylinder z 0 6 2 -0.5 0.5 side out"));
+    // A thick barrier's square blocks are block regions; its round-edged ones are polygons
+    // LAMMPS has no region for; a disk-built barrier is cylinders.
+    let s = scenario(&["belt.shear_spring=false", "barrier.thickness=1"]);
+    let text = std::fs::read_to_string(deck::export(&s, &dir).unwrap().input).unwrap();
+    assert!(
+        text.contains("block 4 12.5 -1 0 -0.5 0.5 side out"),
+        "{text}"
+    );
+    let s = scenario(&[
+        "belt.shear_spring=false",
+        "barrier.thickness=1",
+        "barrier.edge=round",
+    ]);
+    let e = deck::export(&s, &dir).unwrap_err().to_string();
+    assert!(e.contains("round edge") && e.contains("polygon"), "{e}");
+    let s = scenario(&["belt.shear_spring=false", "barrier.kind=disks"]);
+    let text = std::fs::read_to_string(deck::export(&s, &dir).unwrap().input).unwrap();
+    assert!(
+        text.contains("cylinder z 4.5 -0.5 0.5 -0.5 0.5 side out"),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

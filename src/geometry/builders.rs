@@ -4,7 +4,7 @@
 //! and drawings.
 
 use super::config::{Barrier, BarrierKind, Primitive};
-use super::{flat, Arc, Circle, Geometry, Outlet, Polygon, Rect, Segment, Wall};
+use super::{barrier_edges, flat, Arc, Circle, Geometry, Outlet, Polygon, Rect, Segment, Wall};
 use crate::physics::Vec2;
 
 /// Where a wall came from: the config key that made it and a readable name.
@@ -32,7 +32,7 @@ fn seg(a: Vec2, b: Vec2) -> Wall {
     Wall::Segment(Segment { a, b })
 }
 
-fn origin(key: &str, label: impl Into<String>) -> Origin {
+pub(super) fn origin(key: &str, label: impl Into<String>) -> Origin {
     Origin {
         key: key.into(),
         label: label.into(),
@@ -124,7 +124,12 @@ pub fn floor(b: &Barrier, width: f64) -> f64 {
 }
 
 /// The side walls (from their bottoms `left_bottom`, `right_bottom` up to `h`) and the back wall.
-fn frame_walls(l: f64, h: f64, left_bottom: f64, right_bottom: f64) -> Vec<(Wall, Origin)> {
+pub(super) fn frame_walls(
+    l: f64,
+    h: f64,
+    left_bottom: f64,
+    right_bottom: f64,
+) -> Vec<(Wall, Origin)> {
     vec![
         (
             seg(Vec2::new(-l, left_bottom), Vec2::new(-l, h)),
@@ -141,7 +146,7 @@ fn frame_walls(l: f64, h: f64, left_bottom: f64, right_bottom: f64) -> Vec<(Wall
     ]
 }
 
-fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> Outlet {
+pub(super) fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> Outlet {
     Outlet {
         name: name.into(),
         span: Segment { a: from, b: to },
@@ -149,11 +154,11 @@ fn outlet(name: &str, from: Vec2, to: Vec2, inward: Vec2) -> Outlet {
     }
 }
 
-const UP: Vec2 = Vec2::new(0.0, 1.0);
+pub(super) const UP: Vec2 = Vec2::new(0.0, 1.0);
 
 /// What a builder makes: the open walls with their origins, the closed walls when they are not
 /// "open + a segment across each outlet", and the outlets.
-type Built = (Vec<(Wall, Origin)>, Option<Vec<Wall>>, Vec<Outlet>);
+pub(super) type Built = (Vec<(Wall, Origin)>, Option<Vec<Wall>>, Vec<Outlet>);
 
 /// `flat` (the paper's barrier, [`flat::build`] unchanged) and `obstacle` (flat plus a circle).
 fn build_flat(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Built {
@@ -299,14 +304,18 @@ pub fn plan(b: &Barrier, width: f64, height: f64, removal_distance: f64) -> Plan
         max: Vec2::new(l, h),
     };
     let (mut open, mut closed, mut outlets) = match b.kind {
+        BarrierKind::Flat if b.thickness > 0.0 => barrier_edges::thick(b, width, height),
         BarrierKind::Flat | BarrierKind::Obstacle => build_flat(b, width, height, removal_distance),
+        BarrierKind::Disks => barrier_edges::disks(b, width, height),
         BarrierKind::Funnel => build_funnel(b, l, h, y0),
         BarrierKind::Slanted => build_slanted(b, l, h),
         BarrierKind::Double => build_double(b, l, h),
         BarrierKind::Custom => build_custom(b, l, h),
     };
     let key = match b.kind {
-        BarrierKind::Flat | BarrierKind::Obstacle => "barrier.aperture".to_string(),
+        BarrierKind::Flat | BarrierKind::Obstacle | BarrierKind::Disks => {
+            "barrier.aperture".to_string()
+        }
         BarrierKind::Double => "barrier.gap".to_string(),
         _ => format!("barrier.kind = {}", b.kind.name()),
     };

@@ -3,7 +3,7 @@
 //! geometry with no way out. Each error names the config key and the primitive.
 
 use super::builders::{arc_sweep, Plan};
-use super::config::{Barrier, BarrierKind, Primitive};
+use super::config::{ApertureBetween, Barrier, BarrierKind, Edge, Primitive};
 use super::{cross, Segment, Wall};
 use crate::output::number;
 use crate::physics::{units, Vec2};
@@ -264,12 +264,61 @@ fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
             }
             Ok(())
         }
-        BarrierKind::Flat => Ok(()),
+        BarrierKind::Flat => {
+            if b.thickness == 0.0 {
+                return Ok(());
+            }
+            range(
+                "barrier.thickness",
+                b.thickness,
+                0.0,
+                MAX_THICKNESS.min(width - b.aperture),
+                "0 (a line) or (0, min(20, frame.width - barrier.aperture)) d",
+            )
+        }
+        BarrierKind::Disks => {
+            range(
+                "barrier.disk_diameter",
+                b.disk_diameter,
+                0.0,
+                0.5 * (width - b.aperture),
+                "(0, (frame.width - barrier.aperture)/2) d",
+            )?;
+            if b.aperture_between == ApertureBetween::Centres && b.aperture <= b.disk_diameter {
+                return err("barrier.aperture", format!("= {}: measured between the edge disks' centres it leaves no opening (barrier.disk_diameter = {} d)", number(b.aperture), number(b.disk_diameter)));
+            }
+            Ok(())
+        }
     }
+}
+
+/// A barrier thicker than this is a channel, not a barrier [d].
+const MAX_THICKNESS: f64 = 20.0;
+
+/// Keys that only one builder reads, refused for the others rather than silently ignored.
+fn check_builder_keys(b: &Barrier) -> Result<(), GeometryError> {
+    if b.thickness != 0.0 && b.kind != BarrierKind::Flat {
+        return err(
+            "barrier.thickness",
+            format!(
+                "= {}: only barrier.kind = flat has a thickness (this one is {})",
+                number(b.thickness),
+                b.kind.name()
+            ),
+        );
+    }
+    if b.edge != Edge::Square && b.thickness == 0.0 {
+        return err(
+            "barrier.edge",
+            "= round: a barrier of thickness 0 (a line) has no edge shape; set barrier.thickness",
+        );
+    }
+    Ok(())
 }
 
 /// Everything checkable before the geometry is built.
 pub fn check_barrier(b: &Barrier, width: f64) -> Result<(), GeometryError> {
+    check_builder_keys(b)?;
     check_builder(b, width)?;
     for (i, p) in b.extra.iter().enumerate() {
         check_primitive(&format!("barrier.extra[{i}]"), p)?;
@@ -325,7 +374,12 @@ pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
     let g = &plan.geometry;
     let name = |k: usize| &plan.origins[k].label;
     for (i, w) in g.open.iter().enumerate() {
-        if !matches!(w, Wall::Circle(_) | Wall::Polygon(_)) {
+        // The builders' own walls may meet (a disk-built barrier's disks touch, a round edge
+        // meets its block's faces); only obstacles a user adds must stand clear.
+        let added = ["barrier.extra", "barrier.obstacle"]
+            .iter()
+            .any(|k| plan.origins[i].key.starts_with(k));
+        if !added || !matches!(w, Wall::Circle(_) | Wall::Polygon(_)) {
             continue;
         }
         for (j, o) in g.open.iter().enumerate() {

@@ -22,6 +22,9 @@ pub enum BarrierKind {
     Obstacle,
     /// Only the side walls and the back wall: the barrier is `extra`, the outlets `outlets`.
     Custom,
+    /// The flat barrier built of fixed disks of `disk_diameter`, touching, their tops on y = 0,
+    /// with the aperture measured as `aperture_between` says.
+    Disks,
 }
 
 impl BarrierKind {
@@ -33,6 +36,7 @@ impl BarrierKind {
             BarrierKind::Double => "double",
             BarrierKind::Obstacle => "obstacle",
             BarrierKind::Custom => "custom",
+            BarrierKind::Disks => "disks",
         }
     }
 }
@@ -132,6 +136,40 @@ fn default_obstacle_distance() -> f64 {
     6.0
 }
 
+/// The shape of a thick barrier's edges at the aperture.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Edge {
+    /// A rectangular block: the aperture is a slot of width A and length `thickness`.
+    #[default]
+    Square,
+    /// The block ends in a half-disk of diameter `thickness`; A is the narrowest clear width.
+    Round,
+}
+
+/// Where a disk-built barrier's aperture is measured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ApertureBetween {
+    /// Between the edge disks' surfaces: the clear opening is A.
+    #[default]
+    Surfaces,
+    /// Between the edge disks' centres: the clear opening is A - disk_diameter.
+    Centres,
+}
+
+fn default_barrier_disk_diameter() -> f64 {
+    1.0
+}
+
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
+}
+
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
+}
+
 /// The `barrier` section. Only the parameters of the chosen `kind` are used.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -162,11 +200,30 @@ pub struct Barrier {
     /// Free-form walls and obstacles added to the builder's.
     #[serde(default)]
     pub extra: Vec<Primitive>,
+    /// `flat`, `obstacle`: the barrier's thickness along the belt [d]; 0 is the paper's line.
+    /// (Absent from written configs while 0, so that existing scenarios keep their keys.)
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub thickness: f64,
+    /// `flat`, `obstacle` with a thickness: `square` or `round` edges at the aperture.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub edge: Edge,
+    /// `disks`: the diameter of the barrier's fixed disks [d].
+    #[serde(
+        default = "default_barrier_disk_diameter",
+        skip_serializing_if = "is_unit"
+    )]
+    pub disk_diameter: f64,
+    /// `disks`: A between the edge disks' `surfaces` or their `centres`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub aperture_between: ApertureBetween,
 }
 
 impl Barrier {
     /// True for the paper's geometry (flat, builder outlet, nothing added).
     pub fn is_plain_flat(&self) -> bool {
-        self.kind == BarrierKind::Flat && self.outlets.is_none() && self.extra.is_empty()
+        self.kind == BarrierKind::Flat
+            && self.outlets.is_none()
+            && self.extra.is_empty()
+            && self.thickness == 0.0
     }
 }

@@ -11,7 +11,7 @@
 
 use super::LammpsError;
 use crate::geometry::{Geometry, Wall};
-use crate::physics::{units, NormalDamping, TangentialModel};
+use crate::physics::{units, NormalDamping, TangentialModel, Vec2};
 use crate::placement;
 use crate::protocol;
 use crate::scenario::{FeedMode, Scenario};
@@ -115,8 +115,38 @@ fn region(w: &Wall, label: &str) -> Result<RegionWall, LammpsError> {
             ),
         }),
         Wall::Arc(_) => Err(refuse("an arc")),
-        Wall::Polygon(_) => Err(refuse("a polygon")),
+        Wall::Polygon(p) => match axis_aligned_box(&p.points) {
+            // A solid rectangle (a thick barrier's block) is a block region seen from outside.
+            Some((lo, hi)) => Ok(RegionWall {
+                spec: format!(
+                    "block {} {} {} {} -0.5 0.5 side out units box",
+                    g(lo.x),
+                    g(hi.x),
+                    g(lo.y),
+                    g(hi.y)
+                ),
+                label: format!(
+                    "rectangle ({}, {}) – ({}, {})",
+                    g(lo.x),
+                    g(lo.y),
+                    g(hi.x),
+                    g(hi.y)
+                ),
+            }),
+            None => Err(refuse("a polygon other than an axis-aligned rectangle")),
+        },
     }
+}
+
+/// The corners (min, max) of a polygon that is an axis-aligned rectangle.
+fn axis_aligned_box(points: &[Vec2]) -> Option<(Vec2, Vec2)> {
+    if points.len() != 4 {
+        return None;
+    }
+    let lo = points.iter().fold(points[0], |m, p| m.inf(p));
+    let hi = points.iter().fold(points[0], |m, p| m.sup(p));
+    let on_corner = |p: &Vec2| (p.x == lo.x || p.x == hi.x) && (p.y == lo.y || p.y == hi.y);
+    points.iter().all(on_corner).then_some((lo, hi))
 }
 
 /// A number as LAMMPS reads it back exactly (shortest round-trip form).

@@ -390,13 +390,8 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
     let f = std::fs::File::open(&dump_path).map_err(|e| io_err(&dump_path, e))?;
     let (mut crossings, dump) = crossings_from_dump(std::io::BufReader::new(f), &scenario)?;
     let stop = apply_stops(&scenario, &mut crossings);
-    let measurement = sensor::measure(
-        &crossings,
-        scenario.measure.transient_crossings as usize,
-        scenario.measure.min_pile,
-        scenario.measure.batches as usize,
-    )
-    .map_err(|e| import_err(e.to_string()))?;
+    let measurement = sensor::measure_with(&crossings, &scenario.measure)
+        .map_err(|e| import_err(e.to_string()))?;
     let record = RunRecord {
         engine: crate::engine::Simulator::Lammps,
         measurement,

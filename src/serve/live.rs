@@ -111,9 +111,7 @@ impl Start {
 /// Watches every step; hands out a frame when one is due.
 pub struct Feed {
     belt: Vec2,
-    transient: usize,
-    min_pile: u32,
-    batches: usize,
+    measure: crate::scenario::Measure,
     last_frame: Option<Instant>,
     delivered_crossings: usize,
     dropped: u64,
@@ -128,9 +126,7 @@ impl Feed {
     pub fn new(s: &Scenario) -> Self {
         Feed {
             belt: s.geometry().belt_direction * s.belt.velocity,
-            transient: s.measure.transient_crossings as usize,
-            min_pile: s.measure.min_pile,
-            batches: s.measure.batches as usize,
+            measure: s.measure.clone(),
             last_frame: None,
             delivered_crossings: 0,
             dropped: 0,
@@ -155,24 +151,23 @@ impl Feed {
             .map(|&vel| (((vel - self.belt).norm() / v).clamp(0.0, 1.0) * top).round() as u8)
             .collect();
         let c = m.crossings;
-        let (q, q_err, p, window) =
-            match sensor::measure(c, self.transient, self.min_pile, self.batches) {
-                Ok(m) => (
-                    Some(m.flow_rate),
-                    Some(m.flow_rate_err),
-                    Some(m.p_belt_velocity),
-                    None,
-                ),
-                Err(e) => (
-                    None,
-                    None,
-                    None,
-                    Some(format!(
-                        "steady window: {} of {} crossings",
-                        e.in_window, e.needed
-                    )),
-                ),
-            };
+        let (q, q_err, p, window) = match sensor::measure_with(c, &self.measure) {
+            Ok(m) => (
+                Some(m.flow_rate),
+                Some(m.flow_rate_err),
+                Some(m.p_belt_velocity),
+                None,
+            ),
+            Err(e) => (
+                None,
+                None,
+                None,
+                Some(format!(
+                    "steady window: {} of {} crossings",
+                    e.in_window, e.needed
+                )),
+            ),
+        };
         Some(Frame {
             t: m.t,
             x: b.pos.iter().map(|p| short(p.x)).collect(),

@@ -7,7 +7,9 @@
 //!   "grid": { "barrier.aperture": [6, 8], "belt.velocity": [0.1, 1, 6] } }
 //! ```
 //! `base` (optional) is a scenario file relative to the sweep file, `set` fixed overrides, and
-//! `grid` the lists; points are their Cartesian product, the first key outermost.
+//! `grid` the lists; points are their Cartesian product, the first key outermost. `grid` may also
+//! be a list of such objects: the points of each product, one after the other (a different
+//! velocity list for each aperture, say, when the velocities follow each group's v_c).
 
 pub mod packs;
 pub mod results;
@@ -43,7 +45,67 @@ struct SweepFile {
     engine: Option<EngineKind>,
     #[serde(default)]
     set: Map<String, Value>,
-    grid: Map<String, Value>,
+    /// One grid (an object of lists) or a list of grids.
+    grid: Value,
+}
+
+/// The axes of one grid: each key with its non-empty list of values, in file order.
+type Axes = Vec<(String, Vec<Value>)>;
+
+fn axes_of(grid: &Map<String, Value>, which: &str) -> Result<Axes, String> {
+    if grid.is_empty() {
+        return Err(format!(
+            "{which} is empty: give at least one key with a list of values"
+        ));
+    }
+    grid.iter()
+        .map(|(k, v)| match v {
+            Value::Array(vals) if !vals.is_empty() => Ok((k.clone(), vals.clone())),
+            _ => Err(format!(
+                "{which} key `{k}`: expected a non-empty list of values, got {v}"
+            )),
+        })
+        .collect()
+}
+
+/// The grids of a sweep file: `grid` as one object, or each object of a list.
+fn grids_of(grid: &Value) -> Result<Vec<Axes>, String> {
+    match grid {
+        Value::Object(g) => Ok(vec![axes_of(g, "the grid")?]),
+        Value::Array(list) if !list.is_empty() => list
+            .iter()
+            .enumerate()
+            .map(|(i, g)| match g {
+                Value::Object(g) => axes_of(g, &format!("grid[{i}]")),
+                other => Err(format!(
+                    "grid[{i}]: expected an object of lists, got {other}"
+                )),
+            })
+            .collect(),
+        other => Err(format!(
+            "the grid is empty or not an object of lists (or a list of them): {other}"
+        )),
+    }
+}
+
+/// The Cartesian product of one grid's axes: for each point, its values in axis order.
+fn product(axes: &Axes) -> Vec<Map<String, Value>> {
+    let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+    (0..total)
+        .map(|index| {
+            // Mixed-radix digits of the index, the first axis most significant.
+            let mut rest = index;
+            let mut digits = vec![0; axes.len()];
+            for (a, (_, vals)) in axes.iter().enumerate().rev() {
+                digits[a] = rest % vals.len();
+                rest /= vals.len();
+            }
+            axes.iter()
+                .enumerate()
+                .map(|(a, (k, vals))| (k.clone(), vals[digits[a]].clone()))
+                .collect()
+        })
+        .collect()
 }
 
 /// One point of a sweep: its index in the grid, the grid values, the full scenario.
@@ -103,39 +165,13 @@ impl Sweep {
                     .map_err(|e| err(format!("base `{}`: cannot read: {e}", full.display())))?
             }
         };
-        if file.grid.is_empty() {
-            return Err(err(
-                "the grid is empty: give at least one key with a list of values".into(),
-            ));
-        }
-        let mut axes: Vec<(String, Vec<Value>)> = Vec::new();
-        for (k, v) in &file.grid {
-            match v {
-                Value::Array(vals) if !vals.is_empty() => axes.push((k.clone(), vals.clone())),
-                _ => {
-                    return Err(err(format!(
-                        "grid key `{k}`: expected a non-empty list of values, got {v}"
-                    )))
-                }
-            }
-        }
+        let grids = grids_of(&file.grid).map_err(err)?;
         let fixed: Vec<String> = file.set.iter().map(|(k, v)| as_set(k, v)).collect();
-        let total: usize = axes.iter().map(|(_, v)| v.len()).product();
-        let mut points = Vec::with_capacity(total);
-        for index in 0..total {
-            // Mixed-radix digits of the index, the first axis most significant.
-            let mut rest = index;
-            let mut digits = vec![0; axes.len()];
-            for (a, (_, vals)) in axes.iter().enumerate().rev() {
-                digits[a] = rest % vals.len();
-                rest /= vals.len();
-            }
-            let mut values = Map::new();
+        let mut points = Vec::new();
+        for values in grids.iter().flat_map(product) {
+            let index = points.len();
             let mut sets = fixed.clone();
-            for (a, (k, vals)) in axes.iter().enumerate() {
-                values.insert(k.clone(), vals[digits[a]].clone());
-                sets.push(as_set(k, &vals[digits[a]]));
-            }
+            sets.extend(values.iter().map(|(k, v)| as_set(k, v)));
             let scenario = Scenario::from_json_str(&base_text, &p, &sets).map_err(|source| {
                 SweepError::Point {
                     path: p.clone(),
@@ -214,5 +250,46 @@ impl Shard {
         } else {
             format!("results.shard-{}-of-{}.jsonl", self.index, self.count)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load_text(name: &str, text: &str) -> Result<Sweep, SweepError> {
+        let dir = std::env::temp_dir().join(format!("beltsim-sweep-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("sweep.json");
+        std::fs::write(&path, text).unwrap();
+        Sweep::load(&path)
+    }
+
+    #[test]
+    fn a_list_of_grids_runs_each_product_in_turn() {
+        let s = load_text(
+            "grids",
+            r#"{"grid": [{"barrier.aperture": [6], "belt.velocity": [0.1, 2]},
+                         {"barrier.aperture": [10, 13], "belt.velocity": [5]}]}"#,
+        )
+        .unwrap();
+        let got: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|p| (p.scenario.barrier.aperture, p.scenario.belt.velocity))
+            .collect();
+        assert_eq!(got, [(6.0, 0.1), (6.0, 2.0), (10.0, 5.0), (13.0, 5.0)]);
+        assert!(s.points.iter().enumerate().all(|(i, p)| p.index == i));
+    }
+
+    #[test]
+    fn a_bad_grid_in_a_list_is_named() {
+        let e = load_text(
+            "bad",
+            r#"{"grid": [{"belt.velocity": [1]}, {"belt.velocity": []}]}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("grid[1]") && e.contains("belt.velocity"), "{e}");
     }
 }

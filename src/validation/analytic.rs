@@ -89,14 +89,32 @@ pub fn head_on_disk_wall(kind: EngineKind, dt: f64) -> Collision {
 /// onset phase) moves the discrete restitution by up to one step of damping at zero overlap.
 pub fn head_on_disk_wall_from(kind: EngineKind, dt: f64, gap: f64) -> Collision {
     let walls = [Wall::Segment(Segment::new((-5.0, 0.0), (5.0, 0.0)))];
+    let up = Vec2::new(0.0, 1.0);
+    head_on_at(kind, dt, &walls, Vec2::zeros(), up, gap)
+}
+
+/// A disk hitting the walls head-on at the point `at`, moving along -`normal` (a unit vector)
+/// at 1 sqrt(d g), no spin, from `gap` [d] away: a corner or an edge of any shape, whose
+/// restitution and contact time must be one wall contact's.
+pub fn head_on_at(
+    kind: EngineKind,
+    dt: f64,
+    walls: &[Wall],
+    at: Vec2,
+    normal: Vec2,
+    gap: f64,
+) -> Collision {
     let disks = [NewDisk {
         id: 0,
-        pos: Vec2::new(0.0, units::RADIUS + gap),
-        vel: Vec2::new(0.0, -1.0),
+        pos: at + normal * (units::RADIUS + gap),
+        vel: -normal,
         omega: 0.0,
     }];
-    collide(kind, beltless_params(dt), &walls, &disks, |b| {
-        (units::RADIUS - b.pos[0].y, -b.vel[0].y)
+    collide(kind, beltless_params(dt), walls, &disks, |b| {
+        (
+            units::RADIUS - (b.pos[0] - at).dot(&normal),
+            -b.vel[0].dot(&normal),
+        )
     })
 }
 
