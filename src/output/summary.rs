@@ -80,13 +80,8 @@ impl Summary {
                 )
             })
             .collect();
-        let size_classes = crate::sensor::measure_classes(
-            &r.crossings,
-            s.measure.transient_crossings as usize,
-            s.measure.min_pile,
-            s.measure.batches as usize,
-            |d| s.disks.size.class_of(d),
-        );
+        let size_classes =
+            crate::sensor::measure_classes(&r.crossings, &s.measure, |d| s.disks.size.class_of(d));
         Summary {
             engine: r.engine,
             flow: m.clone(),
