@@ -21,7 +21,7 @@ fn main() {
         let disks = if n <= 2000 {
             benchmark::settled_pack(&s).expect("the pack settles")
         } else {
-            placement::place(n as usize, g.placement, &g.closed, s.seed).expect("placed")
+            placement::place(&s.diameters(), g.placement, &g.closed, s.seed).expect("placed")
         };
         let mut e = engine::build(
             EngineKind::Reference,

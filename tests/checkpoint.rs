@@ -255,7 +255,7 @@ fn a_damaged_checkpoint_is_refused_by_name_and_the_previous_one_used() {
     let k = bytes.len() / 2;
     flipped[k] ^= 0x10;
     let mut version = bytes.clone();
-    version[8] = 2;
+    version[8] = 99;
     let damaged: [(&str, Vec<u8>, &str); 4] = [
         (
             "truncated",
@@ -263,7 +263,7 @@ fn a_damaged_checkpoint_is_refused_by_name_and_the_previous_one_used() {
             "truncated",
         ),
         ("flipped byte", flipped, "CRC-32"),
-        ("other version", version, "version 2"),
+        ("other version", version, "version 99"),
         ("not a checkpoint", b"{\"disks\": []}".to_vec(), "magic"),
     ];
     for (what, b, says) in damaged {

@@ -39,7 +39,7 @@ fn exercise(s: &Scenario) -> Result<(), String> {
     let run = || -> Result<(), String> {
         resources::check_memory(s, EngineKind::Rapier).map_err(|e| e.to_string())?;
         let g = s.geometry();
-        let disks = placement::place(s.disks.count as usize, g.placement, &g.closed, s.seed)
+        let disks = placement::place(&s.diameters(), g.placement, &g.closed, s.seed)
             .map_err(|e| e.to_string())?;
         for kind in [EngineKind::Reference, EngineKind::Rapier] {
             let mut e = engine::build(kind, engine_params(s, s.belt.velocity), &g.open, &disks);
