@@ -59,6 +59,22 @@ impl Bodies {
         self.belt_zeta.swap_remove(i);
     }
 
+    /// Puts the disks into the order `order` (new index k holds the disk at old index
+    /// `order[k]`; a permutation of 0..len).
+    pub fn permute(&mut self, order: &[u32]) {
+        fn by<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&k| v[k as usize]).collect();
+        }
+        debug_assert_eq!(order.len(), self.len());
+        by(&mut self.id, order);
+        by(&mut self.pos, order);
+        by(&mut self.vel, order);
+        by(&mut self.omega, order);
+        by(&mut self.force, order);
+        by(&mut self.torque, order);
+        by(&mut self.belt_zeta, order);
+    }
+
     /// Removes every disk whose id is in `ids`; returns how many were removed.
     pub fn remove_ids(&mut self, ids: &[u32]) -> usize {
         let mut removed = 0;

@@ -6,6 +6,7 @@
 //! second half kick. docs/model.md quantifies what that does to the restitution at the paper's dt.
 
 pub mod neighbor;
+pub mod threads;
 
 use super::forces::{self, OverlapWatch};
 use super::StepReport;
@@ -25,9 +26,9 @@ pub struct ReferenceEngine {
 
 impl ReferenceEngine {
     pub fn new(params: EngineParams, walls: &[Wall], disks: &[NewDisk]) -> Self {
-        let bodies = Bodies::new(disks);
+        let mut bodies = Bodies::new(disks);
         let mut list = NeighborList::new(params.skin);
-        list.build(&bodies, walls, false);
+        list.build(&mut bodies, walls, false);
         let mut e = ReferenceEngine {
             params,
             bodies,
@@ -92,7 +93,7 @@ impl Engine for ReferenceEngine {
         self.drift(dt);
         self.report.timer.lap(|s| &mut s.integration);
         if self.list.is_stale(&self.bodies.pos) {
-            self.list.build(&self.bodies, &self.walls, true);
+            self.list.build(&mut self.bodies, &self.walls, true);
         }
         self.report.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
@@ -117,13 +118,13 @@ impl Engine for ReferenceEngine {
 
     fn remove(&mut self, ids: &[u32]) {
         if self.bodies.remove_ids(ids) > 0 {
-            self.list.build(&self.bodies, &self.walls, true);
+            self.list.build(&mut self.bodies, &self.walls, true);
         }
     }
 
     fn insert(&mut self, disk: NewDisk) {
         self.bodies.push(disk);
-        self.list.build(&self.bodies, &self.walls, true);
+        self.list.build(&mut self.bodies, &self.walls, true);
     }
 
     fn set_belt_velocity(&mut self, v: Vec2) {
@@ -132,7 +133,7 @@ impl Engine for ReferenceEngine {
 
     fn set_walls(&mut self, walls: &[Wall]) {
         self.walls = walls.to_vec();
-        self.list.build(&self.bodies, &self.walls, false);
+        self.list.build(&mut self.bodies, &self.walls, false);
     }
 
     fn report(&self) -> &StepReport {

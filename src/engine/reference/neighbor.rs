@@ -21,6 +21,7 @@ pub struct NeighborList {
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
+    cells: CellGrid,
     pub builds: u64,
 }
 
@@ -61,9 +62,10 @@ impl NeighborList {
         self.anchor_ids = state.bodies.id.clone();
     }
 
-    /// Rebuilds the lists, carrying each pair's shear history across by disk ids (so it survives
-    /// the reordering that removal causes). `keep_wall_history` is false when the walls changed.
-    pub fn build(&mut self, b: &Bodies, walls: &[Wall], keep_wall_history: bool) {
+    /// Sorts the disks by cell (see [`NeighborList::sort_into_cells`]), then rebuilds the lists,
+    /// carrying each pair's shear history across by disk ids (so it survives the reordering).
+    /// `keep_wall_history` is false when the walls changed.
+    pub fn build(&mut self, b: &mut Bodies, walls: &[Wall], keep_wall_history: bool) {
         self.builds += 1;
         let ids = &self.anchor_ids;
         let old_disk: HashMap<(u32, u32), f64> = self
@@ -82,6 +84,7 @@ impl NeighborList {
             HashMap::new()
         };
 
+        self.sort_into_cells(b);
         self.build_disk_pairs(b);
         for p in &mut self.disk_pairs {
             p.zeta = old_disk
@@ -111,36 +114,23 @@ impl NeighborList {
         self.anchor_ids.extend_from_slice(&b.id);
     }
 
-    /// All pairs i < j closer than d + skin, found through a grid of cells at least that wide.
-    fn build_disk_pairs(&mut self, b: &Bodies) {
-        self.disk_pairs.clear();
+    /// Puts the disks into the order of a grid of cells at least d + skin wide, cell by cell
+    /// along the grid's shorter side first, keeping their order inside a cell. Disks that touch
+    /// then sit close in memory, so the force pass reads the pairs' states from cache rather
+    /// than from anywhere in N disks (which is what made a large N slower per disk).
+    fn sort_into_cells(&mut self, b: &mut Bodies) {
         let n = b.len();
-        if n < 2 {
-            return;
-        }
-        let cutoff = units::DIAMETER + self.skin;
-        let (mut lo, mut hi) = (b.pos[0], b.pos[0]);
-        for p in &b.pos {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        let nx = (((hi.x - lo.x) / cutoff).floor() as usize + 1).max(1);
-        let ny = (((hi.y - lo.y) / cutoff).floor() as usize + 1).max(1);
-        let cell = |p: &Vec2| -> usize {
-            let cx = (((p.x - lo.x) / cutoff) as usize).min(nx - 1);
-            let cy = (((p.y - lo.y) / cutoff) as usize).min(ny - 1);
-            cy * nx + cx
-        };
-        // Counting sort of the disks into cells.
+        self.cells = CellGrid::around(&b.pos, units::DIAMETER + self.skin);
+        let cells = self.cells.count();
         self.cell_start.clear();
-        self.cell_start.resize(nx * ny + 1, 0);
+        self.cell_start.resize(cells + 1, 0);
         self.cell_of.clear();
         for p in &b.pos {
-            let c = cell(p);
+            let c = self.cells.index(p);
             self.cell_of.push(c as u32);
             self.cell_start[c + 1] += 1;
         }
-        for c in 0..nx * ny {
+        for c in 0..cells {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.cell_items.clear();
@@ -151,35 +141,102 @@ impl NeighborList {
             self.cell_items[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
+        b.permute(&self.cell_items);
+    }
+
+    /// All pairs i < j closer than d + skin, from the disks sorted into cells: each disk meets
+    /// the later disks of its own cell and those of the four neighbouring cells that come later
+    /// in the order, so every pair is found once, with i < j.
+    fn build_disk_pairs(&mut self, b: &Bodies) {
+        self.disk_pairs.clear();
+        let cutoff = units::DIAMETER + self.skin;
         let cut2 = cutoff * cutoff;
-        for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let (cx, cy) = ((c % nx) as isize, (c / nx) as isize);
-            for dy in -1..=1isize {
-                let y = cy + dy;
-                if y < 0 || y >= ny as isize {
-                    continue;
-                }
-                for dx in -1..=1isize {
-                    let x = cx + dx;
-                    if x < 0 || x >= nx as isize {
-                        continue;
+        let g = self.cells;
+        let range = |c: usize| self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
+        for c in 0..g.count() {
+            let (u, w) = (c / g.fast, c % g.fast);
+            let mut later = [usize::MAX; 4];
+            if w + 1 < g.fast {
+                later[0] = c + 1;
+            }
+            if u + 1 < g.slow {
+                let next = c + g.fast;
+                later[1] = if w > 0 { next - 1 } else { usize::MAX };
+                later[2] = next;
+                later[3] = if w + 1 < g.fast { next + 1 } else { usize::MAX };
+            }
+            for i in range(c) {
+                let xi = b.pos[i];
+                let mut add = |j: usize| {
+                    if (xi - b.pos[j]).norm_squared() < cut2 {
+                        self.disk_pairs.push(DiskPair {
+                            i: i as u32,
+                            j: j as u32,
+                            zeta: 0.0,
+                        });
                     }
-                    let cc = y as usize * nx + x as usize;
-                    for &j in &self.cell_items
-                        [self.cell_start[cc] as usize..self.cell_start[cc + 1] as usize]
-                    {
-                        if (j as usize) > i && (b.pos[i] - b.pos[j as usize]).norm_squared() < cut2
-                        {
-                            self.disk_pairs.push(DiskPair {
-                                i: i as u32,
-                                j,
-                                zeta: 0.0,
-                            });
-                        }
-                    }
+                };
+                (i + 1..range(c).end).for_each(&mut add);
+                for &cc in later.iter().filter(|&&cc| cc != usize::MAX) {
+                    range(cc).for_each(&mut add);
                 }
             }
+        }
+    }
+}
+
+/// A uniform grid of square cells over the disks' bounding box, numbered along its shorter
+/// side first (`fast` cells per line, `slow` lines).
+#[derive(Clone, Copy, Debug, Default)]
+struct CellGrid {
+    lo: Vec2,
+    width: f64,
+    /// Cells along x and y.
+    nx: usize,
+    ny: usize,
+    /// Whether the lines run along y (the grid is wider than tall).
+    lines_along_y: bool,
+    fast: usize,
+    slow: usize,
+}
+
+impl CellGrid {
+    fn around(pos: &[Vec2], width: f64) -> Self {
+        let (mut lo, mut hi) = (Vec2::zeros(), Vec2::zeros());
+        if let Some(first) = pos.first() {
+            (lo, hi) = (*first, *first);
+        }
+        for p in pos {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let nx = (((hi.x - lo.x) / width).floor() as usize + 1).max(1);
+        let ny = (((hi.y - lo.y) / width).floor() as usize + 1).max(1);
+        let lines_along_y = nx > ny;
+        let (fast, slow) = if lines_along_y { (ny, nx) } else { (nx, ny) };
+        CellGrid {
+            lo,
+            width,
+            nx,
+            ny,
+            lines_along_y,
+            fast,
+            slow,
+        }
+    }
+
+    fn count(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    #[inline]
+    fn index(&self, p: &Vec2) -> usize {
+        let cx = (((p.x - self.lo.x) / self.width) as usize).min(self.nx - 1);
+        let cy = (((p.y - self.lo.y) / self.width) as usize).min(self.ny - 1);
+        if self.lines_along_y {
+            cx * self.ny + cy
+        } else {
+            cy * self.nx + cx
         }
     }
 }
@@ -210,9 +267,9 @@ mod tests {
                 omega: 0.0,
             })
             .collect();
-        let b = Bodies::new(&disks);
+        let mut b = Bodies::new(&disks);
         let mut list = NeighborList::new(0.3);
-        list.build(&b, &[], true);
+        list.build(&mut b, &[], true);
         let mut brute = 0;
         for i in 0..b.len() {
             for j in i + 1..b.len() {
