@@ -11,6 +11,7 @@ pub mod render;
 pub mod run;
 pub mod serve;
 pub mod sweep;
+pub mod threads;
 pub mod validate;
 
 use clap::{Parser, Subcommand};

@@ -6,6 +6,7 @@ use crate::engine::EngineKind;
 use crate::output::{summary, xyz::Dump};
 use crate::protocol::{self, RunError};
 use crate::scenario::Scenario;
+use crate::sweep::packs;
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -49,9 +50,14 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "checkpoint")]
     pub resume: Option<PathBuf>,
     /// Keep the settled pack in DIR and reuse it (runs that differ only in belt velocity,
-    /// aperture, run or measure keys share a pack).
+    /// aperture, run or measure keys share a pack); default: the user's cache directory.
     #[arg(long, value_name = "DIR")]
     pub packs: Option<PathBuf>,
+    /// Settle afresh, neither reading nor keeping the pack in a cache.
+    #[arg(long, conflicts_with = "packs")]
+    pub no_pack_cache: bool,
+    #[command(flatten)]
+    pub threads: super::threads::ThreadsArgs,
     #[command(flatten)]
     pub fields: super::fields::FieldsArgs,
 }
@@ -59,6 +65,15 @@ pub struct RunArgs {
 impl RunArgs {
     fn checkpoint_dir(&self) -> Option<&PathBuf> {
         self.checkpoint.as_ref().or(self.resume.as_ref())
+    }
+
+    /// Where the pack is kept: --packs, else the user's cache (unless the run is checkpointed:
+    /// then its settling is, and not cached).
+    fn pack_dir(&self) -> Option<PathBuf> {
+        let cache = || packs::user_cache_dir().filter(|_| self.checkpoint_dir().is_none());
+        (!self.no_pack_cache)
+            .then(|| self.packs.clone().or_else(cache))
+            .flatten()
     }
 }
 
@@ -75,9 +90,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     let store = args.checkpoint_dir().map(Store::new);
     let (from, scenario, engine, warning) =
         crate::checkpoint::run_to_do(store.as_ref(), args.resume.is_some(), given, args.engine)?;
-    if let Some(w) = warning {
-        eprintln!("warning: {w}");
-    }
+    warning.inspect(|w| eprintln!("warning: {w}"));
     let interrupt = crate::signals::stop_request()?;
     let ctl = Control::for_run(store.as_ref(), args.checkpoint_every, &interrupt)
         .map_err(anyhow::Error::msg)?;
@@ -88,10 +101,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
     let mut snaps = args.frames.map(Snapshots::new);
-    let mut dump = match &args.dump {
-        Some(p) => Some(Dump::create(p, args.dump_every, &plan)?),
-        None => None,
-    };
+    let (every, dump) = (args.dump_every, args.dump.as_ref());
+    let mut dump = dump.map(|p| Dump::create(p, every, &plan)).transpose()?;
     let mut sampler = args.fields.sampler(&scenario)?;
     let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
         if let Some(f) = sampler.as_mut() {
@@ -103,22 +114,12 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         dump.as_mut().map_or(Ok(()), |d| d.observe(m.t, e.bodies()))
     };
     let mut progress = |p| super::progress::report(&bar, p);
-    let record = match &args.packs {
-        None => protocol::run_with(
-            &scenario,
-            engine,
-            &mut progress,
-            &mut observe,
-            &ctl,
-            from.as_ref(),
-        ),
-        Some(dir) => crate::sweep::packs::discharge_from_cache(
-            dir,
-            &scenario,
-            engine,
-            &mut progress,
-            &mut observe,
-        ),
+    args.threads.apply()?;
+    let (s, from) = (&scenario, from.as_ref());
+    let record = match args.pack_dir() {
+        None => protocol::run_with(s, engine, &mut progress, &mut observe, &ctl, from),
+        Some(dir) => packs::run_from_cache(&dir, s, engine, &mut progress, &mut observe)
+            .map(|(r, source)| (bar.println(source.said(&dir)), r).1),
     };
     bar.finish_and_clear();
     let record = match record {

@@ -27,6 +27,19 @@ pub enum Source {
     Reused,
 }
 
+impl Source {
+    /// One line for the user: where the pack came from.
+    pub fn said(&self, dir: &std::path::Path) -> String {
+        match self {
+            Source::Settled => format!("settled pack kept in {}", dir.display()),
+            Source::Reused => format!(
+                "settled pack read from {} (settling skipped)",
+                dir.display()
+            ),
+        }
+    }
+}
+
 impl PackCache {
     /// A cache that also keeps packs under `dir` (None: memory only).
     pub fn new(dir: Option<PathBuf>) -> Self {
@@ -39,7 +52,12 @@ impl PackCache {
 
     /// The pack of this scenario on this engine: from memory, from disk, or settled now (once,
     /// however many workers ask at the same time).
-    pub fn get(&self, s: &Scenario, kind: EngineKind) -> Result<(Arc<Pack>, Source), String> {
+    pub fn get(
+        &self,
+        s: &Scenario,
+        kind: EngineKind,
+        progress: &mut dyn FnMut(protocol::Progress),
+    ) -> Result<(Arc<Pack>, Source), String> {
         let key = protocol::pack_key(s, kind);
         let slot = self
             .slots
@@ -60,7 +78,7 @@ impl PackCache {
             }
             source = Source::Settled;
             let start = std::time::Instant::now();
-            let pack = protocol::settle(s, kind, &mut |_| {}).map_err(|e| e.to_string())?;
+            let pack = protocol::settle(s, kind, progress).map_err(|e| e.to_string())?;
             {
                 let mut st = self.settled.lock().unwrap();
                 st.0 += 1;
@@ -87,17 +105,38 @@ impl PackCache {
     }
 }
 
-/// One discharge of `s` from the settled pack kept in `dir` (settled and kept there on first
-/// use), so that runs differing only in what happens after the opening skip the settling.
-pub fn discharge_from_cache(
+/// Where `run` and `bench` keep settled packs unless told otherwise: the user's cache directory
+/// (`$XDG_CACHE_HOME`, else `~/.cache`), one folder per version of this program, since a new
+/// version may settle the same key to another pack.
+pub fn user_cache_dir() -> Option<PathBuf> {
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .filter(|p| p.is_absolute())
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
+    Some(
+        base.join("beltsim-rapier")
+            .join(format!("packs-{}", env!("CARGO_PKG_VERSION"))),
+    )
+}
+
+/// One whole run of `s`, its settled pack from `dir` (settled and kept there on first use), so
+/// that runs differing only in what happens after the opening skip the settling. The record
+/// counts the pack's settling as [`protocol::run`] does, so it is the same record whether the
+/// pack was settled now or read back (wall time aside).
+pub fn run_from_cache(
     dir: &std::path::Path,
     s: &Scenario,
     kind: EngineKind,
     progress: &mut dyn FnMut(protocol::Progress),
     observe: &mut protocol::Observer,
-) -> Result<protocol::RunRecord, protocol::RunError> {
-    let (pack, _) = PackCache::new(Some(dir.to_path_buf()))
-        .get(s, kind)
+) -> Result<(protocol::RunRecord, Source), protocol::RunError> {
+    let start = std::time::Instant::now();
+    let (pack, source) = PackCache::new(Some(dir.to_path_buf()))
+        .get(s, kind, progress)
         .map_err(protocol::RunError::Observer)?;
-    protocol::discharge_observed(s, kind, &pack, progress, observe)
+    let mut r = protocol::discharge_observed(s, kind, &pack, progress, observe)?;
+    r.steps += pack.settle_steps;
+    r.particle_steps += pack.particle_steps;
+    r.wall_seconds = start.elapsed().as_secs_f64();
+    Ok((r, source))
 }

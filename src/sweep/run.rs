@@ -206,7 +206,9 @@ pub fn run_point<'a>(
     ctl: &Control,
 ) -> anyhow::Result<ResultLine<'a>> {
     let s = &point.scenario;
-    let (pack, source) = cache.get(s, engine).map_err(anyhow::Error::msg)?;
+    let (pack, source) = cache
+        .get(s, engine, &mut |_| {})
+        .map_err(anyhow::Error::msg)?;
     let resumed = ctl
         .store
         .and_then(|st| st.load_for(s, engine).ok())

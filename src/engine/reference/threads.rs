@@ -1,0 +1,29 @@
+//! How many threads the reference engine's step uses: those of the rayon pool it runs in (the
+//! global pool, sized by `--threads`; inside a sweep, the sweep's pool, so points and steps
+//! share the same cores instead of multiplying them). The result does not depend on the count
+//! (see `parallel`), so this is a choice of speed only.
+
+/// Below this many disks per thread a step is too short to share: the fork and join of a
+/// parallel pass (a few microseconds) would cost more than the pass.
+pub const MIN_DISKS_PER_THREAD: usize = 2000;
+
+/// Sizes the global pool to `threads` (None: all cores). Once per process, before any step.
+pub fn use_threads(threads: Option<usize>) -> Result<usize, String> {
+    let n = match threads {
+        Some(0) => return Err("--threads = 0: out of range, allowed [1, ...]".into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build_global()
+        .map_err(|e| format!("--threads = {n}: cannot start the thread pool: {e}"))?;
+    Ok(n)
+}
+
+/// The threads a step of `disks` disks shares its work with (1: the serial pass).
+pub fn for_disks(disks: usize) -> usize {
+    rayon::current_num_threads()
+        .min(disks / MIN_DISKS_PER_THREAD)
+        .max(1)
+}
