@@ -1,11 +1,13 @@
-//! Verlet lists built over a uniform cell grid: every pair closer than d + skin is a candidate,
-//! and the lists stay valid until some disk has moved more than skin/2. Building costs O(N).
+//! Verlet lists built over a uniform cell grid: every pair closer than the largest pair's reach
+//! (twice the largest radius) plus the skin is a candidate, and the lists stay valid until some
+//! disk has moved more than skin/2. Building costs O(N) (times the number of disks a cell of that
+//! size holds, which grows as (largest / smallest diameter)^2).
 
 use crate::engine::forces::{DiskPair, WallPair};
 use crate::engine::state::{self, EngineState, PairHistory, WallHistory};
 use crate::engine::Bodies;
 use crate::geometry::Wall;
-use crate::physics::{units, Vec2};
+use crate::physics::Vec2;
 use std::collections::HashMap;
 
 /// The candidate lists and what is needed to tell when they go stale.
@@ -94,8 +96,8 @@ impl NeighborList {
         }
 
         self.wall_pairs.clear();
-        let reach = units::RADIUS + self.skin;
         for (i, &x) in b.pos.iter().enumerate() {
+            let reach = b.radius[i] + self.skin;
             for (w, wall) in walls.iter().enumerate() {
                 if wall.distance(x) < reach {
                     let zeta = old_wall.get(&(b.id[i], w as u32)).copied().unwrap_or(0.0);
@@ -114,13 +116,14 @@ impl NeighborList {
         self.anchor_ids.extend_from_slice(&b.id);
     }
 
-    /// Puts the disks into the order of a grid of cells at least d + skin wide, cell by cell
+    /// Puts the disks into the order of a grid of cells as wide as the largest pair's reach plus
+    /// the skin, cell by cell
     /// along the grid's shorter side first, keeping their order inside a cell. Disks that touch
     /// then sit close in memory, so the force pass reads the pairs' states from cache rather
     /// than from anywhere in N disks (which is what made a large N slower per disk).
     fn sort_into_cells(&mut self, b: &mut Bodies) {
         let n = b.len();
-        self.cells = CellGrid::around(&b.pos, units::DIAMETER + self.skin);
+        self.cells = CellGrid::around(&b.pos, 2.0 * b.max_radius() + self.skin);
         let cells = self.cells.count();
         self.cell_start.clear();
         self.cell_start.resize(cells + 1, 0);
@@ -144,12 +147,13 @@ impl NeighborList {
         b.permute(&self.cell_items);
     }
 
-    /// All pairs i < j closer than d + skin, from the disks sorted into cells: each disk meets
+    /// All pairs i < j closer than the largest pair's reach plus the skin, from the disks sorted
+    /// into cells: each disk meets
     /// the later disks of its own cell and those of the four neighbouring cells that come later
     /// in the order, so every pair is found once, with i < j.
     fn build_disk_pairs(&mut self, b: &Bodies) {
         self.disk_pairs.clear();
-        let cutoff = units::DIAMETER + self.skin;
+        let cutoff = 2.0 * b.max_radius() + self.skin;
         let cut2 = cutoff * cutoff;
         let g = self.cells;
         let range = |c: usize| self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
@@ -260,11 +264,11 @@ mod tests {
     fn grid_finds_exactly_the_pairs_a_brute_force_search_finds() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let disks: Vec<NewDisk> = (0..400)
-            .map(|id| NewDisk {
-                id,
-                pos: Vec2::new(rng.random_range(-10.0..10.0), rng.random_range(-3.0..30.0)),
-                vel: Vec2::zeros(),
-                omega: 0.0,
+            .map(|id| {
+                NewDisk::at_rest(
+                    id,
+                    Vec2::new(rng.random_range(-10.0..10.0), rng.random_range(-3.0..30.0)),
+                )
             })
             .collect();
         let mut b = Bodies::new(&disks);
