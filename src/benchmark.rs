@@ -25,15 +25,56 @@ pub fn settled_pack(s: &Scenario) -> Result<Vec<NewDisk>, RunError> {
     Ok(protocol::settle(s, EngineKind::Reference, &mut |_| {})?.new_disks())
 }
 
+/// The disks of the smallest bench pack that widens ([`scenario`]): a larger one is built from
+/// copies of it.
+pub const TILE_DISKS: u32 = 2000;
+
+/// The bench's settled pack of `disks` disks, through the pack cache in `cache` (settled there
+/// on first use; None: settled now). A multiple of [`TILE_DISKS`] above it is that pack side by
+/// side (the frame widens 25 d per 2000 disks, so each copy fills its own 25 d): packed and at
+/// rest as a pack settled whole, but ready in seconds where settling 10^6 disks would take
+/// hours. Where two copies meet, their disks sat against a side wall, so they touch as they did
+/// the wall.
+pub fn bench_pack(disks: u32, cache: Option<&std::path::Path>) -> Result<Vec<NewDisk>, RunError> {
+    let settled = |n: u32| -> Result<Vec<NewDisk>, RunError> {
+        let packs = crate::sweep::packs::PackCache::new(cache.map(|c| c.to_path_buf()));
+        let (pack, _) = packs
+            .get(&scenario(n), EngineKind::Reference, &mut |_| {})
+            .map_err(RunError::Observer)?;
+        Ok(pack.new_disks())
+    };
+    if disks <= TILE_DISKS || disks % TILE_DISKS != 0 {
+        return settled(disks);
+    }
+    let tile = settled(TILE_DISKS)?;
+    let (copies, width) = (disks / TILE_DISKS, scenario(TILE_DISKS).frame.width);
+    Ok((0..copies)
+        .flat_map(|k| {
+            let shift = (k as f64 - 0.5 * (copies - 1) as f64) * width;
+            tile.iter().map(move |d| NewDisk {
+                id: d.id + k * TILE_DISKS,
+                pos: d.pos + crate::physics::Vec2::new(shift, 0.0),
+                ..*d
+            })
+        })
+        .collect())
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
     pub engine: Simulator,
+    /// Threads the step ran on (LAMMPS: MPI processes).
+    pub threads: usize,
     pub disks: usize,
     pub steps: u64,
     pub seconds: f64,
     pub particle_steps_per_second: f64,
     /// Contacts with positive overlap at the end.
     pub contacts: usize,
+    /// Memory the engine holds per disk: the growth of the resident set from before its build
+    /// to the end of the timed steps (ours), or LAMMPS's own per-process allocation [bytes].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bytes_per_disk: Option<f64>,
     /// Seconds per stage, where the engine measures them.
     pub stages: Option<StageSeconds>,
     /// LAMMPS's own timing breakdown (section: share of the loop time, in %), for LAMMPS.
@@ -73,6 +114,7 @@ pub fn time_engine_ordered(
     stages: bool,
     canonical: bool,
 ) -> Result<BenchResult, crate::engine::SimError> {
+    let resident_before = resident_bytes();
     let mut e = engine_on_pack(kind, s, pack);
     e.set_canonical_pair_order(canonical);
     if stages {
@@ -85,8 +127,16 @@ pub fn time_engine_ordered(
         particle_steps += e.bodies().len() as u64;
     }
     let seconds = start.elapsed().as_secs_f64();
+    let held = resident_bytes()
+        .zip(resident_before)
+        .map(|(a, b)| a.saturating_sub(b));
     Ok(BenchResult {
         engine: kind.into(),
+        bytes_per_disk: held.map(|h| h as f64 / pack.len() as f64),
+        threads: match kind {
+            EngineKind::Reference => crate::engine::reference::threads::for_disks(pack.len()),
+            EngineKind::Rapier => 1,
+        },
         disks: pack.len(),
         steps,
         seconds,
@@ -143,8 +193,16 @@ pub fn time_lammps(
                 .flatten()
         })
         .collect();
+    // "Per MPI rank memory allocation (min/avg/max) = 3.2 | 3.2 | 3.2 Mbytes"
+    let mbytes = log
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("Per MPI rank memory allocation"))
+        .filter_map(|l| l.split('|').nth(1)?.trim().parse::<f64>().ok())
+        .last();
     Ok(BenchResult {
         engine: Simulator::Lammps,
+        bytes_per_disk: mbytes.map(|m| m * procs as f64 * 1048576.0 / atoms as f64),
+        threads: procs,
         disks: pack.len(),
         steps: done,
         seconds,
@@ -155,17 +213,29 @@ pub fn time_lammps(
     })
 }
 
+/// The resident set of this process [bytes] (Linux; None elsewhere).
+pub fn resident_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
 impl BenchResult {
+    /// The engine and its thread count, e.g. "reference x2".
+    pub fn label(&self) -> String {
+        format!("{} x{}", self.engine, self.threads)
+    }
+
     /// One line: the rate in particle-steps per second and what it was measured on.
     pub fn text(&self) -> String {
         match &self.lammps_sections {
             None => format!(
-                "{:<9} N = {:>6} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
-                self.engine, self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts
+                "{:<14} N = {:>7} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
+                self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts
             ),
             Some(_) => format!(
-                "{:<9} N = {:>6} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",
-                self.engine, self.disks, self.steps, self.seconds, self.particle_steps_per_second
+                "{:<14} N = {:>7} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",
+                self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second
             ),
         }
     }
@@ -201,7 +271,7 @@ pub fn ratios_text(results: &[BenchResult]) -> Option<String> {
         .iter()
         .map(|r| {
             let ratio = base.particle_steps_per_second / r.particle_steps_per_second;
-            format!("{} / {} = {ratio:.2}", base.engine, r.engine)
+            format!("{} / {} = {ratio:.2}", base.label(), r.label())
         })
         .collect();
     Some(format!("ratios    {}", ratios.join(", ")))

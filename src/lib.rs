@@ -17,6 +17,7 @@ pub mod physics;
 pub mod placement;
 pub mod protocol;
 pub mod resources;
+pub mod scaling;
 pub mod scenario;
 pub mod sensor;
 pub mod serve;

@@ -27,6 +27,19 @@ pub struct BenchArgs {
     /// MPI processes for LAMMPS (1: plain lmp, no mpirun).
     #[arg(long, default_value_t = 1, value_name = "P")]
     pub lammps_procs: usize,
+    /// Thread counts to time the reference engine on, e.g. 1,2 (default: all cores).
+    #[arg(long, value_delimiter = ',', value_name = "T,...")]
+    pub threads: Vec<usize>,
+    /// Settle the pack afresh instead of reading it from the user's pack cache.
+    #[arg(long)]
+    pub no_pack_cache: bool,
+    /// Time every engine from N = 500 to 10^6 (1 and all threads) and write the table and the
+    /// figure into --out.
+    #[arg(long)]
+    pub scaling: bool,
+    /// Where --scaling writes.
+    #[arg(long, default_value = "validation/bench", value_name = "DIR")]
+    pub out: std::path::PathBuf,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -77,23 +90,53 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     if args.lammps && args.lammps_procs == 0 {
         anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
     }
+    if let Some(t) = args.threads.iter().find(|&&t| t == 0) {
+        anyhow::bail!("--threads = {t}: out of range, allowed [1, ...]");
+    }
+    let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = if args.threads.is_empty() {
+        vec![all]
+    } else {
+        args.threads.clone()
+    };
+    let cache = (!args.no_pack_cache)
+        .then(crate::sweep::packs::user_cache_dir)
+        .flatten();
+    if args.scaling {
+        let say = &mut |r: &BenchResult| print(r, args.json).unwrap_or(());
+        crate::scaling::run(all, cache.as_deref(), args.lammps, &args.out, say)?;
+        eprintln!("wrote {}/scaling.md and its figure", args.out.display());
+        return Ok(());
+    }
     let s = benchmark::scenario(args.disks);
     eprintln!(
-        "settling {} disks (frame {} d wide, A = {} d, mu = {}) ...",
+        "packing {} disks (frame {} d wide, A = {} d, mu = {}) ...",
         args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
     );
-    let pack = benchmark::settled_pack(&s)?;
+    let cache = (!args.no_pack_cache)
+        .then(crate::sweep::packs::user_cache_dir)
+        .flatten();
+    let pack = benchmark::bench_pack(args.disks, cache.as_deref())?;
     let mut results = Vec::new();
     for kind in engines(&args.engine) {
-        let c = args.canonical_pairs;
-        let mut r = benchmark::time_engine_ordered(kind, &s, &pack, args.steps, false, c)?;
-        // The stage split comes from a separate, shorter run, so that the timers do not tax
-        // the headline figure.
-        let split =
-            benchmark::time_engine_ordered(kind, &s, &pack, (args.steps / 4).max(1), true, c)?;
-        r.stages = split.stages;
-        print(&r, args.json)?;
-        results.push(r);
+        let counts = if kind == EngineKind::Reference {
+            &threads[..]
+        } else {
+            &threads[..1]
+        };
+        for &t in counts {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            let c = args.canonical_pairs;
+            let time = |steps, stages| {
+                pool.install(|| benchmark::time_engine_ordered(kind, &s, &pack, steps, stages, c))
+            };
+            let mut r = time(args.steps, false)?;
+            // The stage split comes from a separate, shorter run, so that the timers do not
+            // tax the headline figure.
+            r.stages = time((args.steps / 4).max(1), true)?.stages;
+            print(&r, args.json)?;
+            results.push(r);
+        }
     }
     if args.lammps {
         let r = benchmark::time_lammps(&s, &pack, args.steps, args.lammps_procs)?;

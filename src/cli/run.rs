@@ -119,7 +119,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     let record = match args.pack_dir() {
         None => protocol::run_with(s, engine, &mut progress, &mut observe, &ctl, from),
         Some(dir) => packs::run_from_cache(&dir, s, engine, &mut progress, &mut observe)
-            .map(|(r, source)| (bar.println(source.said(&dir)), r).1),
+            .map(|(r, source)| (bar.suspend(|| eprintln!("{}", source.said(&dir))), r).1),
     };
     bar.finish_and_clear();
     let record = match record {

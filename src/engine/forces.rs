@@ -38,7 +38,7 @@ pub struct OverlapWatch {
 
 impl OverlapWatch {
     #[inline(always)]
-    fn see(&mut self, overlap: f64, i: u32, partner: u32, with_wall: bool) {
+    pub fn see(&mut self, overlap: f64, i: u32, partner: u32, with_wall: bool) {
         self.contacts += 1;
         if overlap > self.max {
             *self = OverlapWatch {
@@ -49,6 +49,14 @@ impl OverlapWatch {
                 contacts: self.contacts,
             };
         }
+    }
+
+    /// The watch over this pass's contacts followed by `later`'s: the same as one watch over
+    /// both in that order (the first of equal largest overlaps is kept).
+    pub fn then(self, later: OverlapWatch) -> OverlapWatch {
+        let contacts = self.contacts + later.contacts;
+        let first = if later.max > self.max { later } else { self };
+        OverlapWatch { contacts, ..first }
     }
 
     /// An error if the largest overlap exceeds `bound`.
@@ -143,6 +151,83 @@ pub fn clear(b: &mut Bodies) {
     b.torque.iter_mut().for_each(|t| *t = 0.0);
 }
 
+/// The force of one disk–disk contact on disk i, and its torque on each disk.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairForce {
+    /// On disk i; disk j gets its opposite [m g].
+    pub on_i: Vec2,
+    /// Torques on disk i and disk j [m g d].
+    pub torque_i: f64,
+    pub torque_j: f64,
+}
+
+/// The contact law on one disk–disk candidate: its force and overlap [d], or `None` when the
+/// disks are apart (and the pair's history is reset).
+#[inline(always)]
+pub fn disk_pair(
+    law: &ContactLaw,
+    dt: f64,
+    b: &Bodies,
+    p: &mut DiskPair,
+) -> Option<(PairForce, f64)> {
+    let (i, j) = (p.i as usize, p.j as usize);
+    let (ri, rj) = (b.radius[i], b.radius[j]);
+    let (xi, xj, vi, vj) = (b.pos[i], b.pos[j], b.vel[i], b.vel[j]);
+    match contact::disk_disk(xi, xj, vi, vj, b.omega[i], b.omega[j], ri, rj) {
+        None => {
+            p.zeta = 0.0;
+            None
+        }
+        Some(k) => {
+            let f = law.between(b.mass[i], b.mass[j]).force(&k, &mut p.zeta, dt);
+            let on_i = f.on_i(&k);
+            let (torque_i, torque_j) = (f.torque(ri), f.torque(rj));
+            Some((
+                PairForce {
+                    on_i,
+                    torque_i,
+                    torque_j,
+                },
+                k.overlap,
+            ))
+        }
+    }
+}
+
+/// The contact law on one disk–wall candidate: the force on the disk (its torque in
+/// `torque_i`), the overlap [d] and the wall's closest point, or `None` apart (history reset).
+#[inline(always)]
+pub fn wall_pair(
+    law: &ContactLaw,
+    dt: f64,
+    b: &Bodies,
+    walls: &[Wall],
+    p: &mut WallPair,
+) -> Option<(PairForce, f64, Vec2)> {
+    let i = p.i as usize;
+    let r = b.radius[i];
+    let closest = walls[p.wall as usize].closest_point(b.pos[i]);
+    match contact::disk_wall(b.pos[i], b.vel[i], b.omega[i], r, closest) {
+        None => {
+            p.zeta = 0.0;
+            None
+        }
+        Some(k) => {
+            let f = law.against_wall(b.mass[i]).force(&k, &mut p.zeta, dt);
+            let (on_i, torque_i) = (f.on_i(&k), f.torque(r));
+            Some((
+                PairForce {
+                    on_i,
+                    torque_i,
+                    torque_j: 0.0,
+                },
+                k.overlap,
+                closest,
+            ))
+        }
+    }
+}
+
 /// Adds the contact forces of the disk–disk candidates.
 pub fn disk_disk(
     law: &ContactLaw,
@@ -153,22 +238,14 @@ pub fn disk_disk(
     log: &mut ContactLog,
 ) {
     for p in pairs.iter_mut() {
-        let (i, j) = (p.i as usize, p.j as usize);
-        let (ri, rj) = (b.radius[i], b.radius[j]);
-        match contact::disk_disk(
-            b.pos[i], b.pos[j], b.vel[i], b.vel[j], b.omega[i], b.omega[j], ri, rj,
-        ) {
-            None => p.zeta = 0.0,
-            Some(k) => {
-                watch.see(k.overlap, p.i, p.j, false);
-                let f = law.between(b.mass[i], b.mass[j]).force(&k, &mut p.zeta, dt);
-                let fi = f.on_i(&k);
-                b.force[i] += fi;
-                b.force[j] -= fi;
-                log.see(b.pos[i], b.pos[i] - b.pos[j], fi, false);
-                b.torque[i] += f.torque(ri);
-                b.torque[j] += f.torque(rj);
-            }
+        if let Some((f, overlap)) = disk_pair(law, dt, b, p) {
+            let (i, j) = (p.i as usize, p.j as usize);
+            watch.see(overlap, p.i, p.j, false);
+            b.force[i] += f.on_i;
+            b.force[j] -= f.on_i;
+            log.see(b.pos[i], b.pos[i] - b.pos[j], f.on_i, false);
+            b.torque[i] += f.torque_i;
+            b.torque[j] += f.torque_j;
         }
     }
 }
@@ -184,19 +261,12 @@ pub fn disk_wall(
     log: &mut ContactLog,
 ) {
     for p in pairs.iter_mut() {
-        let i = p.i as usize;
-        let r = b.radius[i];
-        let closest = walls[p.wall as usize].closest_point(b.pos[i]);
-        match contact::disk_wall(b.pos[i], b.vel[i], b.omega[i], r, closest) {
-            None => p.zeta = 0.0,
-            Some(k) => {
-                watch.see(k.overlap, p.i, p.wall, true);
-                let f = law.against_wall(b.mass[i]).force(&k, &mut p.zeta, dt);
-                let fi = f.on_i(&k);
-                b.force[i] += fi;
-                b.torque[i] += f.torque(r);
-                log.see(b.pos[i], b.pos[i] - closest, fi, true);
-            }
+        if let Some((f, overlap, closest)) = wall_pair(law, dt, b, walls, p) {
+            let i = p.i as usize;
+            watch.see(overlap, p.i, p.wall, true);
+            b.force[i] += f.on_i;
+            b.torque[i] += f.torque_i;
+            log.see(b.pos[i], b.pos[i] - closest, f.on_i, true);
         }
     }
 }

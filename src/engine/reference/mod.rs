@@ -6,6 +6,7 @@
 //! second half kick. docs/model.md quantifies what that does to the restitution at the paper's dt.
 
 pub mod neighbor;
+pub mod parallel;
 pub mod threads;
 
 use super::forces::{self, OverlapWatch};
@@ -14,6 +15,7 @@ use super::{Bodies, Engine, EngineKind, EngineParams, EngineState, NewDisk, SimE
 use crate::geometry::Wall;
 use crate::physics::Vec2;
 use neighbor::NeighborList;
+use parallel::{DiskRun, ThreadedPass};
 
 pub struct ReferenceEngine {
     params: EngineParams,
@@ -22,6 +24,7 @@ pub struct ReferenceEngine {
     list: NeighborList,
     steps: u64,
     report: StepReport,
+    threaded: ThreadedPass,
 }
 
 impl ReferenceEngine {
@@ -36,6 +39,7 @@ impl ReferenceEngine {
             list,
             steps: 0,
             report: StepReport::default(),
+            threaded: ThreadedPass::default(),
         };
         // The first half kick needs the forces of the initial configuration. Computing them
         // advances no history: dt = 0 leaves every shear displacement where it is.
@@ -63,20 +67,46 @@ impl ReferenceEngine {
         watch
     }
 
-    fn kick(&mut self, half_dt: f64) {
-        let b = &mut self.bodies;
-        for ((v, f), m) in b.vel.iter_mut().zip(&b.force).zip(&b.mass) {
-            *v += f * (half_dt / m);
+    /// The first half kick and the drift, on `threads` threads; true when the lists are stale.
+    fn kick_drift(&mut self, threads: usize) -> bool {
+        let (dt, skin) = (self.params.dt, self.list.skin);
+        let n = self.bodies.len();
+        let anchor = Some(self.list.anchor()).filter(|a| a.len() == n);
+        let run = DiskRun::whole(&mut self.bodies);
+        if threads == 1 {
+            return run.kick_drift(0.5 * dt, dt, anchor, skin);
         }
-        for ((w, t), i) in b.omega.iter_mut().zip(&b.torque).zip(&b.inertia) {
-            *w += t * (half_dt / i);
-        }
+        use rayon::prelude::*;
+        run.chunks((n / (4 * threads)).max(1))
+            .into_par_iter()
+            .map(|r| r.kick_drift(0.5 * dt, dt, anchor, skin))
+            .reduce(|| false, |a, b| a | b)
     }
 
-    fn drift(&mut self, dt: f64) {
-        for (x, v) in self.bodies.pos.iter_mut().zip(&self.bodies.vel) {
-            *x += v * dt;
+    /// The force pass and the second half kick; the pass's watch and whether every state is
+    /// finite. Serial on one thread, and while the contacts are recorded (the log keeps the
+    /// serial pass's order); the threaded pass gives the same forces bit for bit.
+    fn forces_and_kick(&mut self, threads: usize) -> (OverlapWatch, bool) {
+        let dt = self.params.dt;
+        if threads > 1 && !self.report.contact_log.recording.get() {
+            let (watch, finite) = self.threaded.forces_and_kick(
+                &self.params,
+                dt,
+                0.5 * dt,
+                &mut self.bodies,
+                &self.walls,
+                &mut self.list,
+                threads,
+            );
+            self.report.contacts = watch.contacts;
+            return (watch, finite);
         }
+        let watch = self.compute_forces(dt);
+        self.report.timer.lap(|s| &mut s.forces);
+        (
+            watch,
+            DiskRun::whole(&mut self.bodies).kick_and_check(0.5 * dt),
+        )
     }
 }
 
@@ -87,20 +117,24 @@ impl Engine for ReferenceEngine {
 
     fn step(&mut self) -> Result<(), SimError> {
         let dt = self.params.dt;
+        let threads = threads::for_disks(self.bodies.len());
         self.report.timer.start();
-        self.kick(0.5 * dt);
-        self.drift(dt);
+        let stale = self.kick_drift(threads);
         self.report.timer.lap(|s| &mut s.integration);
-        if self.list.is_stale(&self.bodies.pos) {
+        if stale {
             self.list.build(&mut self.bodies, &self.walls, true);
         }
         self.report.timer.lap(|s| &mut s.neighbors);
-        let watch = self.compute_forces(dt);
-        self.report.timer.lap(|s| &mut s.forces);
-        self.kick(0.5 * dt);
+        let (watch, finite) = self.forces_and_kick(threads);
         self.steps += 1;
-        self.report.timer.lap(|s| &mut s.integration);
-        if let Some(i) = self.bodies.first_non_finite_fast() {
+        // The threaded pass gathers, kicks and checks in one: its time is all force pass.
+        if threads > 1 {
+            self.report.timer.lap(|s| &mut s.forces);
+        } else {
+            self.report.timer.lap(|s| &mut s.integration);
+        }
+        if !finite {
+            let i = self.bodies.first_non_finite().unwrap_or(0);
             return Err(SimError::non_finite(&self.bodies, i, self.steps, dt));
         }
         let time = self.steps as f64 * dt;
@@ -154,6 +188,7 @@ impl Engine for ReferenceEngine {
         let index = state.index_of_ids(self.walls.len())?;
         self.bodies = state.bodies.clone();
         self.list.restore(state, &index);
+        self.threaded.forget_lists();
         self.steps = state.steps;
         Ok(())
     }

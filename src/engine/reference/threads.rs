@@ -7,6 +7,19 @@
 /// parallel pass (a few microseconds) would cost more than the pass.
 pub const MIN_DISKS_PER_THREAD: usize = 2000;
 
+/// [`MIN_DISKS_PER_THREAD`], or `BELTSIM_MIN_DISKS_PER_THREAD` when set (so that a test can
+/// take the threaded pass on a small system).
+fn min_disks_per_thread() -> usize {
+    static MIN: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *MIN.get_or_init(|| {
+        std::env::var("BELTSIM_MIN_DISKS_PER_THREAD")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .filter(|&m| m > 0)
+            .unwrap_or(MIN_DISKS_PER_THREAD)
+    })
+}
+
 /// Sizes the global pool to `threads` (None: all cores). Once per process, before any step.
 pub fn use_threads(threads: Option<usize>) -> Result<usize, String> {
     let n = match threads {
@@ -24,6 +37,6 @@ pub fn use_threads(threads: Option<usize>) -> Result<usize, String> {
 /// The threads a step of `disks` disks shares its work with (1: the serial pass).
 pub fn for_disks(disks: usize) -> usize {
     rayon::current_num_threads()
-        .min(disks / MIN_DISKS_PER_THREAD)
+        .min(disks / min_disks_per_thread())
         .max(1)
 }

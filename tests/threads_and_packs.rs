@@ -1,0 +1,73 @@
+//! The reference engine's threads and `run`'s pack cache change the speed, never the result:
+//! `--threads 1` and `--threads 2` step the same trajectory (the threaded force pass sums in the
+//! serial pass's order), and a second `run` of the same system reads the settled pack from the
+//! user's cache instead of settling, with the same crossings to the last digit.
+
+mod common;
+
+use std::path::Path;
+
+/// A short discharge on the reference engine (150 disks, v = 3 sqrt(d g), 60 crossings): the
+/// crossings.csv text (numbers in shortest round-trip form: equal text is equal bits), stderr.
+fn crossings(tag: &str, extra: &[&str], cache: &Path) -> (String, String) {
+    let dir = common::scratch(&format!("threads-packs-{tag}"));
+    let mut args = vec![
+        "run",
+        "--engine",
+        "reference",
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend(["--set", "disks.count=150", "--set", "belt.velocity=3"]);
+    args.extend([
+        "--set",
+        "run.max_crossings=60",
+        "--set",
+        "measure.transient_crossings=10",
+    ]);
+    args.extend(["--set", "measure.min_pile=20"]);
+    args.extend(extra);
+    let out = common::bin()
+        .args(&args)
+        .env("XDG_CACHE_HOME", cache)
+        // Threads from 20 disks each, so that 150 disks take the threaded pass.
+        .env("BELTSIM_MIN_DISKS_PER_THREAD", "20")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    let text = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
+    assert!(
+        text.lines().count() > 60,
+        "60 crossings and a header: {text}"
+    );
+    (text, err)
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_crossings_bit_for_bit() {
+    let cache = common::scratch("threads-cache");
+    let one = crossings("t1", &["--threads", "1", "--no-pack-cache"], &cache);
+    let two = crossings("t2", &["--threads", "2", "--no-pack-cache"], &cache);
+    assert_eq!(one.0, two.0);
+}
+
+#[test]
+fn a_second_run_reads_its_pack_from_the_cache_and_gives_the_same_crossings() {
+    let cache = common::scratch("packs-cache");
+    let (first, said) = crossings("p1", &["--threads", "1"], &cache);
+    assert!(said.contains("settled pack kept in"), "{said}");
+    let (second, said) = crossings("p2", &["--threads", "1"], &cache);
+    assert!(said.contains("(settling skipped)"), "{said}");
+    assert_eq!(first, second);
+    // The cache holds what a fresh settling gives.
+    let (fresh, said) = crossings("p3", &["--threads", "1", "--no-pack-cache"], &cache);
+    assert!(!said.contains("settled pack"), "{said}");
+    assert_eq!(first, fresh);
+}
+
+#[test]
+fn zero_threads_is_refused_by_name() {
+    let (ok, _, err) = common::run_bin(&["run", "--threads", "0", "--set", "disks.count=10"]);
+    assert!(!ok && err.contains("--threads = 0"), "{err}");
+}
