@@ -380,6 +380,8 @@ fn sigterm_checkpoints_and_says_how_to_resume_sigint_without_checkpoint_writes_n
     );
     assert!(store.load().is_ok());
 
+    // Settling afresh, so that the run is still under way when the signal comes.
+    args.push("--no-pack-cache".into());
     let child = spawn_run(&args);
     std::thread::sleep(Duration::from_millis(500));
     signalled(&child, 2);
