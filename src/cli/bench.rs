@@ -33,8 +33,7 @@ pub struct BenchArgs {
     /// Settle the pack afresh instead of reading it from the user's pack cache.
     #[arg(long)]
     pub no_pack_cache: bool,
-    /// Time every engine from N = 500 to 10^6 (1 and all threads) and write the table and the
-    /// figure into --out.
+    /// Time every engine from N = 500 to 10^6 (1 and all threads); table and figure into --out.
     #[arg(long)]
     pub scaling: bool,
     /// Where --scaling writes.
