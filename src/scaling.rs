@@ -110,7 +110,7 @@ fn panel(
     let ys = series.iter().flat_map(|s| s.pts.iter().map(|p| p.y));
     let (lo, hi) = ys.fold((f64::MAX, 0.0f64), |(a, b), y| (a.min(y), b.max(y)));
     Fig {
-        name,
+        name: name.to_string(),
         title: format!("{y_label} against the number of disks"),
         x_label: "N [disks]".into(),
         y_label: y_label.into(),
