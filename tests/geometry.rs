@@ -157,7 +157,7 @@ fn free_form_primitives_are_accepted_and_named() {
         .any(|o| o.label.contains("polyline \"deflector\"")));
     // Disks are not placed inside the solids.
     let disks = beltsim::placement::place(
-        s.disks.count as usize,
+        &s.diameters(),
         plan.geometry.placement,
         &plan.geometry.closed,
         s.seed,
@@ -480,12 +480,7 @@ mod barrier_edges {
         let params = engine_params(&s, 0.5);
         let rest = Vec2::new(7.0, -0.5 + 0.75f64.sqrt());
         for kind in ENGINES {
-            let disk = NewDisk {
-                id: 0,
-                pos: Vec2::new(7.1, 1.5),
-                vel: Vec2::zeros(),
-                omega: 0.0,
-            };
+            let disk = NewDisk::at_rest(0, Vec2::new(7.1, 1.5));
             let mut e = engine::build(kind, params.clone(), &walls, &[disk]);
             for _ in 0..(8.0 / params.dt) as usize {
                 e.step().unwrap();
