@@ -42,13 +42,14 @@ fn main() {
             settle_time: 0.0,
             settle_steps: 0,
             settle_particle_steps: 0,
+            settle_psi_6: 0.0,
             particle_steps: 0,
             engine_state: state,
             crossed: Vec::new(),
             crossings: Vec::new(),
             feed_word_pos: 0,
             next_id: n,
-            waiting: 0,
+            waiting: Vec::new(),
         };
         let store = Store::new(&dir);
         let mut times = Vec::new();

@@ -30,7 +30,7 @@
 //! below it at x_a, and a gap closes by at most 2 D (a disk–wall gap by D). So the candidates
 //! are refreshed before the force pass whenever 2 D reaches the prediction distance (as a
 //! Verlet list is), and after every insertion, removal or change of walls. The test
-//! `no_contact_is_ever_missed` (tests/engines.rs) counts the contacts of every force pass
+//! `no_contact_is_ever_missed` (tests/integration/engines.rs) counts the contacts of every force pass
 //! against a brute-force count through insertions, removals and the aperture's opening.
 //!
 //! # What the split pays, and what did not pay

@@ -1,6 +1,6 @@
 //! `sweep`: a killed sweep resumes without losing or duplicating a point; bad sweeps are refused.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! Every bad input gets one clear error line naming the key and value, a non-zero exit, no panic
 //! and no output left looking complete.
 
-mod common;
+use crate::common;
 
 use common::{run_bin as run, scratch};
 

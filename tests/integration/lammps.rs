@@ -5,7 +5,7 @@
 //! skipped, unless BELTSIM_REQUIRE_LAMMPS=1 (which `.ci/run` sets): then it fails, so CI can
 //! never pass by skipping.
 
-mod common;
+use crate::common;
 
 use beltsim::engine::EngineKind;
 use beltsim::lammps::{self, deck};

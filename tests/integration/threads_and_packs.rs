@@ -3,7 +3,7 @@
 //! serial pass's order), and a second `run` of the same system reads the settled pack from the
 //! user's cache instead of settling, with the same crossings to the last digit.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! result as `run` gives for the same config, seed and engine), stopping, disconnecting, and the
 //! caps refusing politely.
 
-mod common;
+use crate::common;
 
 use common::server::{small_obstacle, Server};
 use serde_json::{json, Value};

@@ -2,7 +2,7 @@
 //! output name is one error line. (How long a render takes is measured, not tested: 0.03 to
 //! 0.04 s, validation/geometries/README.md.)
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

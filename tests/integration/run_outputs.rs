@@ -1,6 +1,6 @@
 //! `run` end to end: the JSON summary, the files under --out, and the continuous feed.
 
-mod common;
+use crate::common;
 
 use beltsim::engine::EngineKind;
 use beltsim::protocol;

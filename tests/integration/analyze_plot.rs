@@ -4,7 +4,7 @@
 //! the model, so the fits must return the model's constants (to 1e-4; the LM and the
 //! interpolation are exact on such data).
 
-mod common;
+use crate::common;
 
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! `predict`, `fit-model` and their range checks (the arch-and-belt model, src/arch_model/).
 //! No simulation: every test takes well under a second.
 
-mod common;
+use crate::common;
 
 use common::{run_bin as run, scratch};
 use serde_json::Value;

@@ -7,7 +7,7 @@
 //! prints that it was skipped, unless BELTSIM_REQUIRE_CHROMIUM=1 (which `.ci/run` sets).
 //! BELTSIM_SCREENSHOT=FILE also writes the screenshot there (validation/playground/ has one).
 
-mod common;
+use crate::common;
 
 use base64::Engine as _;
 use common::server::Server;

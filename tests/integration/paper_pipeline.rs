@@ -8,7 +8,7 @@
 //! runs is good to about 15 %; the bands below are about three times that, and still exclude
 //! the other regime.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 use std::collections::HashMap;

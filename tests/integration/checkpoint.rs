@@ -2,7 +2,7 @@
 //! for byte; a damaged checkpoint is refused by name and the previous one used; signals stop a
 //! run cleanly; a checkpoint that cannot be written leaves the previous one intact.
 
-mod common;
+use crate::common;
 
 use beltsim::checkpoint::{format, Checkpoint, Control, Phase, Store, LATEST, PREVIOUS};
 use beltsim::engine::EngineKind;

@@ -7,7 +7,7 @@
 //! What sizes added (the diameter column, the order of the pack) may appear besides them, and is
 //! checked for what mono means: every diameter 1 d.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! `validate --quick`: every analytic case and the seeded discharge cross-check, on both engines.
 
-mod common;
+use crate::common;
 
 #[test]
 fn validate_quick_passes_on_both_engines() {

@@ -2,7 +2,7 @@
 //! tolerances `validate` uses, from `beltsim::validation::cases`), persistence of the shear history, no missed contacts, determinism and
 //! blow-up detection. Every test runs on every engine.
 
-mod common;
+use crate::common;
 
 use beltsim::engine::{self, Bodies, EngineKind, EngineParams, NewDisk};
 use beltsim::geometry::{Segment, Wall};

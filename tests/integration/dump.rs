@@ -1,7 +1,7 @@
 //! `run --dump` and `run --frames`: the extended XYZ dump reads back into exactly the positions
 //! and velocities that were written, the snapshots are written, and `--gif` animates them.
 
-mod common;
+use crate::common;
 
 use beltsim::engine::EngineKind;
 use beltsim::output::xyz;

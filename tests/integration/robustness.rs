@@ -167,12 +167,12 @@ fn primitive() -> impl Strategy<Value = String> {
 }
 
 const CONFIGS: &[&str] = &[
-    include_str!("../configs/paper.json"),
-    include_str!("../configs/geometries/double.json"),
-    include_str!("../configs/geometries/funnel.json"),
-    include_str!("../configs/geometries/obstacle.json"),
-    include_str!("../configs/geometries/polyline.json"),
-    include_str!("../configs/geometries/slanted.json"),
+    include_str!("../../configs/paper.json"),
+    include_str!("../../configs/geometries/double.json"),
+    include_str!("../../configs/geometries/funnel.json"),
+    include_str!("../../configs/geometries/obstacle.json"),
+    include_str!("../../configs/geometries/polyline.json"),
+    include_str!("../../configs/geometries/slanted.json"),
 ];
 
 /// Every leaf of a JSON value, as a JSON pointer.

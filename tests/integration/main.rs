@@ -1,0 +1,27 @@
+//! The integration tests, one module per concern, built as one test binary: each binary
+//! links the library and all its dependencies (with LTO), so one binary instead of one per
+//! file saves most of the tests' build time. Run one concern with
+//! `cargo test --release --test integration NAME::`.
+
+mod analyze_plot;
+mod arch_model;
+mod bad_input;
+mod checkpoint;
+mod common;
+mod discharge_scaling;
+mod dump;
+mod engines;
+mod fields;
+mod geometry;
+mod lammps;
+mod mono_fixture;
+mod paper_pipeline;
+mod render;
+mod robustness;
+mod run_outputs;
+mod serve_api;
+mod serve_browser;
+mod sizes;
+mod sweep_resume;
+mod threads_and_packs;
+mod validate_quick;
