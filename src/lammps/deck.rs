@@ -780,3 +780,82 @@ fn finish(
         dump_every,
     })
 }
+
+/// Writes into `dir` a two-disk deck (`INPUT`, `DATA`): disks of radii `radii` [d] and masses
+/// proportional to their areas approach head-on at 1 sqrt(d g) each from `gap` [d] apart under
+/// `law` (gran/hooke/history, the pair line of [`export`]) at time step `dt`, and the log's line
+/// `HEAD_ON vx1 vx2` gives their velocities once the contact is over. It is the check that
+/// LAMMPS integrates an unequal contact as our engines do (`validation::lammps::head_on_disks`).
+pub fn export_head_on(
+    law: &crate::physics::ContactLaw,
+    radii: [f64; 2],
+    gap: f64,
+    dt: f64,
+    dir: &Path,
+) -> Result<(), LammpsError> {
+    if law.damping_mass == DampingMass::Constant && radii != [units::RADIUS; 2] {
+        return Err(LammpsError::Unsupported {
+            what: "contact.damping_mass = \"constant\" between disks other than two of diameter d \
+                   (gran/hooke/history multiplies the damping by the pair's effective mass)"
+                .into(),
+        });
+    }
+    let m = radii.map(|r| units::mass_of(2.0 * r));
+    let x = [-(radii[0] + 0.5 * gap), radii[1] + 0.5 * gap];
+    let half_box = 4.0 * (radii[0] + radii[1] + gap);
+    let data = format!(
+        "head-on collision of two disks\n\n2 atoms\n1 atom types\n\n\
+         {lo} {hi} xlo xhi\n{lo} {hi} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n\
+         1 1 {d0} 1 {x0} 0 0\n2 1 {d1} 1 {x1} 0 0\n\nVelocities\n\n1 1 0 0 0 0 0\n2 -1 0 0 0 0 0\n",
+        lo = g(-half_box),
+        hi = g(half_box),
+        d0 = g(2.0 * radii[0]),
+        d1 = g(2.0 * radii[1]),
+        x0 = g(x[0]),
+        x1 = g(x[1]),
+    );
+    // The contact is over by gap/2 + a few contact times; 0.1 sqrt(d/g) is ample for the paper's law.
+    let steps = (0.1 / dt).ceil() as u64;
+    let input = format!(
+        "\
+units           lj
+dimension       2
+atom_style      sphere
+atom_modify     map array
+boundary        f f p
+newton          off
+comm_modify     vel yes
+read_data       {data}
+set             atom 1 mass {m0}
+set             atom 2 mass {m1}
+neighbor        0.1 bin
+neigh_modify    delay 0 every 1 check yes
+timestep        {dt}
+pair_style      gran/hooke/history {kn} {kt} {gn} {gt} {xmu} 1
+pair_coeff      * *
+fix             integrate all nve/sphere disc
+fix             2d all enforce2d
+run             {steps}
+variable        v1 equal vx[1]
+variable        v2 equal vx[2]
+print           \"HEAD_ON ${{v1}} ${{v2}}\"
+",
+        data = DATA,
+        m0 = g(m[0]),
+        m1 = g(m[1]),
+        dt = g(dt),
+        kn = g(law.kn),
+        kt = g(law.kt),
+        gn = g(law.gamma_n / M_EFF_DISK_DISK),
+        gt = g(law.gamma_t / M_EFF_DISK_DISK),
+        xmu = g(law.friction),
+    );
+    for (name, text) in [(DATA, data), (INPUT, input)] {
+        let p = dir.join(name);
+        crate::output::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
+            path: p.clone(),
+            reason: e.to_string(),
+        })?;
+    }
+    Ok(())
+}

@@ -63,14 +63,25 @@ pub fn head_on_disk_disk(kind: EngineKind, dt: f64) -> Collision {
 /// Two disks of these radii [d] approaching head-on at 1 sqrt(d g) each, no spin, from 0.04 d
 /// apart, under `params` (their contact law, its damping convention, dt).
 pub fn head_on_disks(kind: EngineKind, params: EngineParams, radii: [f64; 2]) -> Collision {
+    head_on_disks_from(kind, params, radii, 0.04)
+}
+
+/// The same from a start `gap` [d] between the surfaces (see [`head_on_disk_wall_from`] on the
+/// onset phase).
+pub fn head_on_disks_from(
+    kind: EngineKind,
+    params: EngineParams,
+    radii: [f64; 2],
+    gap: f64,
+) -> Collision {
     let at = |id: u32, x: f64, vx: f64, radius: f64| NewDisk {
         vel: Vec2::new(vx, 0.0),
         radius,
         ..NewDisk::at_rest(id, Vec2::new(x, 0.0))
     };
     let disks = [
-        at(0, -(radii[0] + 0.02), 1.0, radii[0]),
-        at(1, radii[1] + 0.02, -1.0, radii[1]),
+        at(0, -(radii[0] + 0.5 * gap), 1.0, radii[0]),
+        at(1, radii[1] + 0.5 * gap, -1.0, radii[1]),
     ];
     collide(kind, params, &[], &disks, |b| {
         // (overlap, normal relative velocity of 0 with respect to 1 along +x)

@@ -127,10 +127,22 @@ pub fn head_on(kind: EngineKind, wall: bool) -> Vec<Checked> {
 /// The radii of the unequal head-on collision [d]: d and sqrt(2) d, masses m and 2 m.
 pub const UNEQUAL_RADII: [f64; 2] = [0.5, std::f64::consts::FRAC_1_SQRT_2];
 
+/// The time step at which the unequal pair's restitution is held to 1 % under `effective`
+/// damping (see [`head_on_unequal`]).
+pub const UNEQUAL_CONVERGED_DT: f64 = 1e-6;
+
 /// Head-on collision of two unequal disks (mass ratio 1:2) under each damping convention:
 /// restitution and contact time from the analytic solution with the effective mass
-/// m_1 m_2 / (m_1 + m_2) = 2m/3 (and, under `effective`, the damping that mass gives), at each
-/// of [`HEAD_ON_STEPS`] with their tolerances.
+/// m_1 m_2 / (m_1 + m_2) = 2m/3 (and, under `effective`, the damping that mass gives).
+///
+/// The contact time is held to the equal-disk tolerances at each of [`HEAD_ON_STEPS`], and so is
+/// the restitution under `constant`. Under `effective` the pair is damped nearer to critical
+/// (beta/omega = 1.22 against 0.90 for two disks of diameter d: the damping grows with m_eff, the
+/// frequency falls), where e = exp(-pi beta/omega) is the more sensitive to the scheme's
+/// O(gamma_n dt / m_eff) damping error: its discrete restitution lies 1.1 % (dt = 1e-5) and 12 %
+/// (dt = 1e-4) below analytic, and LAMMPS integrating the same contact gives the same to four
+/// digits (tests/integration/lammps.rs holds both engines to it). So under `effective` the
+/// restitution is held to 1 % of analytic at [`UNEQUAL_CONVERGED_DT`], where it has converged.
 pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
     use crate::physics::{contact::effective_mass, units, DampingMass};
     let [m1, m2] = UNEQUAL_RADII.map(|r| units::mass_of(2.0 * r));
@@ -142,26 +154,44 @@ pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
             .between(m1, m2)
             .head_on(effective_mass(m1, m2))
             .expect("underdamped");
-        for (dt, rel, why) in HEAD_ON_STEPS {
+        let converged = (
+            UNEQUAL_CONVERGED_DT,
+            0.01,
+            "at dt = 1e-6 the contact spans 13 000 steps: the scheme has converged to well within 1 %",
+        );
+        let steps = HEAD_ON_STEPS
+            .iter()
+            .map(|&(dt, rel, why)| (dt, rel, why, true));
+        let steps = steps.chain(std::iter::once((
+            converged.0,
+            converged.1,
+            converged.2,
+            false,
+        )));
+        for (dt, rel, why, equal_disk_step) in steps {
             let mut p = analytic::beltless_params(dt);
             p.contact = law;
             let c = analytic::head_on_disks(kind, p, UNEQUAL_RADII);
             let what = format!("disks 1:2 in mass, damping_mass = {damping:?}, dt = {dt:e}");
             let tol = Tolerance::Relative(rel);
-            out.push(checked(
-                format!("{what}: restitution"),
-                e,
-                c.restitution,
-                tol,
-                why,
-            ));
-            out.push(checked(
-                format!("{what}: contact time [sqrt(d/g)]"),
-                tc,
-                c.contact_time,
-                tol,
-                why,
-            ));
+            if damping == DampingMass::Constant || !equal_disk_step {
+                out.push(checked(
+                    format!("{what}: restitution"),
+                    e,
+                    c.restitution,
+                    tol,
+                    why,
+                ));
+            }
+            if equal_disk_step {
+                out.push(checked(
+                    format!("{what}: contact time [sqrt(d/g)]"),
+                    tc,
+                    c.contact_time,
+                    tol,
+                    why,
+                ));
+            }
         }
     }
     out
@@ -276,9 +306,7 @@ pub fn coulomb_cap(kind: EngineKind) -> Vec<Checked> {
 pub fn all(kind: EngineKind) -> Vec<Checked> {
     let mut out = head_on(kind, false);
     out.extend(head_on(kind, true));
-    // head_on_unequal is left out until it passes: at dt = 1e-5 its restitution lies 1.1 % below
-    // the analytic value under `effective` damping (issue #12's note); tests/integration/sizes.rs
-    // keeps it, ignored, with that reason.
+    out.extend(head_on_unequal(kind));
     out.extend(belt(kind));
     out.extend(belt_sizes(kind));
     out.extend(coulomb_cap(kind));

@@ -179,3 +179,49 @@ pub fn section() -> anyhow::Result<(String, usize, usize)> {
     let failed = rows.iter().filter(|r| !r.pass).count();
     Ok((markdown(&rows), rows.len(), failed))
 }
+
+/// The restitution LAMMPS gives for the head-on collision of
+/// [`crate::validation::analytic::head_on_disks_from`] (radii [d], start gap [d], `law`, `dt`),
+/// run in `dir`: the same contact integrated by an established code, for the cases where the
+/// discrete restitution at a finite step lies outside the analytic value's tolerance.
+pub fn head_on_disks(
+    law: &crate::physics::ContactLaw,
+    radii: [f64; 2],
+    gap: f64,
+    dt: f64,
+    dir: &Path,
+) -> Result<f64, LammpsError> {
+    std::fs::create_dir_all(dir).map_err(|e| LammpsError::Io {
+        path: dir.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    lammps::deck::export_head_on(law, radii, gap, dt, dir)?;
+    lammps::run_deck(dir, 1)?;
+    let log_path = dir.join(lammps::deck::LOG);
+    let log = std::fs::read_to_string(&log_path).map_err(|e| LammpsError::Io {
+        path: log_path.clone(),
+        reason: e.to_string(),
+    })?;
+    let line = log
+        .lines()
+        .find_map(|l| l.strip_prefix("HEAD_ON "))
+        .ok_or_else(|| LammpsError::Import(format!("{}: no HEAD_ON line", log_path.display())))?;
+    let v: Vec<f64> = line
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .map_err(|e| {
+            LammpsError::Import(format!(
+                "{}: HEAD_ON line {line:?}: {e}",
+                log_path.display()
+            ))
+        })?;
+    match v[..] {
+        // Closing speed 2 before; after, disk 2 moves away from disk 1 at v2 - v1.
+        [v1, v2] => Ok((v2 - v1) / 2.0),
+        _ => Err(LammpsError::Import(format!(
+            "{}: HEAD_ON line {line:?} does not hold two velocities",
+            log_path.display()
+        ))),
+    }
+}

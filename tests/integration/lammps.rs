@@ -389,3 +389,43 @@ fn same_trajectory(name: &str, mut s: Scenario) {
         "{name}: velocities differ by {dv} sqrt(d g) after {steps} steps"
     );
 }
+
+// The unequal pair (masses m and 2m, `effective` damping) at the equal-disk tests' time steps:
+// its discrete restitution lies 1.1 % (dt = 1e-5) and 12 % (dt = 1e-4) below the analytic value
+// (validation::cases::head_on_unequal says why), so there it is held to what an established code
+// gives for the same contact. Both integrate the same discrete scheme, so they may differ by
+// rounding only: 1e-6 relative, where moving the onset by a step would change e by
+// gamma_n dt / m_eff = 0.6 % to 6 %. The onsets are half a step and 0.3 of a step past a step
+// boundary, where rounding cannot move them across one.
+#[test]
+fn lammps_and_both_engines_give_the_same_unequal_head_on_restitution() {
+    if !lammps_or_skip() {
+        return;
+    }
+    use beltsim::validation::{analytic, cases};
+    let law = protocol::engine_params(&Scenario::default(), 0.0).contact;
+    for (dt, _, _) in cases::HEAD_ON_STEPS {
+        for phase in [0.5, 0.3] {
+            // Closing speed 2 sqrt(d g): the gap closes 2 dt per step.
+            let gap = 0.04 + 2.0 * phase * dt;
+            let dir = temp_dir(&format!("head-on-{dt:e}-{phase}"));
+            let lmp = vl::head_on_disks(&law, cases::UNEQUAL_RADII, gap, dt, &dir).unwrap();
+            for kind in beltsim::validation::engines::ENGINES {
+                let mut p = analytic::beltless_params(dt);
+                p.contact = law;
+                let ours =
+                    analytic::head_on_disks_from(kind, p, cases::UNEQUAL_RADII, gap).restitution;
+                eprintln!(
+                    "dt {dt:e}, onset phase {phase}: LAMMPS e = {lmp}, {} e = {ours}",
+                    kind.name()
+                );
+                assert!(
+                    (ours / lmp - 1.0).abs() < 1e-6,
+                    "dt {dt:e}, onset phase {phase}: {} e = {ours}, LAMMPS e = {lmp}",
+                    kind.name()
+                );
+            }
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
+}

@@ -13,7 +13,6 @@ use common::assert_cases;
 const BIDISPERSE: &str = r#"{"kind": "bidisperse", "ratio": 1.4, "large_fraction": 0.5}"#;
 
 #[test]
-#[ignore = "open (issue #12): at dt = 1e-5 the 1:2 restitution under `effective` damping is 0.02109 against the analytic 0.02133 (1.1 %), outside the equal-disk tests' 1 %; not yet explained"]
 fn unequal_head_on_collision_has_the_effective_mass_restitution_and_contact_time() {
     assert_cases(cases::head_on_unequal);
 }
