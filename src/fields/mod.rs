@@ -24,8 +24,9 @@ pub use settings::{FieldSettings, SettingsError};
 use crate::geometry::Geometry;
 use serde::Serialize;
 
-/// The area of a disk, pi d^2 / 4 [d^2]: phi = n times it.
-pub const DISK_AREA: f64 = std::f64::consts::FRAC_PI_4;
+/// The area per unit mass, pi d^2 / (4 m) [d^2/m] (one material density for every size): the
+/// area fraction phi is the mass density times it.
+pub const AREA_PER_MASS: f64 = std::f64::consts::FRAC_PI_4 / crate::physics::units::MASS;
 
 /// Everything one coarse-graining measured.
 pub struct Fields {

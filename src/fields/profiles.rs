@@ -31,15 +31,15 @@ struct Point {
 }
 
 fn point(m: &[f64; sums::COUNT], belt: &BeltFrame, outward: Vec2) -> Point {
-    let n = m[sums::N];
-    let p = Vec2::new(m[sums::PX], m[sums::PY]);
-    let v = p / n;
+    let (n, rho) = (m[sums::N], m[sums::RHO]);
+    let v = Vec2::new(m[sums::PX], m[sums::PY]) / rho;
+    let j = Vec2::new(m[sums::JX], m[sums::JY]);
     Point {
         n,
-        phi: n * super::DISK_AREA,
+        phi: rho * super::AREA_PER_MASS,
         v_along: v.dot(&belt.direction),
         rel: (v - belt.direction * belt.speed).norm(),
-        flux: p.dot(&outward),
+        flux: j.dot(&outward),
     }
 }
 

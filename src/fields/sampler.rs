@@ -95,13 +95,19 @@ impl FieldSampler {
     fn sample(&mut self, t: f64, e: &dyn Engine) {
         let b = e.bodies();
         let contacts = e.recorded_contacts();
-        self.sums
-            .add_disks(&self.grid, &self.kernel, &b.pos, &b.vel, &self.belt);
+        self.sums.add_disks(
+            &self.grid,
+            &self.kernel,
+            &b.pos,
+            &b.vel,
+            &b.mass,
+            &self.belt,
+        );
         self.sums.add_contacts(&self.grid, &self.kernel, contacts);
         self.sums.samples += 1;
         for l in &mut self.lines {
             let mut s = Sums::new(l.line.s.len());
-            s.add_disks(&l.line, &self.kernel, &b.pos, &b.vel, &self.belt);
+            s.add_disks(&l.line, &self.kernel, &b.pos, &b.vel, &b.mass, &self.belt);
             s.samples = 1;
             l.times.push(t);
             l.samples.push(s);

@@ -1,12 +1,19 @@
 //! The kernel sums of one sample of the disks (Goldhirsch 2010; Weinhart et al. 2012), kept at
-//! a set of probes and added over samples. With m = 1 for every disk:
-//! - density n(r) = sum_i phi(r - r_i), momentum density p(r) = sum_i v_i phi(r - r_i);
-//! - kinetic sum sum_i v_i v_i phi(r - r_i) (the kinetic stress once the mean flow is removed);
+//! a set of probes and added over samples. With m_i the mass of disk i (m for a disk of diameter
+//! d; several sizes, one material density: m_i = m (d_i/d)^2):
+//! - number density n(r) = sum_i phi(r - r_i) and number flux j(r) = sum_i v_i phi(r - r_i)
+//!   (what the sensor counts: a disk is one, whatever its size);
+//! - mass density rho(r) = sum_i m_i phi(r - r_i) (times the area per unit mass, pi d^2/(4 m),
+//!   the area fraction) and momentum density p(r) = sum_i m_i v_i phi(r - r_i), whose ratio is
+//!   the velocity (MercuryCG's definition);
+//! - kinetic sum sum_i m_i v_i v_i phi(r - r_i) (the kinetic stress once the mean flow is removed);
 //! - contact stress sigma^c(r) = sum_c f_c (x) b_c int_0^1 phi(r - r_i + s b_c) ds, over each
 //!   contact once, with f_c the force on disk i and b_c the branch vector from the partner (a
 //!   disk centre, or the contact point on a wall) to disk i, so that a compressive contact gives
 //!   a positive stress (the granular sign);
-//! - the density of disks at belt speed (the sensor's "at" class).
+//! - the number density of disks at belt speed (the sensor's "at" class).
+//!
+//! For equal disks (m_i = m = 1) the mass and number sums are the same numbers, bit for bit.
 
 use super::kernel::Kernel;
 use super::probes::Probes;
@@ -26,7 +33,10 @@ pub const CXY: usize = 7;
 pub const CYX: usize = 8;
 pub const CYY: usize = 9;
 pub const AT: usize = 10;
-pub const COUNT: usize = 11;
+pub const RHO: usize = 11;
+pub const JX: usize = 12;
+pub const JY: usize = 13;
+pub const COUNT: usize = 14;
 
 /// Gauss-Legendre nodes and weights on [0, 1] for the kernel's integral along a branch vector
 /// (five points: exact for a polynomial of degree 9 over a branch of at most a diameter).
@@ -62,28 +72,34 @@ impl Sums {
         }
     }
 
-    /// Adds the kernel sums of the disks at `pos` with velocities `vel`.
+    /// Adds the kernel sums of the disks at `pos` with velocities `vel` and masses `mass` [m].
     pub fn add_disks(
         &mut self,
         probes: &impl Probes,
         k: &Kernel,
         pos: &[Vec2],
         vel: &[Vec2],
+        mass: &[f64],
         belt: &BeltFrame,
     ) {
-        for (p, v) in pos.iter().zip(vel) {
+        debug_assert_eq!(pos.len(), mass.len());
+        for ((p, v), &m) in pos.iter().zip(vel).zip(mass) {
             let along = v.dot(&belt.direction);
             let at = SpeedClass::of(along, belt.speed, belt.tolerance) == SpeedClass::At;
             let at = if at { 1.0 } else { 0.0 };
             probes.near(*p, k.cutoff, |q, r2| {
                 let w = k.at(r2);
                 let s = &mut self.at[q];
+                let wm = w * m;
                 s[N] += w;
-                s[PX] += w * v.x;
-                s[PY] += w * v.y;
-                s[KXX] += w * v.x * v.x;
-                s[KXY] += w * v.x * v.y;
-                s[KYY] += w * v.y * v.y;
+                s[JX] += w * v.x;
+                s[JY] += w * v.y;
+                s[RHO] += wm;
+                s[PX] += wm * v.x;
+                s[PY] += wm * v.y;
+                s[KXX] += wm * v.x * v.x;
+                s[KXY] += wm * v.x * v.y;
+                s[KYY] += wm * v.y * v.y;
                 s[AT] += w * at;
             });
         }

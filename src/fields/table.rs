@@ -1,7 +1,7 @@
 //! The time-averaged fields at the grid nodes, from the added sums. The mean velocity is the
 //! ratio of the averaged momentum and mass densities; the kinetic stress is the averaged
-//! sum m v v phi less the mean flow's n V V, so it holds every fluctuation about the
-//! time-averaged flow; the granular temperature is its trace over 2 n (per unit mass).
+//! sum m v v phi less the mean flow's rho V V, so it holds every fluctuation about the
+//! time-averaged flow; the granular temperature is its trace over 2 rho (per unit mass).
 
 use super::probes::{Grid, Probes};
 use super::sums::{self, BeltFrame, Sums};
@@ -19,7 +19,7 @@ pub struct Node {
     pub n: f64,
     /// Area fraction [1].
     pub phi: f64,
-    /// Mean velocity [sqrt(d g)].
+    /// Mean velocity, momentum over mass density [sqrt(d g)].
     pub v: Option<Vec2>,
     /// Granular temperature [d g].
     pub temperature: Option<f64>,
@@ -27,7 +27,7 @@ pub struct Node {
     pub kinetic: [f64; 3],
     /// Contact stress xx, xy, yx, yy [m g / d].
     pub contact: [f64; 4],
-    /// Fraction of the disks at belt speed [1].
+    /// Fraction of the disks at belt speed (by number, as the sensor's P) [1].
     pub p_at: Option<f64>,
 }
 
@@ -51,15 +51,15 @@ pub fn nodes(grid: &Grid, s: &Sums) -> Vec<Node> {
         .map(|q| {
             let m = s.mean(q);
             let p = grid.point(q);
-            let n = m[sums::N];
-            let phi = n * super::DISK_AREA;
+            let (n, rho) = (m[sums::N], m[sums::RHO]);
+            let phi = rho * super::AREA_PER_MASS;
             let has_mass = phi > MIN_PHI;
-            let v = Vec2::new(m[sums::PX], m[sums::PY]) / n;
+            let v = Vec2::new(m[sums::PX], m[sums::PY]) / rho;
             let kinetic = if has_mass {
                 [
-                    m[sums::KXX] - n * v.x * v.x,
-                    m[sums::KXY] - n * v.x * v.y,
-                    m[sums::KYY] - n * v.y * v.y,
+                    m[sums::KXX] - rho * v.x * v.x,
+                    m[sums::KXY] - rho * v.x * v.y,
+                    m[sums::KYY] - rho * v.y * v.y,
                 ]
             } else {
                 [0.0; 3]
@@ -70,7 +70,7 @@ pub fn nodes(grid: &Grid, s: &Sums) -> Vec<Node> {
                 n,
                 phi,
                 v: has_mass.then_some(v),
-                temperature: has_mass.then(|| 0.5 * (kinetic[0] + kinetic[2]) / n),
+                temperature: has_mass.then(|| 0.5 * (kinetic[0] + kinetic[2]) / rho),
                 kinetic,
                 contact: [m[sums::CXX], m[sums::CXY], m[sums::CYX], m[sums::CYY]],
                 p_at: has_mass.then(|| m[sums::AT] / n),

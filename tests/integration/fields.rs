@@ -21,11 +21,16 @@ const BELT: BeltFrame = BeltFrame {
 
 /// A triangular lattice of touching disks (spacing d) filling [0, 30] x [0, 30].
 fn lattice() -> Vec<Vec2> {
-    let dy = 3f64.sqrt() / 2.0;
+    lattice_of(1.0)
+}
+
+/// The same for touching disks of diameter `d` [d] (spacing d).
+fn lattice_of(d: f64) -> Vec<Vec2> {
+    let dy = d * 3f64.sqrt() / 2.0;
     let mut p = Vec::new();
     for j in 0..=(30.0 / dy) as usize {
-        for i in 0..=30 {
-            let x = i as f64 + if j % 2 == 1 { 0.5 } else { 0.0 };
+        for i in 0..=(30.0 / d) as usize {
+            let x = d * (i as f64 + if j % 2 == 1 { 0.5 } else { 0.0 });
             p.push(Vec2::new(x, j as f64 * dy));
         }
     }
@@ -33,13 +38,22 @@ fn lattice() -> Vec<Vec2> {
 }
 
 fn fields_of(pos: &[Vec2], vel: &[Vec2], k: &Kernel) -> (Grid, Vec<table::Node>) {
+    fields_of_masses(pos, vel, &vec![1.0; pos.len()], k)
+}
+
+fn fields_of_masses(
+    pos: &[Vec2],
+    vel: &[Vec2],
+    mass: &[f64],
+    k: &Kernel,
+) -> (Grid, Vec<table::Node>) {
     let r = Rect {
         min: Vec2::new(-3.0, -3.0),
         max: Vec2::new(33.0, 33.0),
     };
     let grid = Grid::covering(r, 0.25);
     let mut s = Sums::new(grid.len());
-    s.add_disks(&grid, k, pos, vel, &BELT);
+    s.add_disks(&grid, k, pos, vel, mass, &BELT);
     s.samples = 1;
     let nodes = table::nodes(&grid, &s);
     (grid, nodes)
@@ -80,6 +94,77 @@ fn a_close_packed_lattice_has_phi_pi_over_2_sqrt3_in_the_bulk() {
             }
         }
     }
+}
+
+// The area fraction comes from each disk's own area (its mass, one material density): a close
+// packing of disks of diameter 1.4 d is as dense as one of d, though it holds half the number.
+// w = 0.75 (1.4 d): the lattice waves scale with the spacing, so the pointwise bound of the test
+// above holds at that width.
+#[test]
+fn a_close_packed_lattice_of_large_disks_has_the_same_phi() {
+    let d = 1.4;
+    let pos = lattice_of(d);
+    let vel = vec![Vec2::zeros(); pos.len()];
+    let mass = vec![beltsim::physics::units::mass_of(d); pos.len()];
+    let exact = std::f64::consts::PI / (2.0 * 3f64.sqrt());
+    let k = Kernel::new(KernelKind::Gaussian, 0.75 * d);
+    let (_, nodes) = fields_of_masses(&pos, &vel, &mass, &k);
+    let inside: Vec<_> = nodes.iter().filter(|n| bulk(n, &k)).collect();
+    assert!(inside.len() > 1000);
+    for n in inside {
+        assert!(
+            (n.phi / exact - 1.0).abs() < 0.01,
+            "phi {} at ({}, {})",
+            n.phi,
+            n.x,
+            n.y
+        );
+        // The number density is the lattice's, 2 / (sqrt 3 d^2).
+        let n_exact = 2.0 / (3f64.sqrt() * d * d);
+        assert!(
+            (n.n / n_exact - 1.0).abs() < 0.01,
+            "n {} at ({}, {})",
+            n.n,
+            n.x,
+            n.y
+        );
+    }
+}
+
+// Two interleaved lattices, small disks (m) moving at u_s and large ones (1.96 m) at u_l: the
+// velocity field is the mass-weighted mean, MercuryCG's momentum over mass density.
+#[test]
+fn the_velocity_of_a_mixture_is_its_mass_weighted_mean() {
+    let (m_s, m_l) = (1.0, beltsim::physics::units::mass_of(1.4));
+    let (u_s, u_l) = (Vec2::new(0.0, -1.0), Vec2::new(0.5, -2.0));
+    let small = lattice_of(2.0);
+    let large: Vec<Vec2> = small.iter().map(|p| p + Vec2::new(1.0, 0.0)).collect();
+    let pos: Vec<Vec2> = small.iter().chain(&large).copied().collect();
+    let vel: Vec<Vec2> = small
+        .iter()
+        .map(|_| u_s)
+        .chain(large.iter().map(|_| u_l))
+        .collect();
+    let mass: Vec<f64> = small
+        .iter()
+        .map(|_| m_s)
+        .chain(large.iter().map(|_| m_l))
+        .collect();
+    let k = Kernel::new(KernelKind::Gaussian, 1.5);
+    let (_, nodes) = fields_of_masses(&pos, &vel, &mass, &k);
+    let expected = (u_s * m_s + u_l * m_l) / (m_s + m_l);
+    let mut seen = 0;
+    for n in nodes.iter().filter(|n| bulk(n, &k)) {
+        let v = n.v.expect("mass in the bulk");
+        assert!(
+            (v - expected).norm() < 0.01 * expected.norm(),
+            "v {v:?} at ({}, {})",
+            n.x,
+            n.y
+        );
+        seen += 1;
+    }
+    assert!(seen > 1000);
 }
 
 #[test]
