@@ -394,17 +394,21 @@ impl Scenario {
         check("frame.width", self.frame.width, d_max, 1e6, false)?;
         let w = self.frame.width;
         if !(self.barrier.aperture.is_finite()
-            && self.barrier.aperture >= units::DIAMETER
+            && self.barrier.aperture >= d_min
             && self.barrier.aperture < w)
         {
             return Err(out_of_range(
                 "barrier.aperture",
                 number(self.barrier.aperture),
-                &format!("[1 (one disk diameter), frame.width = {}) d", number(w)),
+                &format!(
+                    "[{} (the smallest disk's diameter), frame.width = {}) d",
+                    number(d_min),
+                    number(w)
+                ),
             ));
         }
         if let Some(h) = self.frame.height {
-            check("frame.height", h, units::DIAMETER, 1e7, false)?;
+            check("frame.height", h, d_max, 1e7, false)?;
         }
         check(
             "frame.placement_fraction",
@@ -580,7 +584,7 @@ impl Scenario {
         check::check_barrier(&self.barrier, self.frame.width).map_err(to_config)?;
         let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
         let h = self.frame_height();
-        let d_max = self.disks.size.bounds().1;
+        let (d_min, d_max) = self.disks.size.bounds();
         if h < floor + d_max {
             return Err(out_of_range(
                 "frame.height",
@@ -591,7 +595,7 @@ impl Scenario {
                 ),
             ));
         }
-        check::check_plan(&self.geometry_plan()).map_err(to_config)
+        check::check_plan(&self.geometry_plan(), d_min).map_err(to_config)
     }
 }
 

@@ -1,5 +1,5 @@
 //! Refuses geometries that cannot run: a primitive that is degenerate or crosses itself, a
-//! non-convex polygon, an obstacle that overlaps a wall, an outlet narrower than a disk, and a
+//! non-convex polygon, an obstacle that overlaps a wall, an outlet narrower than the smallest disk, and a
 //! geometry with no way out. Each error names the config key and the primitive.
 
 use super::builders::{arc_sweep, Plan};
@@ -368,9 +368,9 @@ fn walls_overlap(a: &Wall, b: &Wall) -> bool {
     })
 }
 
-/// The checks of the built geometry: obstacles clear of the walls, outlets at least a disk wide
-/// and reachable from the pile.
-pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
+/// The checks of the built geometry: obstacles clear of the walls, outlets at least as wide as
+/// the smallest disk (`d_min` [d], of `disks.size`) and reachable from the pile by it.
+pub fn check_plan(plan: &Plan, d_min: f64) -> Result<(), GeometryError> {
     let g = &plan.geometry;
     let name = |k: usize| &plan.origins[k].label;
     for (i, w) in g.open.iter().enumerate() {
@@ -397,17 +397,17 @@ pub fn check_plan(plan: &Plan) -> Result<(), GeometryError> {
     }
     for (k, e) in g.outlets.iter().enumerate() {
         let width = e.span.length();
-        if width < units::DIAMETER {
+        if width < d_min {
             return err(
                 &plan.outlet_keys[k],
                 format!(
-                    "outlet \"{}\" is {width:.3} d wide, narrower than a disk (1 d)",
+                    "outlet \"{}\" is {width:.3} d wide, narrower than the smallest disk ({d_min} d)",
                     e.name
                 ),
             );
         }
     }
-    reachable(plan)
+    reachable(plan, d_min)
 }
 
 /// A free-form primitive that no disk can ever touch (wholly beside, above or below the frame)
@@ -512,11 +512,12 @@ impl FillGrid {
         )
     }
 
-    /// The cells a disk centre reaches from the top row inside the frame without touching a
-    /// wall (a disk beyond an outlet has left: the fill does not come back in through another).
-    fn fill_from_pile(&self, g: &super::Geometry) -> Vec<bool> {
+    /// The cells the centre of a disk of `radius` [d] reaches from the top row inside the frame
+    /// without touching a wall (a disk beyond an outlet has left: the fill does not come back in
+    /// through another).
+    fn fill_from_pile(&self, g: &super::Geometry, radius: f64) -> Vec<bool> {
         let (nx, ny) = (self.nx, self.ny);
-        let clear = units::RADIUS - 0.05;
+        let clear = radius - 0.05;
         let free: Vec<bool> = (0..nx * ny)
             .map(|c| {
                 let p = self.at(c);
@@ -566,12 +567,12 @@ impl FillGrid {
 
 /// Flood-fills the places a disk centre can be (at least nearly a radius from every wall) from
 /// the top of the barrier region, and asks that each outlet be reached.
-fn reachable(plan: &Plan) -> Result<(), GeometryError> {
+fn reachable(plan: &Plan, d_min: f64) -> Result<(), GeometryError> {
     let g = &plan.geometry;
     let Some(grid) = FillGrid::around(plan) else {
         return Ok(()); // too large to check cheaply; the run will tell
     };
-    let seen = grid.fill_from_pile(g);
+    let seen = grid.fill_from_pile(g, 0.5 * d_min);
     for (k, e) in g.outlets.iter().enumerate() {
         let out = (0..seen.len()).any(|c| {
             let p = grid.at(c);

@@ -22,7 +22,8 @@ pub const PALETTE_LEVELS: usize = 16;
 pub struct Start {
     pub engine: &'static str,
     pub disks: u32,
-    /// Radius of every disk [d] (the disks are all alike: d = 1).
+    /// Radius of every disk [d] when they are all alike (`disks.size` mono: d = 1); with several
+    /// sizes each frame carries the radii.
     pub disk_radius: f64,
     /// Belt speed [sqrt(d g)].
     pub belt_velocity: f64,
@@ -48,6 +49,9 @@ pub struct Frame {
     pub x: Vec<f32>,
     pub y: Vec<f32>,
     pub level: Vec<u8>,
+    /// Radii [d], in the order of `x`, when the disks are of several sizes (else `disk_radius`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r: Option<Vec<f32>>,
     /// Times of the crossings since the last frame delivered [sqrt(d/g)].
     pub new_crossings: Vec<f64>,
     pub crossings: usize,
@@ -112,6 +116,7 @@ impl Start {
 pub struct Feed {
     belt: Vec2,
     measure: crate::scenario::Measure,
+    several_sizes: bool,
     last_frame: Option<Instant>,
     delivered_crossings: usize,
     dropped: u64,
@@ -127,6 +132,7 @@ impl Feed {
         Feed {
             belt: s.geometry().belt_direction * s.belt.velocity,
             measure: s.measure.clone(),
+            several_sizes: !s.disks.size.is_mono(),
             last_frame: None,
             delivered_crossings: 0,
             dropped: 0,
@@ -173,6 +179,9 @@ impl Feed {
             x: b.pos.iter().map(|p| short(p.x)).collect(),
             y: b.pos.iter().map(|p| short(p.y)).collect(),
             level,
+            r: self
+                .several_sizes
+                .then(|| b.radius.iter().map(|&r| short(r)).collect()),
             new_crossings: c[self.delivered_crossings..].iter().map(|c| c.t).collect(),
             crossings: c.len(),
             pile: m.pile,
@@ -192,5 +201,43 @@ impl Feed {
     /// The last frame was dropped (the watcher is behind); its crossings go with the next one.
     pub fn dropped(&mut self) {
         self.dropped += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::NewDisk;
+
+    fn frame_of(sets: &[&str]) -> Frame {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = Scenario::from_json_str("{}", "test", &sets).unwrap();
+        let disks: Vec<NewDisk> = [(0, 0.5), (1, 0.7)]
+            .map(|(id, r)| NewDisk {
+                radius: r,
+                ..NewDisk::at_rest(id, Vec2::new(id as f64 * 2.0, 0.0))
+            })
+            .into();
+        let b = Bodies::new(&disks);
+        let m = Moment {
+            t: 0.0,
+            crossings: &[],
+            pile: 2,
+        };
+        Feed::new(&s)
+            .observe(&m, &b)
+            .expect("the first frame is due at once")
+    }
+
+    // The page draws what it is sent: with several sizes each disk's own radius, else the one.
+    #[test]
+    fn frames_carry_the_radii_only_when_the_disks_differ() {
+        let bi = frame_of(&[
+            r#"disks.size={"kind": "bidisperse", "ratio": 1.4, "large_fraction": 0.5}"#,
+        ]);
+        assert_eq!(bi.r, Some(vec![0.5, 0.7]));
+        let mono = frame_of(&[]);
+        assert_eq!(mono.r, None);
+        assert!(!serde_json::to_string(&mono).unwrap().contains("\"r\""));
     }
 }

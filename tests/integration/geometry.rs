@@ -199,9 +199,17 @@ fn invalid_geometries_are_refused_naming_the_primitive() {
         r#"barrier.outlets=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
     ]);
     assert!(
-        e.contains("barrier.outlets[0]") && e.contains("narrower than a disk"),
+        e.contains("barrier.outlets[0]") && e.contains("narrower than the smallest disk (1 d)"),
         "{e}"
     );
+    // The same slot is a way out for disks of 0.6 to 1.2 d: the check is against the smallest.
+    let slot = [
+        r#"barrier.kind="custom""#,
+        r#"barrier.extra=[{"type":"polyline","points":[[-12.5,0],[-0.4,0]]},{"type":"polyline","points":[[0.4,0],[12.5,0]]}]"#,
+        r#"barrier.outlets=[{"name":"slot","from":[-0.4,0],"to":[0.4,0]}]"#,
+        r#"disks.size={"kind":"uniform","min":0.6,"max":1.2}"#,
+    ];
+    assert!(scenario(&slot).is_ok(), "{:?}", scenario(&slot).err());
 
     let e =
         refused(&[r#"barrier.extra=[{"type":"circle","name":"post","center":[12,5],"radius":1}]"#]);

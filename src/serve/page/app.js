@@ -317,7 +317,7 @@ function drawFrame(f) {
   if (f) {
     for (let i = 0; i < f.x.length; i++) {
       ctx.beginPath();
-      ctx.arc(X(f.x[i]), Y(f.y[i]), Math.max(s.disk_radius * k, 1), 0, 2 * Math.PI);
+      ctx.arc(X(f.x[i]), Y(f.y[i]), Math.max((f.r ? f.r[i] : s.disk_radius) * k, 1), 0, 2 * Math.PI);
       ctx.fillStyle = s.palette[f.level[i]];
       ctx.fill();
     }
