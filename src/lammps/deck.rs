@@ -274,6 +274,24 @@ struct Deck<'a> {
 const M_EFF_DISK_DISK: f64 = 0.5 * units::MASS;
 const M_EFF_DISK_WALL: f64 = units::MASS;
 
+/// LAMMPS's damping coefficient (per unit effective mass) for ours, `gamma`, between two disks
+/// (`wall` false) or against a wall: ours divided by the m_eff it is given for, or, under
+/// `per_unit_mass`, ours as it is (it already is per unit effective mass). `constant` is the
+/// same as `effective` for equal disks (the only case the deck accepts it).
+fn lammps_damping(law: &crate::physics::ContactLaw, gamma: f64, wall: bool) -> f64 {
+    match law.damping_mass {
+        DampingMass::PerUnitMass => gamma / units::MASS,
+        DampingMass::Effective | DampingMass::Constant => {
+            gamma
+                / if wall {
+                    M_EFF_DISK_WALL
+                } else {
+                    M_EFF_DISK_DISK
+                }
+        }
+    }
+}
+
 /// The walls as LAMMPS regions: (throughout, closing the aperture, appearing when it opens).
 type WallSets = (Vec<RegionWall>, Vec<RegionWall>, Vec<RegionWall>);
 
@@ -447,9 +465,7 @@ impl<'a> Deck<'a> {
 #             unless limit_damping is given, and our default (contact.damping = linear) does not
 #             clip either.
 #   disks     {disks}, fix nve/sphere disc: I = m r^2/2 = m d^2/8.
-#   damping   contact.damping_mass = effective (LAMMPS's convention): between disks of masses m_i, m_j
-#             the damping is gamma^LAMMPS m_i m_j/(m_i + m_j), ours gamma (m_eff / (m/2)): the same.
-#   walls     fix wall/gran/region, one per wall, zero-thickness blocks (segments) and z cylinders
+{damping_note}#   walls     fix wall/gran/region, one per wall, zero-thickness blocks (segments) and z cylinders
 #             (circles): the nearest point of a region seen from outside, as ours.
 #   time      dt = {dt}, velocity Verlet; damping at the half-step velocity (our reference engine).
 #   protocol  our placement; settle at v_s = {v_s} for at least {min_settle_steps} steps (a free disk's
@@ -495,10 +511,14 @@ impl<'a> Deck<'a> {
             mu = g(s.belt.friction),
             v = g(self.v),
             seed = s.seed,
-            gn_dd = g(c.gamma_n / M_EFF_DISK_DISK),
-            gt_dd = g(c.gamma_t / M_EFF_DISK_DISK),
-            gn_dw = g(c.gamma_n / M_EFF_DISK_WALL),
-            gt_dw = g(c.gamma_t / M_EFF_DISK_WALL),
+            damping_note = match c.damping_mass {
+                DampingMass::PerUnitMass => "#   damping   contact.damping_mass = per_unit_mass: our gamma_n, gamma_t are LAMMPS's coefficients as\n#             they are (per unit effective mass), so the lines above are ours unchanged.\n",
+                _ => "#   damping   contact.damping_mass = effective (LAMMPS's convention): between disks of masses m_i, m_j\n#             the damping is gamma^LAMMPS m_i m_j/(m_i + m_j), ours gamma (m_eff / (m/2)): the same.\n",
+            },
+            gn_dd = g(lammps_damping(c, c.gamma_n, false)),
+            gt_dd = g(lammps_damping(c, c.gamma_t, false)),
+            gn_dw = g(lammps_damping(c, c.gamma_n, true)),
+            gt_dw = g(lammps_damping(c, c.gamma_t, true)),
             kn = g(c.kn),
             kt = g(c.kt),
             xmu = g(c.friction),
@@ -573,8 +593,8 @@ variable        t equal step*dt
             dt = g(self.dt),
             kn = g(c.kn),
             kt = g(c.kt),
-            gn_dd = g(c.gamma_n / M_EFF_DISK_DISK),
-            gt_dd = g(c.gamma_t / M_EFF_DISK_DISK),
+            gn_dd = g(lammps_damping(c, c.gamma_n, false)),
+            gt_dd = g(lammps_damping(c, c.gamma_t, false)),
             xmu = g(c.friction),
             v_s = g(self.v_s),
             gt = g(c.gamma_t),
@@ -604,8 +624,8 @@ variable        t equal step*dt
             "fix             {id} all wall/gran/region hooke/history {} {} {} {} {} 1 region {id}",
             g(c.kn),
             g(c.kt),
-            g(c.gamma_n / M_EFF_DISK_WALL),
-            g(c.gamma_t / M_EFF_DISK_WALL),
+            g(lammps_damping(c, c.gamma_n, true)),
+            g(lammps_damping(c, c.gamma_t, true)),
             g(c.friction)
         );
     }
@@ -846,8 +866,8 @@ print           \"HEAD_ON ${{v1}} ${{v2}}\"
         dt = g(dt),
         kn = g(law.kn),
         kt = g(law.kt),
-        gn = g(law.gamma_n / M_EFF_DISK_DISK),
-        gt = g(law.gamma_t / M_EFF_DISK_DISK),
+        gn = g(lammps_damping(law, law.gamma_n, false)),
+        gt = g(lammps_damping(law, law.gamma_t, false)),
         xmu = g(law.friction),
     );
     for (name, text) in [(DATA, data), (INPUT, input)] {

@@ -46,6 +46,12 @@ pub enum DampingMass {
     /// The paper's constant coefficients: every contact has gamma_n and gamma_s whatever the
     /// masses (lighter pairs then bounce less).
     Constant,
+    /// gamma_n and gamma_s read as coefficients per unit effective mass (what the numbers mean
+    /// when typed into LAMMPS's `gran/hooke/history`): a contact of effective mass m_eff gets
+    /// gamma m_eff / m. For equal disks this halves the disk–disk damping (m_eff = m/2) and
+    /// keeps the disk–wall one (m_eff = m): one of the paper's possible readings, for the
+    /// ablation (configs/ablation/).
+    PerUnitMass,
 }
 
 impl DampingMass {
@@ -190,6 +196,7 @@ impl ContactLaw {
             DampingMass::Effective => {
                 self.damped(effective_mass(mi, mj) / effective_mass(units::MASS, units::MASS))
             }
+            DampingMass::PerUnitMass => self.damped(effective_mass(mi, mj) / units::MASS),
         }
     }
 
@@ -198,7 +205,8 @@ impl ContactLaw {
     pub fn against_wall(&self, mi: f64) -> ContactLaw {
         match self.damping_mass {
             DampingMass::Constant => *self,
-            DampingMass::Effective => self.damped(mi / units::MASS),
+            // m_eff = m_i against a wall: per unit effective mass, or scaled from m_eff = m.
+            DampingMass::Effective | DampingMass::PerUnitMass => self.damped(mi / units::MASS),
         }
     }
 

@@ -105,6 +105,13 @@ pub fn head_on_disk_wall_from(kind: EngineKind, dt: f64, gap: f64) -> Collision 
     head_on_at(kind, dt, &walls, Vec2::zeros(), up, gap)
 }
 
+/// [`head_on_disk_wall`] under `params` (their contact law and dt), from 0.02 d away.
+pub fn head_on_disk_wall_with(kind: EngineKind, params: EngineParams) -> Collision {
+    let walls = [Wall::Segment(Segment::new((-5.0, 0.0), (5.0, 0.0)))];
+    let up = Vec2::new(0.0, 1.0);
+    head_on_at_with(kind, params, &walls, Vec2::zeros(), up, 0.02)
+}
+
 /// A disk hitting the walls head-on at the point `at`, moving along -`normal` (a unit vector)
 /// at 1 sqrt(d g), no spin, from `gap` [d] away: a corner or an edge of any shape, whose
 /// restitution and contact time must be one wall contact's.
@@ -116,11 +123,22 @@ pub fn head_on_at(
     normal: Vec2,
     gap: f64,
 ) -> Collision {
+    head_on_at_with(kind, beltless_params(dt), walls, at, normal, gap)
+}
+
+fn head_on_at_with(
+    kind: EngineKind,
+    params: EngineParams,
+    walls: &[Wall],
+    at: Vec2,
+    normal: Vec2,
+    gap: f64,
+) -> Collision {
     let disks = [NewDisk {
         vel: -normal,
         ..NewDisk::at_rest(0, at + normal * (units::RADIUS + gap))
     }];
-    collide(kind, beltless_params(dt), walls, &disks, |b| {
+    collide(kind, params, walls, &disks, |b| {
         (
             units::RADIUS - (b.pos[0] - at).dot(&normal),
             -b.vel[0].dot(&normal),

@@ -197,6 +197,56 @@ pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
     out
 }
 
+/// Head-on collisions under `contact.damping_mass = per_unit_mass` (the paper's gamma read as
+/// LAMMPS's per-unit-effective-mass coefficients: gamma_n m/2 between two disks of diameter d,
+/// gamma_n m against a wall): restitution and contact time from the analytic solution with that
+/// damping, at each of [`HEAD_ON_STEPS`] with their tolerances (the pair is less damped than
+/// under the default, so the scheme's error is smaller than the tolerances allow for).
+pub fn head_on_per_unit_mass(kind: EngineKind) -> Vec<Checked> {
+    use crate::physics::{contact::effective_mass, units, DampingMass};
+    let mut law = protocol::engine_params(&Scenario::default(), 0.0).contact;
+    law.damping_mass = DampingMass::PerUnitMass;
+    let m = units::MASS;
+    let mut out = Vec::new();
+    for wall in [false, true] {
+        let (pair_law, m_eff) = if wall {
+            (law.against_wall(m), m)
+        } else {
+            (law.between(m, m), effective_mass(m, m))
+        };
+        let (e, tc) = pair_law.head_on(m_eff).expect("underdamped");
+        for (dt, rel, why) in HEAD_ON_STEPS {
+            let mut p = analytic::beltless_params(dt);
+            p.contact = law;
+            let c = if wall {
+                analytic::head_on_disk_wall_with(kind, p)
+            } else {
+                analytic::head_on_disks(kind, p, [units::RADIUS; 2])
+            };
+            let what = format!(
+                "{}, damping_mass = per_unit_mass, dt = {dt:e}",
+                if wall { "disk–wall" } else { "disk–disk" }
+            );
+            let tol = Tolerance::Relative(rel);
+            out.push(checked(
+                format!("{what}: restitution"),
+                e,
+                c.restitution,
+                tol,
+                why,
+            ));
+            out.push(checked(
+                format!("{what}: contact time [sqrt(d/g)]"),
+                tc,
+                c.contact_time,
+                tol,
+                why,
+            ));
+        }
+    }
+    out
+}
+
 /// The belt cases: (v, mu) of the disk started at rest on the belt.
 pub const BELT_CASES: [(f64, f64); 2] = [(1.0, 0.5), (2.0, 0.2)];
 
@@ -307,6 +357,7 @@ pub fn all(kind: EngineKind) -> Vec<Checked> {
     let mut out = head_on(kind, false);
     out.extend(head_on(kind, true));
     out.extend(head_on_unequal(kind));
+    out.extend(head_on_per_unit_mass(kind));
     out.extend(belt(kind));
     out.extend(belt_sizes(kind));
     out.extend(coulomb_cap(kind));

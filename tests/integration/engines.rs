@@ -49,6 +49,13 @@ fn disk_wall_restitution_and_contact_time() {
     assert_cases(|k| cases::head_on(k, true));
 }
 
+// The ablation's damping reading (contact.damping_mass = per_unit_mass): half the disk–disk
+// damping, the same disk–wall damping, each with its own analytic restitution.
+#[test]
+fn per_unit_mass_damping_gives_its_own_analytic_restitution() {
+    assert_cases(cases::head_on_per_unit_mass);
+}
+
 // Where a contact begins within a step moves the discrete restitution: if the first step in
 // contact has (almost) zero overlap, velocity Verlet still applies one full step of damping,
 // gamma_n v dt, before the spring acts, which takes gamma_n dt = 3 % (wall, dt = 1e-4) of the

@@ -181,3 +181,33 @@ fn results_of_another_sweep_are_refused() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to sweep"));
 }
+
+// The committed sweep files (paper, model, sizes, ablation, ...) are what `validation/` says was
+// run: each must still load, every point a valid scenario, so a documented command cannot fail
+// on a key renamed since.
+#[test]
+fn every_committed_sweep_file_loads() {
+    fn visit(dir: &Path, found: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                visit(&p, found);
+            } else if p.extension().is_some_and(|x| x == "json")
+                && std::fs::read_to_string(&p).unwrap().contains("\"grid\"")
+            {
+                found.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    visit(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("configs"),
+        &mut files,
+    );
+    assert!(files.len() >= 20, "{files:?}");
+    for f in files {
+        if let Err(e) = beltsim::sweep::Sweep::load(&f) {
+            panic!("{}: {e}", f.display());
+        }
+    }
+}
