@@ -32,3 +32,17 @@ pub fn name(signal: i32) -> &'static str {
         _ => "a signal",
     }
 }
+
+/// A closed standard output (`beltsim-rapier analyze ... | head`) ends the process quietly with
+/// the shell's status for SIGPIPE (141), as a Unix filter does, instead of a panic in `println!`.
+/// Rust ignores SIGPIPE so that writes fail with EPIPE instead; this handler restores the
+/// termination. Not for `serve`: a client that hangs up must cost its connection, not the server.
+pub fn quiet_broken_pipe() {
+    let pipe = signal_hook::consts::SIGPIPE;
+    // SAFETY: the handler only calls `_exit` (signal_hook::low_level::exit), async-signal-safe.
+    let _ = unsafe {
+        signal_hook::low_level::register(pipe, move || {
+            signal_hook::low_level::exit(exit_status(pipe))
+        })
+    };
+}

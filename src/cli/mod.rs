@@ -86,6 +86,9 @@ impl ResultsFiles {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::Serve(_)) {
+        crate::signals::quiet_broken_pipe();
+    }
     let result = match cli.command {
         Command::Run(args) => run::execute(args),
         Command::Sweep(args) => sweep::execute(args),

@@ -155,3 +155,31 @@ fn blow_up_stops_with_step_time_and_disk() {
         "a failed run left a summary behind"
     );
 }
+
+// `beltsim-rapier predict ... | head -1`: the reader has gone away when the table is written.
+// The process must end as a Unix filter does (status 141, killed by SIGPIPE in the shell's
+// terms), not panic in println! (status 101, a backtrace on stderr). The pipe's read end is
+// closed before the child starts, so its first write meets it closed.
+#[test]
+fn a_closed_stdout_ends_the_process_quietly() {
+    use std::process::Stdio;
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let out = common::bin()
+        .args([
+            "predict",
+            "--aperture",
+            "8",
+            "--friction",
+            "0.5",
+            "--velocity",
+            "1",
+        ])
+        .stdout(writer)
+        .stderr(Stdio::piped())
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
+}
