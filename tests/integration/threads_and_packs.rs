@@ -50,6 +50,9 @@ fn one_and_two_threads_give_the_same_crossings_bit_for_bit() {
     let one = crossings("t1", &["--threads", "1", "--no-pack-cache"], &cache);
     let two = crossings("t2", &["--threads", "2", "--no-pack-cache"], &cache);
     assert_eq!(one.0, two.0);
+    // Three ranges: a middle one both receives from an earlier range and gives to a later one.
+    let three = crossings("t3", &["--threads", "3", "--no-pack-cache"], &cache);
+    assert_eq!(one.0, three.0);
 }
 
 #[test]

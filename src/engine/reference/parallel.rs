@@ -2,13 +2,20 @@
 //! serial pass's result bit for bit.
 //!
 //! A disk's force is a sum, and a floating-point sum depends on its order. The serial pass
-//! (`forces::force_pass`) adds each pair's force to both disks in the order of the pair list.
-//! Here the threads first compute every pair's force into an array of their own (each pair is
-//! written by one thread only), then each disk gathers the forces of its pairs in the order of
-//! the pair list (its incidence, kept from one list rebuild to the next), then its wall contacts,
-//! then the belt: the same additions in the same order as the serial pass, whatever the number
-//! of threads and however the work is split. A pair apart contributes +0.0, which changes no sum
-//! (an accumulator starting at +0.0 never becomes -0.0 under round-to-nearest).
+//! (`forces::force_pass`) adds each pair's force to both disks in the order of the pair list,
+//! then each disk's wall contacts in the order of the wall list, then the belt. The pair list
+//! holds every pair with i < j, in increasing i (the neighbour list's build order).
+//!
+//! Here the disks are cut into one contiguous range per thread, and a thread takes the pairs
+//! whose i is in its range (a contiguous slice of the list). It adds each pair's force straight
+//! into the sums of its own disks, in list order: for a disk that only its own range's pairs
+//! touch, that is the serial sum, addition for addition. A disk that a pair of an earlier range
+//! also touches (j in a later range than i: only near the cuts) is *deferred*: every thread
+//! files its contributions to such disks in list order, and after the join they are added range
+//! by range, which is list order again. Then each disk, in parallel, adds its wall contacts
+//! (their forces computed on one thread: walls touch few disks) and the belt, and is kicked. The
+//! same additions in the same order as the serial pass, whatever the number of threads; the
+//! threads write disjoint ranges.
 //!
 //! docs/threads.md gives the design for 16 and 64 cores.
 
@@ -140,13 +147,10 @@ impl<'a> DiskRun<'a> {
     }
 }
 
-/// Each disk's pairs and wall pairs in list order, as compressed rows: the disk pairs of disk k
-/// are `pairs[pair_start[k]..pair_start[k + 1]]`, each 2 p (disk k is pair p's i) or 2 p + 1
-/// (its j).
+/// Each disk's wall pairs in list order, as compressed rows: the wall pairs of disk k are
+/// `walls[wall_start[k]..wall_start[k + 1]]`.
 #[derive(Debug, Default)]
-struct Incidence {
-    pair_start: Vec<u32>,
-    pairs: Vec<u32>,
+struct WallIncidence {
     wall_start: Vec<u32>,
     walls: Vec<u32>,
     /// The list build these rows are of.
@@ -177,21 +181,11 @@ fn rows<I: Iterator<Item = (u32, u32)>>(
     }
 }
 
-impl Incidence {
+impl WallIncidence {
     fn update(&mut self, n: usize, list: &NeighborList) {
-        if self.of_build == Some(list.builds) && self.pair_start.len() == n + 1 {
+        if self.of_build == Some(list.builds) && self.wall_start.len() == n + 1 {
             return;
         }
-        let pairs = &list.disk_pairs;
-        let items = || {
-            (0..pairs.len() as u32).flat_map(move |p| {
-                [
-                    (pairs[p as usize].i, 2 * p),
-                    (pairs[p as usize].j, 2 * p + 1),
-                ]
-            })
-        };
-        rows(n, items, &mut self.pair_start, &mut self.pairs);
         let walls = &list.wall_pairs;
         let items = || (0..walls.len() as u32).map(move |p| (walls[p as usize].i, p));
         rows(n, items, &mut self.wall_start, &mut self.walls);
@@ -199,18 +193,69 @@ impl Incidence {
     }
 }
 
+/// A pair's force and torque on a deferred disk: (disk, force, torque).
+type Filed = (u32, Vec2, f64);
+
+/// The cut of the disks into one range per thread, and the disks near the cuts whose sums are
+/// completed after the join.
+#[derive(Debug, Default)]
+struct Cuts {
+    /// Disk ranges: thread k has disks `disks[k]..disks[k + 1]` ...
+    disks: Vec<usize>,
+    /// ... and the pairs `pairs[k]..pairs[k + 1]` of the list (those with i in its range).
+    pairs: Vec<usize>,
+    /// Disks a pair of an earlier range touches.
+    deferred: Vec<bool>,
+    /// (list build, threads, disks) these are of.
+    of: Option<(u64, usize, usize)>,
+}
+
+impl Cuts {
+    fn update(&mut self, n: usize, threads: usize, list: &NeighborList) {
+        if self.of == Some((list.builds, threads, n)) {
+            return;
+        }
+        let pairs = &list.disk_pairs;
+        debug_assert!(pairs
+            .windows(2)
+            .all(|w| w[0].i <= w[1].i && w[0].i < w[0].j));
+        self.disks = (0..=threads).map(|k| k * n / threads).collect();
+        self.pairs = self
+            .disks
+            .iter()
+            .map(|&h| pairs.partition_point(|p| (p.i as usize) < h))
+            .collect();
+        self.deferred.clear();
+        self.deferred.resize(n, false);
+        for k in 0..threads {
+            for p in &pairs[self.pairs[k]..self.pairs[k + 1]] {
+                if p.j as usize >= self.disks[k + 1] {
+                    self.deferred[p.j as usize] = true;
+                }
+            }
+        }
+        self.of = Some((list.builds, threads, n));
+    }
+}
+
 /// The scratch of the threaded force pass, kept from step to step.
 #[derive(Debug, Default)]
 pub struct ThreadedPass {
-    incidence: Incidence,
-    pair_forces: Vec<PairForce>,
+    walls: WallIncidence,
+    cuts: Cuts,
+    /// Each disk's sum of its pair forces and torques.
+    pair_force: Vec<Vec2>,
+    pair_torque: Vec<f64>,
+    /// Per thread: its contributions to deferred disks, in list order.
+    filed: Vec<Vec<Filed>>,
     wall_forces: Vec<PairForce>,
 }
 
 impl ThreadedPass {
     /// The pair lists changed without a rebuild (a restored state): the rows are stale.
     pub fn forget_lists(&mut self) {
-        self.incidence.of_build = None;
+        self.walls.of_build = None;
+        self.cuts.of = None;
     }
 
     /// The force pass and the second half kick on `threads` threads (of the current pool);
@@ -227,27 +272,67 @@ impl ThreadedPass {
         threads: usize,
     ) -> (OverlapWatch, bool) {
         let n = b.len();
-        self.incidence.update(n, list);
+        self.walls.update(n, list);
+        self.cuts.update(n, threads, list);
         let law = &p.contact;
         let bodies: &Bodies = b;
-        let np = list.disk_pairs.len();
-        self.pair_forces.resize(np, PairForce::default());
-        let watch = list
-            .disk_pairs
-            .par_iter_mut()
-            .zip(self.pair_forces.par_iter_mut())
-            .with_min_len((np / (4 * threads)).max(1))
-            .fold(OverlapWatch::default, |mut w, (pair, out)| {
-                *out = match forces::disk_pair(law, dt, bodies, pair) {
-                    Some((f, overlap)) => {
-                        w.see(overlap, pair.i, pair.j, false);
-                        f
+        self.pair_force.resize(n, Vec2::zeros());
+        self.pair_torque.resize(n, 0.0);
+        self.filed.resize_with(threads, Vec::new);
+        // One work item per thread: its disks' sums, its pairs, its filed contributions.
+        let cuts = &self.cuts;
+        let mut items = Vec::with_capacity(threads);
+        let (mut force, mut torque) = (&mut self.pair_force[..], &mut self.pair_torque[..]);
+        let mut pairs = &mut list.disk_pairs[..];
+        for (k, filed) in self.filed.iter_mut().enumerate() {
+            let len = cuts.disks[k + 1] - cuts.disks[k];
+            let (f, rest_f) = std::mem::take(&mut force).split_at_mut(len);
+            let (t, rest_t) = std::mem::take(&mut torque).split_at_mut(len);
+            let (pk, rest_p) =
+                std::mem::take(&mut pairs).split_at_mut(cuts.pairs[k + 1] - cuts.pairs[k]);
+            (force, torque, pairs) = (rest_f, rest_t, rest_p);
+            items.push((cuts.disks[k], f, t, pk, filed));
+        }
+        let watches: Vec<OverlapWatch> = items
+            .into_par_iter()
+            .map(|(first, force, torque, pairs, filed)| {
+                force.fill(Vec2::zeros());
+                torque.fill(0.0);
+                filed.clear();
+                let end = first + force.len();
+                let mut w = OverlapWatch::default();
+                let mut add = |x: usize, f: Vec2, t: f64| {
+                    if x < end && !cuts.deferred[x] {
+                        force[x - first] += f;
+                        torque[x - first] += t;
+                    } else {
+                        filed.push((x as u32, f, t));
                     }
-                    None => PairForce::default(),
                 };
+                for pair in pairs.iter_mut() {
+                    if let Some((f, overlap)) = forces::disk_pair(law, dt, bodies, pair) {
+                        w.see(overlap, pair.i, pair.j, false);
+                        add(pair.i as usize, f.on_i, f.torque_i);
+                        add(pair.j as usize, -f.on_i, f.torque_j);
+                    }
+                }
                 w
             })
-            .reduce(OverlapWatch::default, OverlapWatch::then);
+            .collect();
+        let watch = watches
+            .into_iter()
+            .fold(OverlapWatch::default(), OverlapWatch::then);
+        // The deferred disks start from zero and take every filed contribution in list order.
+        for (d, _) in self.cuts.deferred.iter().enumerate().filter(|(_, &x)| x) {
+            self.pair_force[d] = Vec2::zeros();
+            self.pair_torque[d] = 0.0;
+        }
+        for filed in &self.filed {
+            for &(x, f, t) in filed {
+                self.pair_force[x as usize] += f;
+                self.pair_torque[x as usize] += t;
+            }
+        }
         // Walls touch few disks: one thread.
         let mut wall_watch = OverlapWatch::default();
         self.wall_forces.clear();
@@ -269,23 +354,13 @@ impl ThreadedPass {
         (watch.then(wall_watch), finite)
     }
 
-    /// Sets each disk's force and torque of `run`: its pairs' in list order, its walls', the
+    /// Sets each disk's force and torque of `run`: its pairs' sum, then its walls', then the
     /// belt's (the serial pass's order).
     fn gather<'a>(&self, run: DiskRun<'a>, p: &EngineParams, dt: f64) -> DiskRun<'a> {
-        let inc = &self.incidence;
+        let inc = &self.walls;
         for k in 0..run.len() {
             let d = run.first + k;
-            let (mut f, mut t) = (Vec2::zeros(), 0.0);
-            for &e in &inc.pairs[inc.pair_start[d] as usize..inc.pair_start[d + 1] as usize] {
-                let pf = &self.pair_forces[(e >> 1) as usize];
-                if e & 1 == 0 {
-                    f += pf.on_i;
-                    t += pf.torque_i;
-                } else {
-                    f -= pf.on_i;
-                    t += pf.torque_j;
-                }
-            }
+            let (mut f, mut t) = (self.pair_force[d], self.pair_torque[d]);
             for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
                 let wf = &self.wall_forces[e as usize];
                 f += wf.on_i;
