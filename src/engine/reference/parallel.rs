@@ -204,8 +204,9 @@ struct Cuts {
     disks: Vec<usize>,
     /// ... and the pairs `pairs[k]..pairs[k + 1]` of the list (those with i in its range).
     pairs: Vec<usize>,
-    /// Disks a pair of an earlier range touches.
+    /// Disks a pair of an earlier range touches (a flag per disk, and their list).
     deferred: Vec<bool>,
+    deferred_list: Vec<u32>,
     /// (list build, threads, disks) these are of.
     of: Option<(u64, usize, usize)>,
 }
@@ -219,7 +220,16 @@ impl Cuts {
         debug_assert!(pairs
             .windows(2)
             .all(|w| w[0].i <= w[1].i && w[0].i < w[0].j));
-        self.disks = (0..=threads).map(|k| k * n / threads).collect();
+        // Cut where the pairs are shared evenly (the pair forces are most of the pass; the
+        // per-disk parts are chunked by disks on their own).
+        let np = pairs.len();
+        self.disks = (0..=threads)
+            .map(|k| match k {
+                0 => 0,
+                k if k == threads => n,
+                k => pairs.get(k * np / threads).map_or(n, |p| p.i as usize),
+            })
+            .collect();
         self.pairs = self
             .disks
             .iter()
@@ -227,10 +237,13 @@ impl Cuts {
             .collect();
         self.deferred.clear();
         self.deferred.resize(n, false);
+        self.deferred_list.clear();
         for k in 0..threads {
             for p in &pairs[self.pairs[k]..self.pairs[k + 1]] {
-                if p.j as usize >= self.disks[k + 1] {
-                    self.deferred[p.j as usize] = true;
+                let j = p.j as usize;
+                if j >= self.disks[k + 1] && !self.deferred[j] {
+                    self.deferred[j] = true;
+                    self.deferred_list.push(p.j);
                 }
             }
         }
@@ -323,9 +336,9 @@ impl ThreadedPass {
             .into_iter()
             .fold(OverlapWatch::default(), OverlapWatch::then);
         // The deferred disks start from zero and take every filed contribution in list order.
-        for (d, _) in self.cuts.deferred.iter().enumerate().filter(|(_, &x)| x) {
-            self.pair_force[d] = Vec2::zeros();
-            self.pair_torque[d] = 0.0;
+        for &d in &self.cuts.deferred_list {
+            self.pair_force[d as usize] = Vec2::zeros();
+            self.pair_torque[d as usize] = 0.0;
         }
         for filed in &self.filed {
             for &(x, f, t) in filed {
