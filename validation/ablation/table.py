@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""The ablation table (validation/ablation/REPORT.md) from the sweeps' results: runs
+`beltsim-rapier analyze` on each variant's results.jsonl (it writes fits.json beside it), then
+tabulates the paper's constants per variant with their errors and their change from the
+baseline. Run from the repository root after `cargo build --release`:
+    python3 validation/ablation/table.py
+"""
+import json, math, os, subprocess
+
+ROOT = os.path.dirname(os.path.abspath(__file__))
+BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
+VARIANTS = ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
+            "window_whole", "window_crossings", "window_time", "p_within", "dt_small",
+            "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4"]
+POINTS = 36
+PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
+
+
+def est(node):
+    if not node or node.get("status", "ok") != "ok":
+        return None
+    o = node.get("ours", node)
+    return (o["value"], o["err"])
+
+
+def constants(fits):
+    f = fits["fits"]
+    b, s, c = f["beverloo"], f["slope_vs_aperture"], f["critical_velocity"]
+    ok = lambda n: n.get("status") == "ok"
+    p = f["p_low"]
+    return {
+        "C": est(b["c"]) if ok(b) else None,
+        "k": est(b["k"]) if ok(b) else None,
+        "c_low": est(s["c"]) if ok(s) else None,
+        "k_low": est(s["k_low"]) if ok(s) else None,
+        "C_c": est(c["c_c"]) if ok(c) else None,
+        # P at low v: the mean over groups, its error the groups' spread over sqrt(n).
+        "P_low": (p["mean"], 0.5 * (p["max"] - p["min"]) / math.sqrt(p["groups"])) if ok(p) else None,
+    }
+
+
+rows = {}
+for v in VARIANTS:
+    res = os.path.join(ROOT, v, "results.jsonl")
+    if not os.path.exists(res):
+        continue
+    n = sum(1 for l in open(res) if l.strip())
+    out = subprocess.run([BIN, "analyze", res], capture_output=True, text=True)
+    if out.returncode != 0:
+        rows[v] = (n, None, out.stderr.strip().splitlines()[-1:])
+        continue
+    rows[v] = (n, constants(json.load(open(os.path.join(ROOT, v, "fits.json")))), None)
+
+keys = ["C", "k", "c_low", "k_low", "C_c", "P_low"]
+names = {"C": "C", "k": "k [d]", "c_low": "low-v slope c", "k_low": "k_low [d]", "C_c": "C_c", "P_low": "P at low v"}
+print("| variant | points | " + " | ".join(names[k] for k in keys) + " |")
+print("| --- | --- | " + " | ".join("---" for _ in keys) + " |")
+print("| paper | – | " + " | ".join(f"{PAPER[k]:g}" for k in keys) + " |")
+base = rows.get("baseline", (0, None, None))[1]
+for v, (n, c, err) in rows.items():
+    if c is None:
+        print(f"| {v} | {n}/{POINTS} | " + " | ".join("–" for _ in keys) + f" |  <!-- analyze: {err} -->")
+        continue
+    cells = []
+    for k in keys:
+        if c[k] is None:
+            cells.append("–")
+            continue
+        val, e = c[k]
+        cell = f"{val:.3f} ± {e:.3f}"
+        if v != "baseline" and base and base.get(k):
+            d = val - base[k][0]
+            sig = math.hypot(e, base[k][1])
+            cell += f" ({d:+.3f}, {abs(d) / sig:.1f} σ)" if sig > 0 else f" ({d:+.3f})"
+        cells.append(cell)
+    print(f"| {v} | {n}/{POINTS} | " + " | ".join(cells) + " |")
