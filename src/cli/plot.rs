@@ -10,10 +10,18 @@ use anyhow::Context;
 pub struct PlotArgs {
     #[command(flatten)]
     pub files: ResultsFiles,
+    /// Each results file is one variant, named by its directory (the ablation's layout,
+    /// validation/ablation/NAME/results.jsonl): one figure of Q_sat against A at mu = 0.5 for
+    /// them all, `ablation_qsat.png` and `.svg`, instead of the paper's figures.
+    #[arg(long)]
+    pub variants: bool,
 }
 
 pub fn execute(args: PlotArgs) -> anyhow::Result<()> {
     crate::draw::font::register_fonts()?;
+    if args.variants {
+        return plot_variants(&args.files);
+    }
     let a = analysis::analyze_files(&args.files.results)?;
     for w in &a.warnings {
         eprintln!("warning: {w}");
@@ -33,5 +41,25 @@ pub fn execute(args: PlotArgs) -> anyhow::Result<()> {
         .filter(|w| matches!(w, Written::Files(_)))
         .count();
     println!("{n} of {} figures written", written.len());
+    Ok(())
+}
+
+fn plot_variants(files: &ResultsFiles) -> anyhow::Result<()> {
+    let mut variants = Vec::new();
+    for f in &files.results {
+        let name = f.parent().and_then(|d| d.file_name()).map_or_else(
+            || f.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let a = analysis::analyze_files(std::slice::from_ref(f))
+            .with_context(|| format!("variant {name}"))?;
+        variants.push((name, a));
+    }
+    let fig = crate::figures::ablation::qsat_of_aperture(&variants).map_err(anyhow::Error::msg)?;
+    let dir = files.out_dir();
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
+    let [png, svg] = crate::figures::chart::write_figure(&dir, &fig)?;
+    println!("wrote {} and {}", png.display(), svg.display());
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! Figures: a small chart model ([`chart`]) and the paper's figures drawn with it ([`paper`]).
 
+pub mod ablation;
 pub mod chart;
 pub mod model;
 pub mod paper;

@@ -248,3 +248,71 @@ fn a_malformed_line_is_an_error_naming_file_and_line() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// `plot --variants`: each results file a variant named by its directory. On the synthetic
+// sweep (the paper's law exactly), each variant's Q_sat points at mu = 0.5 are the law's
+// C sqrt(mu) (A - k)^(3/2), its fitted curve passes through them, and the paper's curve is drawn.
+#[test]
+fn plot_variants_draws_each_variants_plateau_against_the_aperture() {
+    let dir = tmpdir("variants");
+    let mut files = Vec::new();
+    for name in ["first", "second"] {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        let f = write_results(&d).remove(0);
+        let target = d.join("results.jsonl");
+        std::fs::rename(&f, &target).unwrap();
+        files.push(target);
+    }
+    let variants: Vec<(String, beltsim::analysis::Analysis)> = files
+        .iter()
+        .map(|f| {
+            let name = f
+                .parent()
+                .unwrap()
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            (
+                name,
+                beltsim::analysis::analyze_files(std::slice::from_ref(f)).unwrap(),
+            )
+        })
+        .collect();
+    let fig = beltsim::figures::ablation::qsat_of_aperture(&variants).unwrap();
+    assert_eq!(fig.series.len(), 2);
+    assert_eq!(fig.series[0].label, "first");
+    let law = |a: f64| 0.866 * 0.5f64.sqrt() * (a - 3.23f64).powf(1.5);
+    for s in &fig.series {
+        assert_eq!(s.pts.len(), 5, "A = 6 to 10");
+        for p in &s.pts {
+            assert!(
+                (p.y / law(p.x) - 1.0).abs() < 1e-3,
+                "Q_sat({}) = {}",
+                p.x,
+                p.y
+            );
+        }
+    }
+    // Two fits and the paper's curve; the paper's at A = 8 is the law's.
+    assert_eq!(fig.lines.len(), 3);
+    let paper = fig.lines.last().unwrap();
+    let at8 = paper
+        .pts
+        .iter()
+        .min_by(|a, b| (a.0 - 8.0).abs().total_cmp(&(b.0 - 8.0).abs()))
+        .unwrap();
+    assert!((at8.1 / law(at8.0) - 1.0).abs() < 1e-9);
+
+    let out = dir.join("figs");
+    let args: Vec<String> = ["plot", "--variants"]
+        .map(String::from)
+        .into_iter()
+        .chain(files.iter().map(|f| f.display().to_string()))
+        .chain(["--out".into(), out.display().to_string()])
+        .collect();
+    let (ok, _, err) = common::run_bin(&args.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert!(ok, "{err}");
+    assert!(out.join("ablation_qsat.png").exists() && out.join("ablation_qsat.svg").exists());
+}
