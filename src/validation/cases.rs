@@ -58,6 +58,34 @@ impl Checked {
     }
 }
 
+/// The restitution of collision `c` against the analytic `e`, named "`what`: restitution".
+fn restitution_check(
+    what: &str,
+    e: f64,
+    c: &analytic::Collision,
+    tol: Tolerance,
+    why: &'static str,
+) -> Checked {
+    checked(format!("{what}: restitution"), e, c.restitution, tol, why)
+}
+
+/// The contact time of collision `c` against the analytic `tc` [sqrt(d/g)].
+fn contact_time_check(
+    what: &str,
+    tc: f64,
+    c: &analytic::Collision,
+    tol: Tolerance,
+    why: &'static str,
+) -> Checked {
+    checked(
+        format!("{what}: contact time [sqrt(d/g)]"),
+        tc,
+        c.contact_time,
+        tol,
+        why,
+    )
+}
+
 fn checked(
     case: String,
     analytic: f64,
@@ -175,22 +203,10 @@ pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
             let what = format!("disks 1:2 in mass, damping_mass = {damping:?}, dt = {dt:e}");
             let tol = Tolerance::Relative(rel);
             if damping == DampingMass::Constant || !equal_disk_step {
-                out.push(checked(
-                    format!("{what}: restitution"),
-                    e,
-                    c.restitution,
-                    tol,
-                    why,
-                ));
+                out.push(restitution_check(&what, e, &c, tol, why));
             }
             if equal_disk_step {
-                out.push(checked(
-                    format!("{what}: contact time [sqrt(d/g)]"),
-                    tc,
-                    c.contact_time,
-                    tol,
-                    why,
-                ));
+                out.push(contact_time_check(&what, tc, &c, tol, why));
             }
         }
     }
@@ -228,20 +244,8 @@ pub fn head_on_per_unit_mass(kind: EngineKind) -> Vec<Checked> {
                 if wall { "disk–wall" } else { "disk–disk" }
             );
             let tol = Tolerance::Relative(rel);
-            out.push(checked(
-                format!("{what}: restitution"),
-                e,
-                c.restitution,
-                tol,
-                why,
-            ));
-            out.push(checked(
-                format!("{what}: contact time [sqrt(d/g)]"),
-                tc,
-                c.contact_time,
-                tol,
-                why,
-            ));
+            out.push(restitution_check(&what, e, &c, tol, why));
+            out.push(contact_time_check(&what, tc, &c, tol, why));
         }
     }
     out
