@@ -28,6 +28,21 @@ impl SpeedClass {
         }
     }
 
+    /// The class's name in records (`slower`, `at`, `faster`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SpeedClass::Slower => "slower",
+            SpeedClass::At => "at",
+            SpeedClass::Faster => "faster",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Self> {
+        [SpeedClass::Slower, SpeedClass::At, SpeedClass::Faster]
+            .into_iter()
+            .find(|c| c.name() == name)
+    }
+
     /// The paper's "reached the belt velocity": at it, or past it.
     pub fn reached_belt_velocity(self) -> bool {
         self != SpeedClass::Slower

@@ -10,6 +10,7 @@ pub mod import;
 pub mod plot;
 pub mod predict;
 pub mod progress;
+pub mod remeasure;
 pub mod render;
 pub mod run;
 pub mod serve;
@@ -41,6 +42,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Run a grid of points in parallel; resumable and shardable (Slurm job arrays).
     Sweep(sweep::SweepArgs),
+    /// Measure a sweep on another sweep's kept crossings (other windows, stops, P criterion).
+    Remeasure(remeasure::RemeasureArgs),
     /// Run every analytic case and a statistical discharge cross-check on both engines.
     Validate(validate::ValidateArgs),
     /// Particle-steps per second of an engine on a settled, packed, discharging system.
@@ -92,6 +95,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::execute(args),
         Command::Sweep(args) => sweep::execute(args),
+        Command::Remeasure(args) => remeasure::execute(args),
         Command::Validate(args) => validate::execute(args),
         Command::Bench(args) => bench::execute(args),
         Command::Analyze(args) => analyze::execute(args),

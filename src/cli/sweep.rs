@@ -30,6 +30,10 @@ pub struct SweepArgs {
     /// DIR/checkpoints/): a point interrupted mid-run continues from there on the next run.
     #[arg(long, value_name = "T")]
     pub checkpoint_every: Option<f64>,
+    /// Also keep each point's crossings (DIR/crossings/point-INDEX.csv), so that `remeasure` can
+    /// measure them again with other windows or P criteria without running again.
+    #[arg(long)]
+    pub keep_crossings: bool,
     /// Number of array tasks (shards) for --emit-slurm.
     #[arg(long, default_value_t = 8)]
     pub array: usize,
@@ -58,6 +62,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         jobs,
         out,
         checkpoint_every: args.checkpoint_every,
+        keep_crossings: args.keep_crossings,
     };
     crate::checkpoint::control::check_every(args.checkpoint_every).map_err(anyhow::Error::msg)?;
     let done = run::run(&sweep, &opts)?;

@@ -176,28 +176,85 @@ impl Summary {
     }
 }
 
-/// `crossings.csv`: one row per crossing.
+/// `crossings.csv`: one row per crossing, every number in its shortest round-trip form (equal
+/// text is equal bits, so [`parse_crossings_csv`] gives back the very record). `outlet` and `y`
+/// came last, after the file had its first columns.
 pub fn crossings_csv(crossings: &[Crossing]) -> String {
-    let mut o = String::from("t,id,x,vx,vy,at_belt_velocity,class,pile,diameter\n");
+    let mut o = String::from("t,id,x,vx,vy,at_belt_velocity,class,pile,diameter,outlet,y\n");
     for c in crossings {
         let _ = writeln!(
             o,
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             c.t,
             c.id,
             c.x,
             c.vx,
             c.vy,
             c.class.reached_belt_velocity() as u8,
-            serde_json::to_value(c.class)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
+            c.class.name(),
             c.pile,
-            c.diameter
+            c.diameter,
+            c.outlet,
+            c.y
         );
     }
     o
+}
+
+/// Reads a `crossings.csv` back (columns found by name; `at_belt_velocity` is implied by
+/// `class`). An error names the line and the column.
+pub fn parse_crossings_csv(text: &str) -> Result<Vec<Crossing>, String> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or("empty file: no header line")?
+        .split(',')
+        .collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| format!("no column `{name}` (written before it existed?)"))
+    };
+    let [t, id, outlet, x, y, vx, vy, class, pile, diameter] = [
+        "t", "id", "outlet", "x", "y", "vx", "vy", "class", "pile", "diameter",
+    ]
+    .map(col);
+    let (t, id, outlet, x, y) = (t?, id?, outlet?, x?, y?);
+    let (vx, vy, class, pile, diameter) = (vx?, vy?, class?, pile?, diameter?);
+    lines
+        .enumerate()
+        .map(|(n, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            let at = |k: usize, name: &str| {
+                f.get(k)
+                    .copied()
+                    .ok_or_else(|| format!("line {}: no `{name}` field", n + 2))
+            };
+            fn num<T: std::str::FromStr>(s: &str, n: usize, name: &str) -> Result<T, String> {
+                s.parse()
+                    .map_err(|_| format!("line {}: `{name}` = `{s}` is not a number", n + 2))
+            }
+            let cls = at(class, "class")?;
+            Ok(Crossing {
+                t: num(at(t, "t")?, n, "t")?,
+                id: num(at(id, "id")?, n, "id")?,
+                outlet: num(at(outlet, "outlet")?, n, "outlet")?,
+                x: num(at(x, "x")?, n, "x")?,
+                y: num(at(y, "y")?, n, "y")?,
+                vx: num(at(vx, "vx")?, n, "vx")?,
+                vy: num(at(vy, "vy")?, n, "vy")?,
+                class: crate::sensor::SpeedClass::from_name(cls).ok_or_else(|| {
+                    format!(
+                        "line {}: `class` = `{cls}`: expected slower, at or faster",
+                        n + 2
+                    )
+                })?,
+                pile: num(at(pile, "pile")?, n, "pile")?,
+                diameter: num(at(diameter, "diameter")?, n, "diameter")?,
+            })
+        })
+        .collect()
 }
 
 /// `flow.csv`: cumulative crossings against time (the column keeps its name, `exits`).

@@ -12,6 +12,7 @@
 //! velocity list for each aperture, say, when the velocities follow each group's v_c).
 
 pub mod packs;
+pub mod remeasure;
 pub mod results;
 pub mod run;
 pub mod slurm;

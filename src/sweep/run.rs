@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// Where a point's settled pack came from.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct PackInfo {
     pub key: String,
     pub source: Source,
@@ -34,6 +34,10 @@ pub struct ResultLine<'a> {
     pub point: &'a Map<String, Value>,
     pub pack: PackInfo,
     pub summary: Summary,
+    /// Set when the line was not run but measured again on another sweep's stored crossings
+    /// (`remeasure`): its clock fields are then zero.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remeasured_from: Option<crate::sweep::remeasure::Origin>,
 }
 
 /// How a sweep is run.
@@ -49,6 +53,14 @@ pub struct RunOptions {
     /// they go to `out/checkpoints/point-INDEX/`, and a point interrupted mid-run continues
     /// from there.
     pub checkpoint_every: Option<f64>,
+    /// Also write each point's crossings to `out/crossings/point-INDEX.csv` (what `remeasure`
+    /// reads), before its results line.
+    pub keep_crossings: bool,
+}
+
+/// The stored crossings of point `index` of the sweep whose results directory is `out`.
+pub fn crossings_path(out: &Path, index: usize) -> PathBuf {
+    out.join("crossings").join(format!("point-{index}.csv"))
 }
 
 impl RunOptions {
@@ -143,18 +155,25 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
                 every: opts.checkpoint_every,
                 interrupt: None,
             };
-            let recorded = run_point(sweep, point, opts.engine, &cache, &ctl).and_then(|line| {
-                if line.pack.source == Source::Reused {
-                    tally.reused.fetch_add(1, Ordering::SeqCst);
-                    let disks = point.scenario.disks.count as u64;
-                    tally
-                        .saved_particle_steps
-                        .fetch_add(line.pack.settle_steps * disks, Ordering::SeqCst);
-                }
-                appender.lock().unwrap().append(&line)?;
-                // Recorded: the point's checkpoints are of no more use.
-                Ok(store.as_ref().map_or(Ok(()), Store::remove)?)
-            });
+            let recorded =
+                run_point(sweep, point, opts.engine, &cache, &ctl).and_then(|(line, crossings)| {
+                    if opts.keep_crossings {
+                        let path = crossings_path(&opts.out, point.index);
+                        std::fs::create_dir_all(path.parent().unwrap())?;
+                        let csv = crate::output::summary::crossings_csv(&crossings);
+                        crate::output::write_atomic(&path, csv.as_bytes())?;
+                    }
+                    if line.pack.source == Source::Reused {
+                        tally.reused.fetch_add(1, Ordering::SeqCst);
+                        let disks = point.scenario.disks.count as u64;
+                        tally
+                            .saved_particle_steps
+                            .fetch_add(line.pack.settle_steps * disks, Ordering::SeqCst);
+                    }
+                    appender.lock().unwrap().append(&line)?;
+                    // Recorded: the point's checkpoints are of no more use.
+                    Ok(store.as_ref().map_or(Ok(()), Store::remove)?)
+                });
             if let Err(e) = recorded {
                 let label = point.label();
                 failures
@@ -197,14 +216,14 @@ fn report_packs(cache: &PackCache, tally: &Tally) {
 
 /// Runs one point: its pack from the cache, then the discharge (continued from the point's
 /// checkpoint under `ctl` when one of this scenario and engine is there); returns the results
-/// line.
+/// line and the run's crossings.
 pub fn run_point<'a>(
     sweep: &'a Sweep,
     point: &'a Point,
     engine: EngineKind,
     cache: &PackCache,
     ctl: &Control,
-) -> anyhow::Result<ResultLine<'a>> {
+) -> anyhow::Result<(ResultLine<'a>, Vec<crate::sensor::Crossing>)> {
     let s = &point.scenario;
     let (pack, source) = cache
         .get(s, engine, &mut |_| {})
@@ -219,7 +238,7 @@ pub fn run_point<'a>(
         None => Start::Pack(&pack),
     };
     let record = protocol::discharge_from(s, engine, start, &mut |_| {}, &mut |_, _| Ok(()), ctl)?;
-    Ok(ResultLine {
+    let line = ResultLine {
         sweep: &sweep.id,
         index: point.index,
         point: &point.values,
@@ -230,7 +249,9 @@ pub fn run_point<'a>(
             settle_steps: pack.settle_steps,
         },
         summary: Summary::new(s, &record),
-    })
+        remeasured_from: None,
+    };
+    Ok((line, record.crossings))
 }
 
 /// The default results directory of a sweep.

@@ -412,6 +412,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         jobs: 1,
         out: dir.join(out),
         checkpoint_every: every,
+        keep_crossings: false,
     };
     // The point's run as a killed sweep left it: its checkpoint mid-discharge.
     let s = &sweep.points[0].scenario;

@@ -16,6 +16,7 @@ mod geometry;
 mod lammps;
 mod mono_fixture;
 mod paper_pipeline;
+mod remeasure;
 mod render;
 mod robustness;
 mod run_outputs;

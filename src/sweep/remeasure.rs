@@ -1,0 +1,350 @@
+//! Measuring a sweep again on another sweep's stored crossings, without running it.
+//!
+//! The measurement is a "compute" on the crossing record: the steady window, the P criterion and
+//! the stops (`run.max_time`, `run.max_crossings`, the pile depth `measure.min_pile`) only choose
+//! which prefix of the record is kept and how it is counted. A discharge stopped earlier is, step
+//! for step, the start of the same discharge run longer (same scenario, seed and engine give the
+//! same steps; a stop changes nothing before it), so a variant that differs from a recorded run
+//! only in those keys, and stops no later than the record ends, is measured exactly on the
+//! record's prefix: the same numbers a run would give, to the bit (tested against real runs).
+//!
+//! The record's prefix is found as the protocol finds its stop: after step n the discharge has
+//! C(n) crossings and a pile of N - C(n) disks (in discharge mode the pile only falls when a disk
+//! crosses), and it stops at the first step where C(n) >= `run.max_crossings`, the pile is below
+//! `measure.min_pile`, or n dt >= `run.max_time`, checked in that order.
+
+use super::run::{crossings_path, PackInfo, ResultLine};
+use super::{Point, Sweep};
+use crate::engine::Simulator;
+use crate::output::summary::{parse_crossings_csv, Summary};
+use crate::protocol::{RunRecord, StopReason};
+use crate::scenario::{FeedMode, Scenario};
+use crate::sensor::{self, Crossing};
+use serde::Serialize;
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
+
+/// The keys a variant may change and still be measured on a record.
+pub const MEASUREMENT_KEYS: [&str; 6] = [
+    "measure.transient_crossings",
+    "measure.min_pile",
+    "measure.batches",
+    "measure.p_criterion",
+    "run.max_time",
+    "run.max_crossings",
+];
+
+/// Where a remeasured line's run is: the recorded sweep and its point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Origin {
+    /// The recorded sweep's id.
+    pub sweep: String,
+    pub index: usize,
+    /// Its results directory, as given.
+    pub dir: String,
+}
+
+/// One recorded run: its results line's parts and its crossings.
+struct Recorded {
+    index: usize,
+    keys: Map<String, Value>,
+    engine: Simulator,
+    pack: PackInfo,
+    settle_time: f64,
+    psi_6: Option<f64>,
+    /// Discharge steps the record covers.
+    steps: u64,
+}
+
+/// The scenario as dotted keys (`belt.velocity`) to leaf values.
+fn dotted(s: &Scenario) -> Map<String, Value> {
+    fn walk(prefix: &str, v: &Value, out: &mut Map<String, Value>) {
+        match v {
+            Value::Object(o) => {
+                for (k, x) in o {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&key, x, out);
+                }
+            }
+            leaf => {
+                out.insert(prefix.to_string(), leaf.clone());
+            }
+        }
+    }
+    let mut out = Map::new();
+    walk(
+        "",
+        &serde_json::to_value(s).expect("a scenario serializes"),
+        &mut out,
+    );
+    out
+}
+
+/// The keys outside [`MEASUREMENT_KEYS`] where `a` and `b` differ, with both values.
+fn physics_differences(a: &Map<String, Value>, b: &Map<String, Value>) -> Vec<String> {
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .filter(|k| !MEASUREMENT_KEYS.contains(&k.as_str()))
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| {
+            let show = |m: &Map<String, Value>| m.get(k).map_or("absent".into(), Value::to_string);
+            format!("{k} = {} here, {} in the record", show(a), show(b))
+        })
+        .collect()
+}
+
+fn read_records(dir: &Path) -> anyhow::Result<(String, Vec<Recorded>)> {
+    let path = dir.join("results.jsonl");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        anyhow::anyhow!(
+            "--from {}: cannot read {}: {e}",
+            dir.display(),
+            path.display()
+        )
+    })?;
+    let mut id = None;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let at = || format!("{} line {}", path.display(), n + 1);
+        let v: Value = serde_json::from_str(line).map_err(|e| anyhow::anyhow!("{}: {e}", at()))?;
+        let field = |key: &str| {
+            v.get(key)
+                .ok_or_else(|| anyhow::anyhow!("{}: no `{key}`", at()))
+        };
+        let summary = field("summary")?;
+        let sum = |key: &str| {
+            summary
+                .get(key)
+                .ok_or_else(|| anyhow::anyhow!("{}: no `summary.{key}`", at()))
+        };
+        if v.get("remeasured_from").is_some() {
+            anyhow::bail!(
+                "{}: a remeasured line, not a run: give the directory the runs were recorded in",
+                at()
+            );
+        }
+        id.get_or_insert(field("sweep")?.as_str().unwrap_or_default().to_string());
+        let scenario = Scenario::from_json_str(&sum("scenario")?.to_string(), &at(), &[])
+            .map_err(|e| anyhow::anyhow!("{}: its scenario: {e}", at()))?;
+        out.push(Recorded {
+            index: field("index")?.as_u64().unwrap_or_default() as usize,
+            keys: dotted(&scenario),
+            engine: serde_json::from_value(sum("engine")?.clone())?,
+            pack: serde_json::from_value(field("pack")?.clone())?,
+            settle_time: sum("settle_time")?.as_f64().unwrap_or_default(),
+            psi_6: summary.get("psi_6").and_then(Value::as_f64),
+            steps: sum("steps")?.as_u64().unwrap_or_default(),
+        });
+    }
+    Ok((id.unwrap_or_default(), out))
+}
+
+/// The first step n with n dt >= t (the step at which `run.max_time = t` stops a discharge).
+fn first_step_at(t: f64, dt: f64) -> u64 {
+    let mut n = ((t / dt).floor() as u64).saturating_sub(1).max(1);
+    while (n as f64) * dt < t {
+        n += 1;
+    }
+    n
+}
+
+/// The step of a crossing recorded at time `t` (t = step * dt, so the rounding is exact).
+fn step_of(t: f64, dt: f64) -> u64 {
+    (t / dt).round() as u64
+}
+
+/// Where the discharge of `s` stops on a record of crossings: the step and the reason.
+pub fn stop_on_record(s: &Scenario, crossings: &[Crossing]) -> (u64, StopReason) {
+    let dt = s.time.dt;
+    let n_time = first_step_at(s.run.max_time, dt);
+    // The pile after the first `count` crossings (each crossing records the pile after its step).
+    let pile_after = |count: usize| match count {
+        0 => s.disks.count,
+        k => crossings[k - 1].pile,
+    };
+    let at = |n: u64, count: usize| -> Option<StopReason> {
+        let pile = pile_after(count);
+        if s.run.max_crossings.is_some_and(|m| count >= m as usize) {
+            Some(StopReason::MaxExits)
+        } else if pile < s.measure.min_pile {
+            Some(StopReason::PileExhausted)
+        } else if n >= n_time {
+            Some(StopReason::MaxTime)
+        } else {
+            None
+        }
+    };
+    // Step 1 (before any crossing, when the first one is later), then each step with crossings.
+    let first = crossings.first().map_or(u64::MAX, |c| step_of(c.t, dt));
+    if first > 1 {
+        if let Some(r) = at(1, 0) {
+            return (1, r);
+        }
+    }
+    let mut k = 0;
+    while k < crossings.len() {
+        let n = step_of(crossings[k].t, dt);
+        if n >= n_time {
+            break;
+        }
+        while k < crossings.len() && step_of(crossings[k].t, dt) == n {
+            k += 1;
+        }
+        if let Some(r) = at(n, k) {
+            return (n, r);
+        }
+    }
+    let count = crossings
+        .iter()
+        .take_while(|c| step_of(c.t, dt) <= n_time)
+        .count();
+    (n_time, at(n_time, count).unwrap_or(StopReason::MaxTime))
+}
+
+/// The results line of `point` measured on `rec`'s crossings (the pack is the record's).
+fn remeasure_point<'a>(
+    variant: &'a Sweep,
+    point: &'a Point,
+    rec: &Recorded,
+    crossings: &[Crossing],
+    origin: Origin,
+) -> anyhow::Result<ResultLine<'a>> {
+    let s = &point.scenario;
+    if s.run.mode != FeedMode::Discharge {
+        anyhow::bail!(
+            "point {} ({}): run.mode = continuous: only a discharge's record can be cut at an earlier stop",
+            point.index,
+            point.label()
+        );
+    }
+    let (steps, stop) = stop_on_record(s, crossings);
+    if steps > rec.steps {
+        anyhow::bail!(
+            "point {} ({}): it would stop at t = {} sqrt(d/g) ({stop:?}), after the record of point {} ends (t = {} sqrt(d/g)); record a longer run",
+            point.index,
+            point.label(),
+            steps as f64 * s.time.dt,
+            rec.index,
+            rec.steps as f64 * s.time.dt
+        );
+    }
+    let prefix: Vec<Crossing> = crossings
+        .iter()
+        .take_while(|c| step_of(c.t, s.time.dt) <= steps)
+        .cloned()
+        .collect();
+    let measurement = sensor::measure_with(&prefix, &s.measure)
+        .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", point.index, point.label()))?;
+    let record = RunRecord {
+        engine: rec.engine,
+        measurement,
+        crossings: prefix,
+        stop,
+        settle_time: rec.settle_time,
+        discharge_time: steps as f64 * s.time.dt,
+        steps,
+        particle_steps: 0,
+        wall_seconds: 0.0,
+        psi_6: rec.psi_6,
+    };
+    Ok(ResultLine {
+        sweep: &variant.id,
+        index: point.index,
+        point: &point.values,
+        pack: rec.pack.clone(),
+        summary: Summary::new(s, &record),
+        remeasured_from: Some(origin),
+    })
+}
+
+/// What `remeasure` wrote.
+pub struct Remeasured {
+    pub results: PathBuf,
+    pub points: usize,
+    pub from: String,
+}
+
+/// Measures every point of `variant` on the crossings recorded in `from` (a sweep run with
+/// `--keep-crossings`), and writes `out/results.jsonl` whole, atomically. Each point is matched
+/// to the recorded run whose scenario equals its own outside [`MEASUREMENT_KEYS`].
+pub fn remeasure(variant: &Sweep, from: &Path, out: &Path) -> anyhow::Result<Remeasured> {
+    let (from_id, records) = read_records(from)?;
+    let results = out.join("results.jsonl");
+    if let Ok(text) = std::fs::read_to_string(&results) {
+        if text.lines().any(|l| !l.contains("\"remeasured_from\"")) {
+            anyhow::bail!(
+                "{} holds runs, not remeasured lines: give another --out directory",
+                results.display()
+            );
+        }
+    }
+    let mut lines = Vec::new();
+    for point in &variant.points {
+        let keys = dotted(&point.scenario);
+        let matching: Vec<&Recorded> = records
+            .iter()
+            .filter(|r| physics_differences(&keys, &r.keys).is_empty())
+            .collect();
+        let rec = match matching.as_slice() {
+            [one] => *one,
+            [] => {
+                let nearest = records
+                    .iter()
+                    .map(|r| physics_differences(&keys, &r.keys))
+                    .min_by_key(Vec::len)
+                    .unwrap_or_default();
+                anyhow::bail!(
+                    "point {} ({}): no run in {} has its physics; the nearest differs in {}",
+                    point.index,
+                    point.label(),
+                    from.display(),
+                    nearest.join(", ")
+                )
+            }
+            many => anyhow::bail!(
+                "point {} ({}): {} runs in {} have its physics (points {:?}); a record must hold each once",
+                point.index,
+                point.label(),
+                many.len(),
+                from.display(),
+                many.iter().map(|r| r.index).collect::<Vec<_>>()
+            ),
+        };
+        let path = crossings_path(from, rec.index);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            anyhow::anyhow!(
+                "point {} ({}): cannot read the crossings of recorded point {} at {} ({e}); was it run with --keep-crossings?",
+                point.index,
+                point.label(),
+                rec.index,
+                path.display()
+            )
+        })?;
+        let crossings =
+            parse_crossings_csv(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let origin = Origin {
+            sweep: from_id.clone(),
+            index: rec.index,
+            dir: from.display().to_string(),
+        };
+        lines.push(remeasure_point(variant, point, rec, &crossings, origin)?);
+    }
+    let mut text = String::new();
+    for line in &lines {
+        text.push_str(&serde_json::to_string(line)?);
+        text.push('\n');
+    }
+    std::fs::create_dir_all(out)?;
+    crate::output::write_atomic(&results, text.as_bytes())?;
+    Ok(Remeasured {
+        results,
+        points: lines.len(),
+        from: from_id,
+    })
+}

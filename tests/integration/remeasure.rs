@@ -1,0 +1,145 @@
+//! `remeasure`: a sweep that differs from a recorded one only in its measurement (window, stops,
+//! P criterion), measured on the recorded crossings, gives exactly what running it gives: a
+//! discharge stopped earlier is the start of the same discharge run longer.
+
+use crate::common;
+
+use common::{run_bin, scratch};
+use serde_json::Value;
+use std::path::Path;
+
+/// The record: two belt velocities, every disk allowed to leave (`min_pile` 0), up to t = 40.
+const RECORD: &str = r#"{ "name": "record", "engine": "reference",
+  "set": { "disks.count": 120, "run.max_crossings": null, "run.max_time": 40,
+           "measure.transient_crossings": 5, "measure.min_pile": 0, "measure.batches": 4 },
+  "grid": { "belt.velocity": [0.8, 3], "barrier.aperture": [6] } }"#;
+
+/// Variants of the record's measurement, as `set` objects; each is run and remeasured.
+const VARIANTS: [&str; 3] = [
+    // A fixed number of crossings after a longer transient.
+    r#"{ "run.max_crossings": 60, "measure.transient_crossings": 10 }"#,
+    // The window closed by the pile's depth, and P counted within 1 % of v.
+    r#"{ "measure.min_pile": 70, "measure.p_criterion": "within" }"#,
+    // A shorter fixed time, and more batches.
+    r#"{ "run.max_time": 15, "measure.batches": 5 }"#,
+];
+
+fn sweep_file(dir: &Path, name: &str, set: &str) -> std::path::PathBuf {
+    let mut v: Value = serde_json::from_str(RECORD).unwrap();
+    v["name"] = name.into();
+    let extra: Value = serde_json::from_str(set).unwrap();
+    for (k, x) in extra.as_object().unwrap() {
+        v["set"][k] = x.clone();
+    }
+    let path = dir.join(format!("{name}.json"));
+    std::fs::write(&path, v.to_string()).unwrap();
+    path
+}
+
+/// index -> results line.
+fn lines(path: &Path) -> std::collections::BTreeMap<u64, Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: Value = serde_json::from_str(l).unwrap();
+            (v["index"].as_u64().unwrap(), v)
+        })
+        .collect()
+}
+
+fn sweep(file: &Path, out: &Path, keep: bool) {
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    let mut args = vec!["sweep", f, "--jobs", "2", "--out", o];
+    if keep {
+        args.push("--keep-crossings");
+    }
+    let (ok, _, err) = run_bin(&args);
+    assert!(ok, "{err}");
+}
+
+fn remeasure(file: &Path, from: &Path, out: &Path) -> (bool, String) {
+    let (ok, _, err) = run_bin(&[
+        "remeasure",
+        file.to_str().unwrap(),
+        "--from",
+        from.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    (ok, err)
+}
+
+#[test]
+fn a_remeasured_variant_equals_its_run_and_a_physics_change_is_refused() {
+    let dir = scratch("remeasure");
+    let record = dir.join("record");
+    sweep(&sweep_file(&dir, "record", "{}"), &record, true);
+    for k in 0..2 {
+        assert!(record.join(format!("crossings/point-{k}.csv")).is_file());
+    }
+    for (n, set) in VARIANTS.iter().enumerate() {
+        let file = sweep_file(&dir, &format!("variant{n}"), set);
+        let (ran, measured) = (
+            dir.join(format!("ran{n}")),
+            dir.join(format!("measured{n}")),
+        );
+        sweep(&file, &ran, false);
+        let (ok, err) = remeasure(&file, &record, &measured);
+        assert!(ok, "variant {set}: {err}");
+        let (want, got) = (
+            lines(&ran.join("results.jsonl")),
+            lines(&measured.join("results.jsonl")),
+        );
+        assert_eq!(want.len(), 2);
+        assert_eq!(
+            want.keys().collect::<Vec<_>>(),
+            got.keys().collect::<Vec<_>>()
+        );
+        for (k, w) in &want {
+            let g = &got[k];
+            assert_eq!(
+                g["remeasured_from"]["index"], w["index"],
+                "variant {set}: the same point"
+            );
+            assert_eq!(
+                g["sweep"], w["sweep"],
+                "variant {set}: the variant's sweep id"
+            );
+            assert_eq!(g["pack"]["key"], w["pack"]["key"]);
+            let (mut ws, mut gs) = (w["summary"].clone(), g["summary"].clone());
+            for clock in ["wall_seconds", "particle_steps_per_second"] {
+                ws.as_object_mut().unwrap().remove(clock);
+                gs.as_object_mut().unwrap().remove(clock);
+            }
+            assert_eq!(
+                gs, ws,
+                "variant {set}, point {k}: remeasured = run, to the bit"
+            );
+        }
+    }
+    // Each variant stops for its own reason, so each measured another prefix of the record.
+    let stop =
+        |n: usize| lines(&dir.join(format!("ran{n}/results.jsonl")))[&0]["summary"]["stop"].clone();
+    assert_eq!(
+        [stop(0), stop(1), stop(2)],
+        ["max_exits", "pile_exhausted", "max_time"]
+    );
+
+    // A change of physics is not a measurement: refused, naming the key and both values.
+    let file = sweep_file(&dir, "rougher", r#"{ "belt.friction": 0.7 }"#);
+    let (ok, err) = remeasure(&file, &record, &dir.join("rougher"));
+    assert!(
+        !ok && err.contains("belt.friction = 0.7 here, 0.5 in the record"),
+        "{err}"
+    );
+    // A variant that would run past the record's end is refused.
+    let file = sweep_file(&dir, "longer", r#"{ "run.max_time": 80 }"#);
+    let (ok, err) = remeasure(&file, &record, &dir.join("longer"));
+    assert!(!ok && err.contains("after the record of point"), "{err}");
+    // A record made without --keep-crossings says so.
+    let plain = dir.join("plain");
+    sweep(&sweep_file(&dir, "record", "{}"), &plain, false);
+    let (ok, err) = remeasure(&sweep_file(&dir, "v", VARIANTS[0]), &plain, &dir.join("v"));
+    assert!(!ok && err.contains("--keep-crossings"), "{err}");
+}
