@@ -8,6 +8,10 @@
 //! only in those keys, and stops no later than the record ends, is measured exactly on the
 //! record's prefix: the same numbers a run would give, to the bit (tested against real runs).
 //!
+//! A crossing's speed class is computed again from its recorded velocity with the variant's
+//! `measure.belt_velocity_tolerance`, as the sensor computes it (the same operations on the same
+//! bits).
+//!
 //! The record's prefix is found as the protocol finds its stop: after step n the discharge has
 //! C(n) crossings and a pile of N - C(n) disks (in discharge mode the pile only falls when a disk
 //! crosses), and it stops at the first step where C(n) >= `run.max_crossings`, the pile is below
@@ -25,8 +29,9 @@ use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
 /// The keys a variant may change and still be measured on a record.
-pub const MEASUREMENT_KEYS: [&str; 6] = [
+pub const MEASUREMENT_KEYS: [&str; 7] = [
     "measure.transient_crossings",
+    "measure.belt_velocity_tolerance",
     "measure.min_pile",
     "measure.batches",
     "measure.p_criterion",
@@ -234,10 +239,19 @@ fn remeasure_point<'a>(
             rec.steps as f64 * s.time.dt
         );
     }
+    let direction = s.geometry().belt_direction;
+    let (belt, eps) = (s.belt.velocity, s.measure.belt_velocity_tolerance);
     let prefix: Vec<Crossing> = crossings
         .iter()
         .take_while(|c| step_of(c.t, s.time.dt) <= steps)
-        .cloned()
+        .map(|c| Crossing {
+            class: sensor::SpeedClass::of(
+                crate::physics::Vec2::new(c.vx, c.vy).dot(&direction),
+                belt,
+                eps,
+            ),
+            ..c.clone()
+        })
         .collect();
     let measurement = sensor::measure_with(&prefix, &s.measure)
         .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", point.index, point.label()))?;

@@ -15,13 +15,15 @@ const RECORD: &str = r#"{ "name": "record", "engine": "reference",
   "grid": { "belt.velocity": [0.8, 3], "barrier.aperture": [6] } }"#;
 
 /// Variants of the record's measurement, as `set` objects; each is run and remeasured.
-const VARIANTS: [&str; 3] = [
+const VARIANTS: [&str; 4] = [
     // A fixed number of crossings after a longer transient.
     r#"{ "run.max_crossings": 60, "measure.transient_crossings": 10 }"#,
     // The window closed by the pile's depth, and P counted within 1 % of v.
     r#"{ "measure.min_pile": 70, "measure.p_criterion": "within" }"#,
     // A shorter fixed time, and more batches.
     r#"{ "run.max_time": 15, "measure.batches": 5 }"#,
+    // "At the belt velocity" within 10 % instead of 1 %: every crossing classed again.
+    r#"{ "measure.belt_velocity_tolerance": 0.1, "measure.p_criterion": "within" }"#,
 ];
 
 fn sweep_file(dir: &Path, name: &str, set: &str) -> std::path::PathBuf {
@@ -125,6 +127,10 @@ fn a_remeasured_variant_equals_its_run_and_a_physics_change_is_refused() {
         [stop(0), stop(1), stop(2)],
         ["max_exits", "pile_exhausted", "max_time"]
     );
+    // The 10 % tolerance classed more crossings "at" v than the record's 1 % (at the slow point,
+    // where disks ride near v), so the classes were computed again, not copied.
+    let at = |path: std::path::PathBuf| lines(&path)[&0]["summary"]["p_at"].as_f64().unwrap();
+    assert!(at(dir.join("ran3/results.jsonl")) > at(record.join("results.jsonl")));
 
     // A change of physics is not a measurement: refused, naming the key and both values.
     let file = sweep_file(&dir, "rougher", r#"{ "belt.friction": 0.7 }"#);
