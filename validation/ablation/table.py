@@ -10,7 +10,7 @@ import json, math, os, subprocess
 ROOT = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
 VARIANTS = ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
-            "window_whole", "window_crossings", "window_time", "p_within", "dt_small",
+            "window_whole", "window_crossings", "window_time", "p_within", "p_within_5", "p_within_10", "dt_small",
             "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4"]
 POINTS = 36
 PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
