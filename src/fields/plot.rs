@@ -295,7 +295,13 @@ fn janda_curve(fit: &serde_json::Value, scale: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn label(l: &Loaded) -> String {
+/// A run's legend entry: its belt speed, or, when every run has the same one (variants of one
+/// point), its directory's name.
+fn label(l: &Loaded, runs: &[Loaded]) -> String {
+    if runs.len() > 1 && runs.iter().all(|r| r.v() == l.v()) {
+        let name = l.dir.file_name().map(|n| n.to_string_lossy().into_owned());
+        return name.unwrap_or_else(|| l.dir.display().to_string());
+    }
     format!("v = {} √(d g)", l.v())
 }
 
@@ -336,7 +342,7 @@ fn profile_fig(
         let color = chart::COLORS[k % chart::COLORS.len()];
         let err = format!("{col}_err");
         series.push(chart::Ser {
-            label: label(l),
+            label: label(l, runs),
             color,
             shape: k,
             pts: rows(&l.profiles, ["s", col, &err], 2.0 / a, scale)?,
@@ -403,7 +409,7 @@ fn detachment_fig(runs: &[Loaded]) -> anyhow::Result<chart::Fig> {
         .enumerate()
         .map(|(k, l)| {
             Ok(chart::Ser {
-                label: label(l),
+                label: label(l, runs),
                 color: chart::COLORS[k % chart::COLORS.len()],
                 shape: k,
                 pts: rows(&l.detachment, ["s", "h", "none"], 1.0, 1.0)?,
