@@ -14,6 +14,13 @@ VARIANTS = ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_
             "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4"]
 POINTS = 36
 PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
+# The paper's laws at A = 8 d, mu = 0.5: the plateau C sqrt(mu) (A - k)^(3/2) and the low-v
+# slope Q/v = A - k [disks per d]. C and k are correlated (0.95 in our fits), so these two
+# numbers show a variant's effect on the flow itself better than C and k apart.
+PAPER["Qsat8"] = PAPER["C"] * math.sqrt(0.5) * (8 - PAPER["k"]) ** 1.5
+PAPER["slope8"] = 8 - PAPER["k_low"]
+# The four numbers the issue asks a variant to land on.
+TARGET = ["C", "k", "C_c", "P_low"]
 
 
 def est(node):
@@ -21,6 +28,13 @@ def est(node):
         return None
     o = node.get("ours", node)
     return (o["value"], o["err"])
+
+
+def at_a8(fits, key):
+    for g in fits["groups"]:
+        if g["aperture"] == 8.0 and g["friction"] == 0.5:
+            return est(g[key]["value"] if g[key].get("status") == "ok" else None)
+    return None
 
 
 def constants(fits):
@@ -36,6 +50,8 @@ def constants(fits):
         "C_c": est(c["c_c"]) if ok(c) else None,
         # P at low v: the mean over groups, its error the groups' spread over sqrt(n).
         "P_low": (p["mean"], 0.5 * (p["max"] - p["min"]) / math.sqrt(p["groups"])) if ok(p) else None,
+        "Qsat8": at_a8(fits, "q_sat"),
+        "slope8": at_a8(fits, "slope"),
     }
 
 
@@ -51,11 +67,12 @@ for v in VARIANTS:
         continue
     rows[v] = (n, constants(json.load(open(os.path.join(ROOT, v, "fits.json")))), None)
 
-keys = ["C", "k", "c_low", "k_low", "C_c", "P_low"]
-names = {"C": "C", "k": "k [d]", "c_low": "low-v slope c", "k_low": "k_low [d]", "C_c": "C_c", "P_low": "P at low v"}
+keys = ["C", "k", "c_low", "k_low", "C_c", "P_low", "Qsat8", "slope8"]
+names = {"C": "C", "k": "k [d]", "c_low": "low-v slope c", "k_low": "k_low [d]", "C_c": "C_c", "P_low": "P at low v",
+         "Qsat8": "Q_sat at A = 8 d [disks/√(d/g)]", "slope8": "Q/v at A = 8 d, low v [disks/d]"}
 print("| variant | points | " + " | ".join(names[k] for k in keys) + " |")
 print("| --- | --- | " + " | ".join("---" for _ in keys) + " |")
-print("| paper | – | " + " | ".join(f"{PAPER[k]:g}" for k in keys) + " |")
+print("| paper | – | " + " | ".join(f"{PAPER[k]:.3g}" for k in keys) + " |")
 base = rows.get("baseline", (0, None, None))[1]
 for v, (n, c, err) in rows.items():
     if c is None:
@@ -67,6 +84,9 @@ for v, (n, c, err) in rows.items():
             cells.append("–")
             continue
         val, e = c[k]
+        if e is None:
+            cells.append(f"{val:.3f}")
+            continue
         cell = f"{val:.3f} ± {e:.3f}"
         if v != "baseline" and base and base.get(k):
             d = val - base[k][0]
@@ -74,3 +94,15 @@ for v, (n, c, err) in rows.items():
             cell += f" ({d:+.3f}, {abs(d) / sig:.1f} σ)" if sig > 0 else f" ({d:+.3f})"
         cells.append(cell)
     print(f"| {v} | {n}/{POINTS} | " + " | ".join(cells) + " |")
+
+# How far each complete variant lands from the paper's four numbers: the sum of squared
+# differences in units of our own errors (the paper gives none), and the largest relative miss.
+print()
+print("| variant | chi² to the paper's C, k, C_c, P (our errors) | largest relative miss |")
+print("| --- | --- | --- |")
+for v, (n, c, err) in rows.items():
+    if c is None or n < POINTS or any(c[k] is None or c[k][1] is None for k in TARGET):
+        continue
+    chi2 = sum(((c[k][0] - PAPER[k]) / c[k][1]) ** 2 for k in TARGET)
+    worst = max(TARGET, key=lambda k: abs(c[k][0] / PAPER[k] - 1))
+    print(f"| {v} | {chi2:.0f} | {worst} {100 * (c[worst][0] / PAPER[worst] - 1):+.0f} % |")
