@@ -26,38 +26,62 @@ pub fn settled_pack(s: &Scenario) -> Result<Vec<NewDisk>, RunError> {
 }
 
 /// The disks of the smallest bench pack that widens ([`scenario`]): a larger one is built from
-/// copies of it.
+/// copies of a pack of this many times a power of two ([`tiling`]).
 pub const TILE_DISKS: u32 = 2000;
 
-/// The bench's settled pack of `disks` disks, through the pack cache in `cache` (settled there
-/// on first use; None: settled now). A multiple of [`TILE_DISKS`] above it is that pack side by
-/// side (the frame widens 25 d per 2000 disks, so each copy fills its own 25 d): packed and at
-/// rest as a pack settled whole, but ready in seconds where settling 10^6 disks would take
-/// hours. Where two copies meet, their disks sat against a side wall, so they touch as they did
-/// the wall.
-pub fn bench_pack(disks: u32, cache: Option<&std::path::Path>) -> Result<Vec<NewDisk>, RunError> {
-    let settled = |n: u32| -> Result<Vec<NewDisk>, RunError> {
-        let packs = crate::sweep::packs::PackCache::new(cache.map(|c| c.to_path_buf()));
-        let (pack, _) = packs
-            .get(&scenario(n), EngineKind::Reference, &mut |_| {})
-            .map_err(RunError::Observer)?;
-        Ok(pack.new_disks())
-    };
+/// How a bench pack of `disks` disks is built: (disks of one copy, copies). A multiple of
+/// [`TILE_DISKS`] is an odd number of copies of a pack of [`TILE_DISKS`] times a power of two
+/// (20 000 = 5 x 4000, 10^6 = 125 x 8000), anything else one pack settled whole. With an odd
+/// number the aperture at the frame's centre lies in the middle of the central copy, where a
+/// pack settled whole has it, not under a seam.
+pub fn tiling(disks: u32) -> (u32, u32) {
     if disks <= TILE_DISKS || disks % TILE_DISKS != 0 {
-        return settled(disks);
+        return (disks, 1);
     }
-    let tile = settled(TILE_DISKS)?;
-    let (copies, width) = (disks / TILE_DISKS, scenario(TILE_DISKS).frame.width);
-    Ok((0..copies)
+    let mut copies = disks / TILE_DISKS;
+    while copies % 2 == 0 {
+        copies /= 2;
+    }
+    (disks / copies, copies)
+}
+
+/// `copies` of a pile settled in a frame `width` wide, side by side (the frame widens by
+/// `width` per copy), every other copy mirrored, so that each seam joins a column to its own
+/// mirror image. Each copy's outer columns settled flat against a side wall; two such columns
+/// placed face to face do not interlock, and under the pile's lateral pressure they slid into
+/// each other's gaps and set the whole pack moving (10 x 2000 disks, unmirrored: 0.45 contacts
+/// per disk after 0.3 sqrt(d/g) against the single pile's 1.55). Mirror images touch where each
+/// touched the wall, and a mirror plane stays one, so the seam holds as the wall did, but
+/// without its friction: against the closed barrier the columns beside it settle a little
+/// (88 to 93 % of the contacts kept), and discharging, as the bench runs, three mirrored copies
+/// of 2000 disks have the single pile's contacts per disk (1.513 against 1.513 after 5000 steps).
+pub fn side_by_side(tile: &[NewDisk], width: f64, copies: u32) -> Vec<NewDisk> {
+    let ids = tile.iter().map(|d| d.id + 1).max().unwrap_or(0);
+    (0..copies)
         .flat_map(|k| {
             let shift = (k as f64 - 0.5 * (copies - 1) as f64) * width;
+            let mirror = if k % 2 == 1 { -1.0 } else { 1.0 };
             tile.iter().map(move |d| NewDisk {
-                id: d.id + k * TILE_DISKS,
-                pos: d.pos + crate::physics::Vec2::new(shift, 0.0),
+                id: d.id + k * ids,
+                pos: crate::physics::Vec2::new(mirror * d.pos.x + shift, d.pos.y),
                 ..*d
             })
         })
-        .collect())
+        .collect()
+}
+
+/// The bench's settled pack of `disks` disks, through the pack cache in `cache` (settled there
+/// on first use; None: settled now): the copies of [`tiling`] side by side ([`side_by_side`]),
+/// packed and at rest as a pack settled whole, but ready in seconds where settling 10^6 disks
+/// would take hours.
+pub fn bench_pack(disks: u32, cache: Option<&std::path::Path>) -> Result<Vec<NewDisk>, RunError> {
+    let (tile_disks, copies) = tiling(disks);
+    let packs = crate::sweep::packs::PackCache::new(cache.map(|c| c.to_path_buf()));
+    let (pack, _) = packs
+        .get(&scenario(tile_disks), EngineKind::Reference, &mut |_| {})
+        .map_err(RunError::Observer)?;
+    let width = scenario(tile_disks).frame.width;
+    Ok(side_by_side(&pack.new_disks(), width, copies))
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -6,6 +6,7 @@
 mod analyze_plot;
 mod arch_model;
 mod bad_input;
+mod bench_pack;
 mod checkpoint;
 mod common;
 mod discharge_scaling;
