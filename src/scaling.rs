@@ -172,7 +172,9 @@ pub fn run(
 pub fn header(all: usize, load_before: &str, load_after: &str) -> String {
     format!(
         "# bench --scaling\n\nThe bench system (A = 8 d, mu = 0.5, v = 1 sqrt(d g), aperture open) \
-         at each N; above 2000 disks the 2000-disk settled pack side by side. Made by \
+         at each N; above 2000 disks an odd number of copies of a settled pack side by side, every \
+         other one mirrored (`benchmark::tiling`: 20 000 = 5 x 4000, 10^5 = 25 x 4000, 10^6 = \
+         125 x 8000). Made by \
          `beltsim-rapier bench --scaling --lammps` on {all} cores; load average (1, 5, 15 min) \
          {load_before} at the start and {load_after} at the end: other work shared the cores, so \
          compare rows measured together (ratios), not with other machines. Bytes per disk: the \
