@@ -46,7 +46,14 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create --out directory {}", out.display()))?;
     if args.emit_slurm {
-        let (path, tasks) = slurm::write_script(&sweep, args.array, &out, engine)?;
+        let mut pass_on = Vec::new();
+        if let Some(t) = args.checkpoint_every {
+            pass_on.push(format!("--checkpoint-every {t}"));
+        }
+        if args.keep_crossings {
+            pass_on.push("--keep-crossings".into());
+        }
+        let (path, tasks) = slurm::write_script(&sweep, args.array, &out, engine, &pass_on)?;
         let p = path.display();
         println!("wrote {p} ({tasks} array tasks); submit with: sbatch {p}");
         return Ok(());

@@ -104,17 +104,43 @@ fn physics_differences(a: &Map<String, Value>, b: &Map<String, Value>) -> Vec<St
         .collect()
 }
 
+/// The results files of a recorded sweep's directory: `results.jsonl` and the shards'
+/// `results.shard-I-of-N.jsonl`, in name order.
+fn results_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| anyhow::anyhow!("--from {}: cannot read the directory: {e}", dir.display()))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned());
+            name.is_some_and(|n| {
+                n == "results.jsonl" || (n.starts_with("results.shard-") && n.ends_with(".jsonl"))
+            })
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        anyhow::bail!(
+            "--from {}: no results.jsonl (nor shards) there: give a sweep's results directory",
+            dir.display()
+        );
+    }
+    Ok(files)
+}
+
 fn read_records(dir: &Path) -> anyhow::Result<(String, Vec<Recorded>)> {
-    let path = dir.join("results.jsonl");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        anyhow::anyhow!(
-            "--from {}: cannot read {}: {e}",
-            dir.display(),
-            path.display()
-        )
-    })?;
     let mut id = None;
     let mut out = Vec::new();
+    for path in results_files(dir)? {
+        read_file(&path, &mut id, &mut out)?;
+    }
+    Ok((id.unwrap_or_default(), out))
+}
+
+/// The recorded runs of one results file, appended to `out`; `id` takes the first line's sweep.
+fn read_file(path: &Path, id: &mut Option<String>, out: &mut Vec<Recorded>) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     for (n, line) in text.lines().enumerate() {
         let at = || format!("{} line {}", path.display(), n + 1);
         let v: Value = serde_json::from_str(line).map_err(|e| anyhow::anyhow!("{}: {e}", at()))?;
@@ -147,7 +173,7 @@ fn read_records(dir: &Path) -> anyhow::Result<(String, Vec<Recorded>)> {
             steps: sum("steps")?.as_u64().unwrap_or_default(),
         });
     }
-    Ok((id.unwrap_or_default(), out))
+    Ok(())
 }
 
 /// The first step n with n dt >= t (the step at which `run.max_time = t` stops a discharge).

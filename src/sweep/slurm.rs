@@ -10,12 +10,14 @@ fn absolute(p: &Path) -> PathBuf {
 }
 
 /// Writes `out/sweep.slurm`, an array of `array` tasks (at most one per point), each running
-/// one shard of the sweep with this binary; returns the script's path and the number of tasks.
+/// one shard of the sweep with this binary and the `sweep` options `pass_on` (checkpoints, kept
+/// crossings); returns the script's path and the number of tasks.
 pub fn write_script(
     sweep: &Sweep,
     array: usize,
     out: &Path,
     engine: EngineKind,
+    pass_on: &[String],
 ) -> anyhow::Result<(PathBuf, usize)> {
     if array == 0 {
         anyhow::bail!("--array = 0: out of range, allowed [1, number of points]");
@@ -33,7 +35,7 @@ pub fn write_script(
          #SBATCH --cpus-per-task=1\n\
          #SBATCH --output={out}/slurm-%A_%a.out\n\
          set -euo pipefail\n\
-         exec {exe} sweep {sweep_file} --engine {engine} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --out {out}\n",
+         exec {exe} sweep {sweep_file} --engine {engine} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --out {out}{extra}\n",
         name = sweep.name,
         points = sweep.points.len(),
         script = out.join("sweep.slurm").display(),
@@ -42,6 +44,7 @@ pub fn write_script(
         exe = exe.display(),
         sweep_file = absolute(&sweep.path).display(),
         engine = engine.name(),
+        extra = pass_on.iter().map(|a| format!(" {a}")).collect::<String>(),
     );
     let path = out.join("sweep.slurm");
     crate::output::write_atomic(&path, script.as_bytes())?;

@@ -148,4 +148,22 @@ fn a_remeasured_variant_equals_its_run_and_a_physics_change_is_refused() {
     sweep(&sweep_file(&dir, "record", "{}"), &plain, false);
     let (ok, err) = remeasure(&sweep_file(&dir, "v", VARIANTS[0]), &plain, &dir.join("v"));
     assert!(!ok && err.contains("--keep-crossings"), "{err}");
+    // A record run as two shards (a Slurm array's files) is read whole.
+    let sharded = dir.join("sharded");
+    let record_file = sweep_file(&dir, "record", "{}");
+    for shard in ["0/2", "1/2"] {
+        let (f, o) = (record_file.to_str().unwrap(), sharded.to_str().unwrap());
+        let (ok, _, err) = run_bin(&["sweep", f, "--shard", shard, "--keep-crossings", "--out", o]);
+        assert!(ok, "{err}");
+    }
+    let file = sweep_file(&dir, "variant0", VARIANTS[0]);
+    let (ok, err) = remeasure(&file, &sharded, &dir.join("from-shards"));
+    assert!(ok, "{err}");
+    let (a, b) = (
+        lines(&dir.join("measured0/results.jsonl")),
+        lines(&dir.join("from-shards/results.jsonl")),
+    );
+    for (k, x) in &a {
+        assert_eq!(x["summary"]["flow_rate"], b[k]["summary"]["flow_rate"]);
+    }
 }
