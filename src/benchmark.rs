@@ -35,11 +35,11 @@ pub const TILE_DISKS: u32 = 2000;
 /// number the aperture at the frame's centre lies in the middle of the central copy, where a
 /// pack settled whole has it, not under a seam.
 pub fn tiling(disks: u32) -> (u32, u32) {
-    if disks <= TILE_DISKS || disks % TILE_DISKS != 0 {
+    if disks <= TILE_DISKS || !disks.is_multiple_of(TILE_DISKS) {
         return (disks, 1);
     }
     let mut copies = disks / TILE_DISKS;
-    while copies % 2 == 0 {
+    while copies.is_multiple_of(2) {
         copies /= 2;
     }
     (disks / copies, copies)
