@@ -439,7 +439,8 @@ impl Feed {
     }
 
     /// Removes the disks past the removal line; in continuous mode puts as many back at the back
-    /// of the frame as fit there now, in the order they left (the rest wait for the next check).
+    /// of the frame as fit there now, in the order they left, moving with the belt (the rest
+    /// wait for the next check).
     fn remove_and_refill(&mut self, s: &Scenario, g: &Geometry, engine: &mut dyn Engine) {
         self.gone.clear();
         let b = engine.bodies();
@@ -465,8 +466,12 @@ impl Feed {
             else {
                 break;
             };
+            // Fed in moving with the belt, as a conveyor feeds: a disk put back at rest took
+            // seconds to clear the strip, which then held the refill below Q at high belt
+            // speeds (the pile fell from 978 to 677 disks at v = 6, validation/fields).
             engine.insert(NewDisk {
                 radius,
+                vel: g.belt_direction * s.belt.velocity,
                 ..NewDisk::at_rest(self.next_id, pos)
             });
             self.next_id += 1;

@@ -78,22 +78,31 @@ fn json_summary_and_output_files_agree() {
 
 #[test]
 fn continuous_feed_keeps_the_pile_full() {
+    // At a plateau speed, where the flow rate is highest: a feed that falls behind shows here.
+    let (disks, crossings) = (300, 900);
     let sets: Vec<String> = [
-        "disks.count=150",
-        "run.mode=continuous",
-        "run.max_crossings=200",
-        "measure.transient_crossings=10",
-        "measure.min_pile=20",
-        "belt.velocity=3",
+        format!("disks.count={disks}"),
+        "run.mode=continuous".into(),
+        format!("run.max_crossings={crossings}"),
+        "measure.transient_crossings=50".into(),
+        "measure.min_pile=20".into(),
+        "belt.velocity=6".into(),
     ]
-    .map(String::from)
     .to_vec();
     let s = Scenario::from_json_str("{}", "test", &sets).unwrap();
     let r = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
     // More disks left than were ever in the frame: they must have been put back.
-    assert_eq!(r.crossings.len(), 200);
-    // In flight between the barrier and the removal line, or waiting for room at the back:
-    // at most a few dozen; the pile stays near N.
-    let last = r.crossings.last().unwrap();
-    assert!(last.pile >= 110, "pile fell to {}", last.pile);
+    assert_eq!(r.crossings.len(), crossings as usize);
+    // The only disks missing from the pile are those past the counting line and not yet at the
+    // removal line (run.removal_distance below it), about Q x removal_distance / exit speed of
+    // them; the exit speed is at least half the plateau's centre speed sqrt(mu g lambda W) ~ 2.4
+    // (validation/model), so at most Q x 5 / 1.2 ~ 4 Q. A feed that fell behind loses more at
+    // every crossing (before it was fixed: 978 -> 677 disks at N = 1000 over 150 sqrt(d/g)).
+    let q = r.measurement.flow_rate;
+    let in_flight = 4.0 * q;
+    let lowest = r.crossings[50..].iter().map(|c| c.pile).min().unwrap();
+    assert!(
+        lowest as f64 >= disks as f64 - in_flight,
+        "the pile fell to {lowest} of {disks} disks (Q = {q:.1}: at most {in_flight:.0} in flight)"
+    );
 }
