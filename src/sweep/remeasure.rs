@@ -388,3 +388,42 @@ pub fn remeasure(variant: &Sweep, from: &Path, out: &Path) -> anyhow::Result<Rem
         from: from_id,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_time_stop_is_the_first_step_at_or_past_max_time() {
+        // The protocol stops after the step n with n dt >= t; check against counting up, for
+        // times on and between steps (t = k dt rounds either way in floating point).
+        for (t, dt) in [
+            (1500.0, 1e-4),
+            (200.0, 1e-4),
+            (15.0, 2e-5),
+            (0.3, 1e-4),
+            (1e-4, 1e-4),
+        ] {
+            let want = (1u64..).find(|&n| (n as f64) * dt >= t).unwrap();
+            assert_eq!(first_step_at(t, dt), want, "t = {t}, dt = {dt}");
+        }
+        for k in 1..2000u64 {
+            let (t, dt) = (k as f64 * 0.1, 1e-4);
+            let want = (((t / dt) as u64).saturating_sub(2)..)
+                .find(|&n| n >= 1 && (n as f64) * dt >= t)
+                .unwrap();
+            assert_eq!(first_step_at(t, dt), want, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn a_pile_below_min_pile_from_the_start_stops_at_the_first_step() {
+        let s = Scenario::from_json_str(
+            "{}",
+            "test",
+            &["disks.count=100".into(), "measure.min_pile=150".into()],
+        )
+        .unwrap();
+        assert_eq!(stop_on_record(&s, &[]), (1, StopReason::PileExhausted));
+    }
+}
