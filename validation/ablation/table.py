@@ -9,7 +9,9 @@ import json, math, os, subprocess
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
-VARIANTS = ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
+# baseline_today: the baseline measured on window_whole's record (today's code, the same
+# trajectories a run gives); baseline: its runs, 22 of them by the code before the cell sort.
+VARIANTS = ["baseline_today", "baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
             "window_whole", "window_crossings", "window_time", "p_within", "p_within_5", "p_within_10", "dt_small",
             "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4"]
 POINTS = 36
@@ -73,7 +75,8 @@ names = {"C": "C", "k": "k [d]", "c_low": "low-v slope c", "k_low": "k_low [d]",
 print("| variant | points | " + " | ".join(names[k] for k in keys) + " |")
 print("| --- | --- | " + " | ".join("---" for _ in keys) + " |")
 print("| paper | – | " + " | ".join(f"{PAPER[k]:.3g}" for k in keys) + " |")
-base = rows.get("baseline", (0, None, None))[1]
+BASE = "baseline_today" if rows.get("baseline_today", (0, None))[1] else "baseline"
+base = rows.get(BASE, (0, None, None))[1]
 for v, (n, c, err) in rows.items():
     if c is None:
         print(f"| {v} | {n}/{POINTS} | " + " | ".join("–" for _ in keys) + f" |  <!-- analyze: {err} -->")
@@ -88,7 +91,7 @@ for v, (n, c, err) in rows.items():
             cells.append(f"{val:.3f}")
             continue
         cell = f"{val:.3f} ± {e:.3f}"
-        if v != "baseline" and base and base.get(k):
+        if v != BASE and base and base.get(k):
             d = val - base[k][0]
             sig = math.hypot(e, base[k][1])
             cell += f" ({d:+.3f}, {abs(d) / sig:.1f} σ)" if sig > 0 else f" ({d:+.3f})"
