@@ -412,7 +412,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         jobs: 1,
         out: dir.join(out),
         checkpoint_every: every,
-        keep_crossings: false,
+        keep_crossings: true,
     };
     // The point's run as a killed sweep left it: its checkpoint mid-discharge.
     let s = &sweep.points[0].scenario;
@@ -455,6 +455,15 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         v
     };
     assert_eq!(line("whole"), line("resumed"));
+    // The kept crossings of the resumed point are the whole record, those from before the
+    // interruption (held in its checkpoint) included.
+    let kept = |out: &str| {
+        let p = beltsim::sweep::run::crossings_path(&dir.join(out), 0);
+        std::fs::read_to_string(p).unwrap()
+    };
+    // A header and at least run.max_crossings = 80 rows (the stop comes after the 80th).
+    assert!(kept("whole").lines().count() > 80);
+    assert_eq!(kept("whole"), kept("resumed"));
     assert!(
         !store.dir.exists(),
         "the finished point's checkpoints were not removed"
