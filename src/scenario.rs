@@ -4,7 +4,7 @@
 //! file need only name the keys it changes; unknown keys are refused with their dotted path.
 
 use crate::output::number;
-use crate::physics::{units, BeltLaw, ContactLaw};
+use crate::physics::{units, BeltLaw, BeltSpin, ContactLaw};
 use crate::sizes::SizeDistribution;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -72,6 +72,10 @@ pub struct Belt {
     /// so that pack keys and sweep ids of configs that never name it stay what they were.
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub shear_spring: bool,
+    /// Whether the belt brakes the disks' spin (`free`: no torque, the paper's model; `braked`:
+    /// see `physics::belt`). Left out of the serialized scenario when free, for the same reason.
+    #[serde(default, skip_serializing_if = "BeltSpin::is_default")]
+    pub spin: BeltSpin,
 }
 
 fn yes() -> bool {
@@ -510,6 +514,7 @@ impl Scenario {
             gamma_t: self.contact.gamma_t,
             friction: self.belt.friction,
             shear_spring: self.belt.shear_spring,
+            spin: self.belt.spin,
         }
     }
 

@@ -271,7 +271,8 @@ pub fn disk_wall(
     }
 }
 
-/// Adds the belt force to every disk (capped at mu m_i g, each disk's own weight).
+/// Adds the belt force to every disk (capped at mu m_i g, each disk's own weight), and the belt's
+/// torque where the spin is braked.
 pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
     for (((f, v), zeta), m) in b
         .force
@@ -281,5 +282,10 @@ pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
         .zip(&b.mass)
     {
         *f += law.force(*v - belt_velocity, zeta, dt, *m);
+    }
+    if !law.spin.is_default() {
+        for (((t, w), r), m) in b.torque.iter_mut().zip(&b.omega).zip(&b.radius).zip(&b.mass) {
+            *t += law.torque(*w, *r, *m);
+        }
     }
 }

@@ -213,6 +213,13 @@ fn check_expressible(s: &Scenario) -> Result<(), LammpsError> {
                 .into(),
         });
     }
+    if s.belt.spin != crate::physics::BeltSpin::Free {
+        return Err(LammpsError::Unsupported {
+            what: "belt.spin = \"braked\" (LAMMPS has no per-atom torque fix to brake each disk's spin by \
+                   the belt; export with the default belt.spin = \"free\")"
+                .into(),
+        });
+    }
     if s.belt.shear_spring {
         return Err(LammpsError::Unsupported {
             what: "belt.shear_spring = true (LAMMPS cannot integrate the per-disk 2-D belt shear spring; \

@@ -9,8 +9,35 @@
 //! the comparison with LAMMPS runs this law on both sides. It differs from the model's law (docs/model.md) only
 //! while a disk is held against the belt: the spring sticks it exactly (u = 0) up to mu m g,
 //! the dashpot lets it creep at u = F / gamma_s.
+//!
+//! `belt.spin` says whether the belt resists a disk's spin. The paper's belt exerts no torque
+//! (`free`, the default). A real disk lying flat on a belt is braked in spin by the same
+//! friction over its face (`braked`): the belt's dashpot spread evenly over the face gives
+//! tau = -gamma_s (r²/2) omega, and Coulomb friction over the face caps it at (2/3) mu m g r. The
+//! brake is uncoupled from the slip (each capped on its own), so it overstates the torque of a
+//! disk that slides and spins at once, where the face's friction is shared between the two
+//! (the Contensou effect): an upper bound of the spin's effect, for the ablation.
+
+use serde::{Deserialize, Serialize};
 
 use super::{units, Vec2};
+
+/// Whether the belt brakes a disk's spin (see the module's header).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BeltSpin {
+    /// No torque from the belt (the paper's model).
+    #[default]
+    Free,
+    /// A capped dashpot on the spin: -omega min(gamma_s r²/2, (2/3) mu m g r / |omega|).
+    Braked,
+}
+
+impl BeltSpin {
+    pub fn is_default(&self) -> bool {
+        *self == BeltSpin::default()
+    }
+}
 
 /// The belt law's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,6 +50,8 @@ pub struct BeltLaw {
     pub friction: f64,
     /// The model's shear spring (true), or the spring-free capped dashpot (false).
     pub shear_spring: bool,
+    /// Whether the belt brakes the disks' spin.
+    pub spin: BeltSpin,
 }
 
 impl BeltLaw {
@@ -63,6 +92,24 @@ impl BeltLaw {
             f
         }
     }
+
+    /// The belt's torque on a disk of radius `radius` [d] and mass `mass` [m] spinning at
+    /// `omega` [sqrt(g/d)] (the belt does not rotate): zero unless the spin is braked.
+    #[inline(always)]
+    pub fn torque(&self, omega: f64, radius: f64, mass: f64) -> f64 {
+        match self.spin {
+            BeltSpin::Free => 0.0,
+            BeltSpin::Braked => {
+                let dashpot = self.gamma_t * 0.5 * radius * radius;
+                let cap = (2.0 / 3.0) * self.cap(mass) * radius;
+                if dashpot * omega.abs() > cap {
+                    -cap * omega.signum()
+                } else {
+                    -dashpot * omega
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -76,6 +123,7 @@ mod tests {
             gamma_t: 200.0,
             friction: 0.3,
             shear_spring: true,
+            spin: BeltSpin::Free,
         };
         let mut zeta = Vec2::zeros();
         let mut f = Vec2::zeros();
@@ -95,6 +143,7 @@ mod tests {
             gamma_t: 200.0,
             friction: 0.5,
             shear_spring: false,
+            spin: BeltSpin::Free,
         };
         let mut zeta = Vec2::zeros();
         // Below the cap the force is the dashpot's: a disk held with F = 0.1 m g creeps at
@@ -111,5 +160,29 @@ mod tests {
             belt.force(Vec2::zeros(), &mut zeta, 1e-4, units::MASS),
             Vec2::zeros()
         );
+    }
+
+    #[test]
+    fn a_braked_spin_feels_the_face_s_coulomb_torque_and_a_free_one_none() {
+        let mut belt = BeltLaw {
+            kt: 2e5 / 3.0,
+            gamma_t: 200.0,
+            friction: 0.5,
+            shear_spring: true,
+            spin: BeltSpin::Free,
+        };
+        assert_eq!(belt.torque(3.0, 0.5, 1.0), 0.0);
+        belt.spin = BeltSpin::Braked;
+        // Fast spin: Coulomb friction mu g dm at lever rho over a uniform face, integral of rho
+        // dm = (2/3) m r, against the spin.
+        let (r, m) = (0.7, 1.96);
+        let cap = 0.5 * m * (2.0 / 3.0) * r;
+        assert!((belt.torque(4.0, r, m) + cap).abs() < 1e-12);
+        assert!((belt.torque(-4.0, r, m) - cap).abs() < 1e-12);
+        // Slow spin: the belt's dashpot gamma_s spread over the face, integral of rho² dA / (pi
+        // r²) = r²/2.
+        let slow = 1e-4;
+        assert!((belt.torque(slow, r, m) + 200.0 * r * r / 2.0 * slow).abs() < 1e-15);
+        assert_eq!(belt.torque(0.0, r, m), 0.0);
     }
 }

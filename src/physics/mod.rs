@@ -7,7 +7,7 @@ pub mod belt;
 pub mod contact;
 pub mod units;
 
-pub use belt::BeltLaw;
+pub use belt::{BeltLaw, BeltSpin};
 pub use contact::{
     ContactForce, ContactKinematics, ContactLaw, DampingMass, NormalDamping, TangentialModel,
 };

@@ -199,6 +199,53 @@ pub fn belt_start_of(kind: EngineKind, v: f64, mu: f64, dt: f64, radius: f64) ->
     }
 }
 
+/// What a disk spinning on a belt at rest measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpinOnBelt {
+    /// First time |omega| fell below 1e-3 omega0 [sqrt(d/g)], if it did.
+    pub stop_time: Option<f64>,
+    /// omega after `duration` [sqrt(g/d)].
+    pub omega_end: f64,
+    /// Largest speed of the centre seen [sqrt(d g)] (the spin must not move the disk).
+    pub max_speed: f64,
+}
+
+/// A lone disk of radius `radius` spinning at `omega0` on a belt at rest with friction `mu` and
+/// the belt's spin law `spin`, followed for `duration`.
+pub fn spin_on_belt(
+    kind: EngineKind,
+    omega0: f64,
+    mu: f64,
+    spin: crate::physics::BeltSpin,
+    dt: f64,
+    radius: f64,
+    duration: f64,
+) -> SpinOnBelt {
+    let mut p = beltless_params(dt);
+    p.belt.friction = mu;
+    p.belt.spin = spin;
+    let disks = [NewDisk {
+        radius,
+        omega: omega0,
+        ..NewDisk::at_rest(0, Vec2::zeros())
+    }];
+    let mut e = engine::build(kind, p, &[], &disks);
+    let (mut stop_time, mut max_speed) = (None, 0.0f64);
+    for _ in 0..(duration / dt).round() as u64 {
+        e.step().expect("a lone disk does not blow up");
+        let b = e.bodies();
+        max_speed = max_speed.max(b.vel[0].norm());
+        if stop_time.is_none() && b.omega[0].abs() < 1e-3 * omega0.abs() {
+            stop_time = Some(e.steps() as f64 * dt);
+        }
+    }
+    SpinOnBelt {
+        stop_time,
+        omega_end: e.bodies().omega[0],
+        max_speed,
+    }
+}
+
 /// What a spinning disk pressed onto a wall measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpinningDisk {

@@ -310,6 +310,52 @@ fn belt_of(kind: EngineKind, radius: f64) -> Vec<Checked> {
     out
 }
 
+/// A disk spinning at omega0 on a belt at rest. `belt.spin = braked`: Coulomb friction over the
+/// face, (2/3) mu m g r, decelerates it at (4/3) mu g / r, so it stops after 3 omega0 r / (4 mu g)
+/// (the dashpot's last, exponential approach at the rate gamma_s / m = 200 sqrt(g/d) adds about
+/// 0.03 sqrt(d/g)); `free` (the paper's belt): no torque, the spin stays omega0 exactly. Neither
+/// moves the centre. Unit disk and a large one (the torque and the inertia scale alike with m).
+pub fn belt_spin(kind: EngineKind) -> Vec<Checked> {
+    use crate::physics::BeltSpin;
+    let (omega0, mu, dt) = (6.0, 0.5, 1e-4);
+    let mut out = Vec::new();
+    for d in [1.0, 1.4] {
+        let r = 0.5 * d;
+        let stop = 3.0 * omega0 * r / (4.0 * mu);
+        let braked = analytic::spin_on_belt(kind, omega0, mu, BeltSpin::Braked, dt, r, stop + 1.0);
+        out.push(checked(
+            format!("belt spin braked: stop time 3 omega0 r/(4 mu g), d = {d} d, omega0 = {omega0} [sqrt(d/g)]"),
+            stop,
+            braked.stop_time.unwrap_or(f64::INFINITY),
+            Tolerance::Relative(0.01),
+            "constant Coulomb torque while it spins; 1 % covers the dashpot's last 0.03 sqrt(d/g)",
+        ));
+        out.push(checked(
+            format!("belt spin braked: |omega| 1 sqrt(d/g) after the stop, d = {d} d [sqrt(g/d)]"),
+            0.0,
+            braked.omega_end.abs(),
+            Tolerance::Below(1e-9),
+            "the dashpot decays the rest at 200 per sqrt(d/g)",
+        ));
+        let free = analytic::spin_on_belt(kind, omega0, mu, BeltSpin::Free, dt, r, stop);
+        out.push(checked(
+            format!("belt spin free: omega after {stop} sqrt(d/g), d = {d} d [sqrt(g/d)]"),
+            omega0,
+            free.omega_end,
+            Tolerance::Relative(1e-12),
+            "the paper's belt exerts no torque",
+        ));
+        out.push(checked(
+            format!("belt spin: largest centre speed, d = {d} d [sqrt(d g)]"),
+            0.0,
+            braked.max_speed.max(free.max_speed),
+            Tolerance::Below(1e-12),
+            "a torque does not move the centre",
+        ));
+    }
+    out
+}
+
 /// The initial spin of the disk pressed onto a wall [sqrt(g/d)].
 pub const SPIN_OMEGA0: f64 = 6.0;
 
@@ -365,5 +411,6 @@ pub fn all(kind: EngineKind) -> Vec<Checked> {
     out.extend(belt(kind));
     out.extend(belt_sizes(kind));
     out.extend(coulomb_cap(kind));
+    out.extend(belt_spin(kind));
     out
 }

@@ -46,6 +46,31 @@ fn belt_shear_spring_must_be_a_boolean() {
 }
 
 #[test]
+fn belt_spin_must_be_free_or_braked() {
+    refused(
+        &["run", "--set", "belt.spin=spinning"],
+        &["belt.spin", "spinning", "free", "braked"],
+    );
+}
+
+#[test]
+fn export_of_a_braked_belt_spin_names_the_key() {
+    refused(
+        &[
+            "export",
+            "lammps",
+            "--set",
+            "belt.shear_spring=false",
+            "--set",
+            "belt.spin=braked",
+            "--out",
+            &scratch("bad-export-spin").to_string_lossy(),
+        ],
+        &["belt.spin"],
+    );
+}
+
+#[test]
 fn export_of_a_belt_lammps_cannot_integrate_names_the_key() {
     refused(
         &[

@@ -105,6 +105,12 @@ fn coulomb_cap_holds_for_a_spinning_disk_on_a_wall() {
     assert_cases(cases::coulomb_cap);
 }
 
+// The belt's spin brake (belt.spin = braked) and its absence (the paper's free spin).
+#[test]
+fn the_belt_brakes_a_spin_by_the_face_s_coulomb_torque_or_not_at_all() {
+    assert_cases(cases::belt_spin);
+}
+
 fn disk(id: u32, pos: (f64, f64), vel: (f64, f64)) -> NewDisk {
     NewDisk {
         vel: Vec2::new(vel.0, vel.1),

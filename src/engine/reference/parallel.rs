@@ -39,6 +39,7 @@ pub struct DiskRun<'a> {
     belt_zeta: &'a mut [Vec2],
     mass: &'a [f64],
     inertia: &'a [f64],
+    radius: &'a [f64],
 }
 
 impl<'a> DiskRun<'a> {
@@ -53,6 +54,7 @@ impl<'a> DiskRun<'a> {
             belt_zeta: &mut b.belt_zeta,
             mass: &b.mass,
             inertia: &b.inertia,
+            radius: &b.radius,
         }
     }
 
@@ -69,6 +71,7 @@ impl<'a> DiskRun<'a> {
         let (belt_zeta, belt_zeta2) = self.belt_zeta.split_at_mut(k);
         let (mass, mass2) = self.mass.split_at(k);
         let (inertia, inertia2) = self.inertia.split_at(k);
+        let (radius, radius2) = self.radius.split_at(k);
         let head = DiskRun {
             first: self.first,
             pos,
@@ -79,6 +82,7 @@ impl<'a> DiskRun<'a> {
             belt_zeta,
             mass,
             inertia,
+            radius,
         };
         let tail = DiskRun {
             first: self.first + k,
@@ -90,6 +94,7 @@ impl<'a> DiskRun<'a> {
             belt_zeta: belt_zeta2,
             mass: mass2,
             inertia: inertia2,
+            radius: radius2,
         };
         (head, tail)
     }
@@ -381,6 +386,9 @@ impl ThreadedPass {
             }
             let u = run.vel[k] - p.belt_velocity;
             f += p.belt.force(u, &mut run.belt_zeta[k], dt, run.mass[k]);
+            if !p.belt.spin.is_default() {
+                t += p.belt.torque(run.omega[k], run.radius[k], run.mass[k]);
+            }
             run.force[k] = f;
             run.torque[k] = t;
         }

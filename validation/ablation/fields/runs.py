@@ -13,7 +13,7 @@ ROOT = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.join(ROOT, "..", "..", "..")
 BIN = os.path.join(REPO, "target", "release", "beltsim-rapier")
 VARIANTS = sys.argv[1:] or ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres",
-                            "damping_per_unit_mass", "bidisperse_1_4"]
+                            "damping_per_unit_mass", "bidisperse_1_4", "belt_spin"]
 SPEEDS = [6, 1]
 T = 150
 
