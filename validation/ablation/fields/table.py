@@ -8,7 +8,7 @@ import json, math, os
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
 VARIANTS = ["baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres",
-            "damping_per_unit_mass", "bidisperse_1_4"]
+            "damping_per_unit_mass", "bidisperse_1_4", "belt_spin"]
 
 
 def fit(o, name):
