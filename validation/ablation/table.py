@@ -5,7 +5,7 @@ tabulates the paper's constants per variant with their errors and their change f
 baseline. Run from the repository root after `cargo build --release`:
     python3 validation/ablation/table.py
 """
-import json, math, os, subprocess
+import glob, json, math, os, subprocess
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
@@ -59,11 +59,13 @@ def constants(fits):
 
 rows = {}
 for v in VARIANTS:
-    res = os.path.join(ROOT, v, "results.jsonl")
-    if not os.path.exists(res):
+    # A variant run in shards (dt_small, on two lanes) has results.shard-I-of-N.jsonl instead.
+    files = sorted(glob.glob(os.path.join(ROOT, v, "results.jsonl")) +
+                   glob.glob(os.path.join(ROOT, v, "results.shard-*.jsonl")))
+    if not files:
         continue
-    n = sum(1 for l in open(res) if l.strip())
-    out = subprocess.run([BIN, "analyze", res], capture_output=True, text=True)
+    n = sum(1 for f in files for l in open(f) if l.strip())
+    out = subprocess.run([BIN, "analyze", *files], capture_output=True, text=True)
     if out.returncode != 0:
         rows[v] = (n, None, out.stderr.strip().splitlines()[-1:])
         continue
