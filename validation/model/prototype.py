@@ -7,13 +7,31 @@ prints the predictions for the new (A, mu) pairs as JSON.
 
     python3 validation/model/prototype.py > validation/model/prediction.json
 
+`--packing specific_volume` is the revision under test (REPORT.md, "A revision under test"):
+the area per disk, not the packing, grows linearly with the inertial number,
+n = n0 / (1 + beta r d/W) (the same law to first order); it prints the predictions for the
+second set of new pairs (prediction_v2.json), made before they were run.
+
 Reduced units: d = m = g = 1; A in d, v in sqrt(d g), Q in disks per sqrt(d/g).
 """
 import json
 import math
 import sys
 
-ROOT = sys.argv[1] if len(sys.argv) > 1 else "."
+ARGS = sys.argv[1:]
+PACKING = "linear"
+if "--packing" in ARGS:
+    k = ARGS.index("--packing")
+    PACKING = ARGS[k + 1]
+    del ARGS[k:k + 2]
+if PACKING not in ("linear", "specific_volume"):
+    sys.exit(f"--packing = {PACKING}: unknown, expected linear or specific_volume")
+ROOT = ARGS[0] if ARGS else "."
+
+
+def packing(x):
+    """The packing factor at x = beta r d / W: 1 - x (the committed model) or 1 / (1 + x)."""
+    return 1.0 / (1.0 + x) if PACKING == "specific_volume" else 1.0 - x
 
 
 def arch_speed(a, mu, lam):
@@ -27,7 +45,7 @@ def flow(a, mu, v, n0, lam, beta):
     u0 = arch_speed(a, mu, lam)
     r = min(v / u0, 1.0)
     s = math.sqrt(1.0 - r * r)
-    return n0 * (1.0 - beta * r / w) * w / 2.0 * (v * s + u0 * math.asin(r))
+    return n0 * packing(beta * r / w) * w / 2.0 * (v * s + u0 * math.asin(r))
 
 
 def p_belt(a, mu, v, lam):
@@ -86,15 +104,24 @@ def main():
         c = sum(((flow(a, mu, v, n0, lam, beta) - q) / e) ** 2 for a, mu, v, q, e in sweep)
         for a, mu, v, phi, e in fields:
             r = min(v / arch_speed(a, mu, lam), 1.0)
-            c += ((phi0 * (1 - beta * r / (a - 1.0)) - phi) / e) ** 2
+            c += ((phi0 * packing(beta * r / (a - 1.0)) - phi) / e) ** 2
         return c
 
     x, c = nelder_mead(chi2, [1.08, 1.5, 1.5, 0.83])
     x, c = nelder_mead(chi2, x)
     n0, lam, beta, phi0 = x
     pairs = [(11.0, 0.7, [0.5, 1.0, 2.0, 3.0, 4.0, 6.0]), (7.0, 0.2, [0.2, 0.4, 0.7, 1.0, 1.5, 2.5])]
+    if PACKING == "specific_volume":
+        # The second set, chosen before the revision's predictions were looked at: a wide
+        # outlet at low friction, a mid one, a small one at high friction; six velocities at
+        # 0.15, 0.35, 0.6, 0.85, 1.2 and 2 times the predicted v_c (two significant digits).
+        pairs = []
+        for a, mu in [(15.0, 0.3), (12.0, 0.4), (5.5, 0.7)]:
+            vc = arch_speed(a, mu, lam)
+            pairs.append((a, mu, [float(f"{f * vc:.2g}") for f in [0.15, 0.35, 0.6, 0.85, 1.2, 2.0]]))
     out = {
-        "made_by": "validation/model/prototype.py (before the runs of configs/model/)",
+        "made_by": "validation/model/prototype.py --packing " + PACKING + " (before the runs of configs/model/)",
+        "packing": PACKING,
         "units": {"aperture": "d", "belt_velocity": "sqrt(d g)", "flow_rate": "disks per sqrt(d/g)"},
         "constants": {"density": n0, "arch_height_ratio": lam, "dilatancy": beta, "reference_packing": phi0, "chi2": c,
                       "points": len(sweep) + len(fields)},
