@@ -1,11 +1,12 @@
 //! Fitting the model's constants: a weighted Levenberg-Marquardt fit (crate::analysis::fits) of
 //! Q(v) to sweep results (weights 1/flow_rate_err^2) and, when `run --fields` directories are
-//! given, of the packing at the outlet's centre phi(v) = phi0 (1 - beta r d/W) to their Janda fits
+//! given, of the packing at the outlet's centre phi(v) = phi0 (1 - beta r d/W) (or the other
+//! packing law's form) to their Janda fits
 //! (weights 1/err^2; phi0 is a nuisance parameter). The packings pin beta down: Q of one (A, mu)
 //! alone determines n0 and lambda well but beta only weakly (validation/model/REPORT.md).
 
-use super::stored::{FitQuality, FittedOn, ModelFile, Units, MODEL_NAME};
-use super::{lane_width, Constants};
+use super::stored::{model_name, FitQuality, FittedOn, ModelFile, Units};
+use super::{lane_width, Constants, PackingLaw};
 use crate::analysis::fits::{levenberg_marquardt, Model};
 use crate::analysis::series::same;
 use anyhow::Context;
@@ -31,20 +32,21 @@ pub struct PackingPoint {
     pub packing_err: f64,
 }
 
-/// Rows of the fit: x = [kind, A, mu, v], kind 0 for Q, 1 for the packing.
-struct Joint;
+/// Rows of the fit: x = [kind, A, mu, v], kind 0 for Q, 1 for the packing; the law's form.
+struct Joint(PackingLaw);
 
-fn constants(p: &[f64]) -> Constants {
+fn constants(p: &[f64], packing: PackingLaw) -> Constants {
     Constants {
         density: p[0],
         arch_height_ratio: p[1],
         dilatancy: p[2],
+        packing,
     }
 }
 
 impl Model for Joint {
     fn eval(&self, p: &[f64], x: &[f64]) -> f64 {
-        let c = constants(p);
+        let c = constants(p, self.0);
         if x[0] == 0.0 {
             c.flow_rate(x[1], x[2], x[3])
         } else {
@@ -56,7 +58,9 @@ impl Model for Joint {
             .iter()
             .map(|x| lane_width(x[1]))
             .fold(f64::INFINITY, f64::min);
-        p[0] > 0.0 && p[1] > 0.0 && p[2] >= 0.0 && p[2] < w_min && p.get(3).is_none_or(|&f| f > 0.0)
+        // The linear law's factor 1 - beta d/W must stay positive; the other is positive always.
+        let beta_ok = p[2] >= 0.0 && (!self.0.is_linear() || p[2] < w_min);
+        p[0] > 0.0 && p[1] > 0.0 && beta_ok && p.get(3).is_none_or(|&f| f > 0.0)
     }
 }
 
@@ -81,10 +85,11 @@ fn start(flows: &[FlowPoint], packings: &[PackingPoint]) -> Vec<f64> {
     p
 }
 
-/// The fitted model file. `inputs` only names the sources in it.
+/// The fitted model file, with the packing law `packing`. `inputs` only names the sources in it.
 pub fn fit(
     flows: &[FlowPoint],
     packings: &[PackingPoint],
+    packing: PackingLaw,
     inputs: Vec<String>,
 ) -> anyhow::Result<ModelFile> {
     if flows.is_empty() {
@@ -113,7 +118,7 @@ pub fn fit(
         sigma.push(q.packing_err);
     }
     let p0 = start(flows, packings);
-    let f = levenberg_marquardt(&Joint, &xs, &y, &sigma, &p0).with_context(|| {
+    let f = levenberg_marquardt(&Joint(packing), &xs, &y, &sigma, &p0).with_context(|| {
         format!(
             "the data do not determine the {} constants ({} flow points, {} packings)",
             p0.len(),
@@ -132,9 +137,9 @@ pub fn fit(
     }
     let vs = flows.iter().map(|q| q.velocity);
     Ok(ModelFile {
-        model: MODEL_NAME.into(),
-        units: Units::default(),
-        constants: constants(&f.params),
+        model: model_name(packing),
+        units: Units::of(packing),
+        constants: constants(&f.params, packing),
         fit: FitQuality {
             density: f.estimate(0),
             arch_height_ratio: f.estimate(1),

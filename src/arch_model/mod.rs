@@ -21,6 +21,11 @@
 //! Three constants: n0 (disks per d^2), lambda (arch height over half the lane width), beta
 //! (dilatancy). Reduced units: d = m = g = 1.
 //!
+//! The packing law has a second form with the same first order and the same constants
+//! ([`PackingLaw::SpecificVolume`]: the area per disk 1/n grows linearly with I, n = n0 /
+//! (1 + beta r d/W)); it differs where beta d/W is large, at small outlets. It is under test
+//! (validation/model/REPORT.md, "A revision under test"); the committed model is linear.
+//!
 //! - [`stored`]: the model file (constants, what they were fitted on, the range), the committed
 //!   one compiled in;
 //! - [`predict`]: a prediction for one (A, mu) at given belt velocities, with its range checks;
@@ -34,7 +39,41 @@ pub mod stored;
 
 use serde::{Deserialize, Serialize};
 
-/// The model's three constants.
+/// How the packing at the exit line falls with x = beta r d/W (r = min(v/U0, 1)).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum PackingLaw {
+    /// n / n0 = 1 - x: the packing linear in the inertial number (GDR MiDi's phi(I)).
+    #[default]
+    Linear,
+    /// n / n0 = 1 / (1 + x): the area per disk linear in the inertial number (each disk needs
+    /// a free area proportional to I besides its own).
+    #[value(name = "specific_volume")]
+    SpecificVolume,
+}
+
+impl PackingLaw {
+    pub fn is_linear(&self) -> bool {
+        *self == PackingLaw::Linear
+    }
+
+    /// n / n0 at x = beta r d/W.
+    pub fn factor(&self, x: f64) -> f64 {
+        match self {
+            PackingLaw::Linear => 1.0 - x,
+            PackingLaw::SpecificVolume => 1.0 / (1.0 + x),
+        }
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            PackingLaw::Linear => "linear",
+            PackingLaw::SpecificVolume => "specific_volume",
+        }
+    }
+}
+
+/// The model's three constants, and the form of its packing law.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Constants {
@@ -42,8 +81,11 @@ pub struct Constants {
     pub density: f64,
     /// lambda: arch height at the outlet's centre over half the lane width, H0 = lambda W / 2.
     pub arch_height_ratio: f64,
-    /// beta: packing loss per unit inertial number, n = n0 (1 - beta r d / W).
+    /// beta: packing loss per unit inertial number, n = n0 (1 - beta r d / W) (linear law).
     pub dilatancy: f64,
+    /// The packing law's form; left out of the file when linear (the committed model's).
+    #[serde(default, skip_serializing_if = "PackingLaw::is_linear")]
+    pub packing: PackingLaw,
 }
 
 /// The lane width W = A - d, in d.
@@ -62,9 +104,11 @@ impl Constants {
         (v / self.critical_velocity(aperture, friction)).min(1.0)
     }
 
-    /// n / n0 = 1 - beta r d / W: the packing at the exit line relative to the slow limit.
+    /// n / n0 (1 - beta r d / W, linear law): the packing at the exit line relative to the
+    /// slow limit.
     pub fn packing_factor(&self, aperture: f64, friction: f64, v: f64) -> f64 {
-        1.0 - self.dilatancy * self.speed_ratio(aperture, friction, v) / lane_width(aperture)
+        self.packing
+            .factor(self.dilatancy * self.speed_ratio(aperture, friction, v) / lane_width(aperture))
     }
 
     /// The integral of u(x) across the lanes over W/2: v sqrt(1 - r^2) + U0 asin r, in sqrt(d g).
@@ -93,12 +137,13 @@ impl Constants {
         self.density * lane_width(aperture)
     }
 
-    /// The plateau, Q for every v >= v_c: (pi/4) n0 (1 - beta d/W) W U0, disks per sqrt(d/g).
+    /// The plateau, Q for every v >= v_c: (pi/4) n0 (1 - beta d/W) W U0 (linear law), disks
+    /// per sqrt(d/g).
     pub fn plateau(&self, aperture: f64, friction: f64) -> f64 {
         let w = lane_width(aperture);
         std::f64::consts::FRAC_PI_4
             * self.density
-            * (1.0 - self.dilatancy / w)
+            * self.packing.factor(self.dilatancy / w)
             * w
             * self.critical_velocity(aperture, friction)
     }
@@ -112,6 +157,11 @@ mod tests {
         density: 1.1,
         arch_height_ratio: 1.6,
         dilatancy: 1.5,
+        packing: PackingLaw::Linear,
+    };
+    const SV: Constants = Constants {
+        packing: PackingLaw::SpecificVolume,
+        ..C
     };
 
     #[test]
@@ -129,19 +179,35 @@ mod tests {
                     v.min(u0 * (1.0 - s * s).sqrt())
                 })
                 .sum();
-            let q = C.density * C.packing_factor(a, mu, v) * sum * w / m as f64;
-            let got = C.flow_rate(a, mu, v);
-            assert!((got / q - 1.0).abs() < 1e-5, "v = {v}: {got} against {q}");
+            for c in [C, SV] {
+                // The packing at the exit line, written out for each law.
+                let x = c.dilatancy * (v / u0).min(1.0) / w;
+                let n = match c.packing {
+                    PackingLaw::Linear => c.density * (1.0 - x),
+                    PackingLaw::SpecificVolume => c.density / (1.0 + x),
+                };
+                let q = n * sum * w / m as f64;
+                let got = c.flow_rate(a, mu, v);
+                assert!((got / q - 1.0).abs() < 1e-5, "{:?}, v = {v}: {got} against {q}", c.packing);
+            }
         }
     }
 
     #[test]
     fn flow_and_p_are_continuous_at_the_critical_velocity() {
         let (a, mu) = (12.0, 0.8);
-        let vc = C.critical_velocity(a, mu);
-        let below = C.flow_rate(a, mu, vc * (1.0 - 1e-9));
-        assert!((below / C.plateau(a, mu) - 1.0).abs() < 1e-6);
-        assert!(C.p_belt_velocity(a, mu, vc * (1.0 - 1e-12)) < 1e-4);
-        assert_eq!(C.p_belt_velocity(a, mu, vc * 1.5), 0.0);
+        for c in [C, SV] {
+            let vc = c.critical_velocity(a, mu);
+            let below = c.flow_rate(a, mu, vc * (1.0 - 1e-9));
+            assert!((below / c.plateau(a, mu) - 1.0).abs() < 1e-6);
+            assert!(c.p_belt_velocity(a, mu, vc * (1.0 - 1e-12)) < 1e-4);
+            assert_eq!(c.p_belt_velocity(a, mu, vc * 1.5), 0.0);
+        }
+        // The two laws agree to first order in beta d/W and differ at second: at A = 12 d the
+        // plateaus differ by x^2 / (1 + x) of the linear one's n0, x = beta d/W.
+        let x: f64 = 1.5 / 11.0;
+        let d = SV.plateau(a, mu) - C.plateau(a, mu);
+        let expect = C.plateau(a, mu) / (1.0 - x) * (x * x / (1.0 + x));
+        assert!((d / expect - 1.0).abs() < 1e-12, "{d} against {expect}");
     }
 }

@@ -2,7 +2,7 @@
 //! with their errors, what they were fitted on, and the range the model covers. The committed
 //! file is compiled in, so `predict` works from any directory; `--model FILE` reads another.
 
-use super::Constants;
+use super::{Constants, PackingLaw};
 use crate::analysis::fits::Estimate;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
@@ -71,12 +71,17 @@ pub struct Units {
     pub flow_rate: String,
 }
 
-impl Default for Units {
-    fn default() -> Self {
+impl Units {
+    /// The units, the dilatancy's written for the packing law.
+    pub fn of(packing: PackingLaw) -> Self {
         Units {
             density: "disks per d^2".into(),
             arch_height_ratio: "1 (H0 = lambda (A - d) / 2)".into(),
-            dilatancy: "d (n = n0 (1 - beta r / (A - d)))".into(),
+            dilatancy: match packing {
+                PackingLaw::Linear => "d (n = n0 (1 - beta r / (A - d)))",
+                PackingLaw::SpecificVolume => "d (n = n0 / (1 + beta r / (A - d)))",
+            }
+            .into(),
             aperture: "d".into(),
             velocity: "sqrt(d g)".into(),
             flow_rate: "disks per sqrt(d/g)".into(),
@@ -84,7 +89,14 @@ impl Default for Units {
     }
 }
 
-pub const MODEL_NAME: &str = "arch-and-belt: Q = n0 (1 - beta r d/W) (W/2) [v sqrt(1 - r^2) + U0 asin r], W = A - d, U0 = sqrt(mu g lambda W), r = min(v/U0, 1)";
+/// The model's formula as written into the file, for its packing law.
+pub fn model_name(packing: PackingLaw) -> String {
+    let n = match packing {
+        PackingLaw::Linear => "n0 (1 - beta r d/W)",
+        PackingLaw::SpecificVolume => "n0 / (1 + beta r d/W)",
+    };
+    format!("arch-and-belt: Q = {n} (W/2) [v sqrt(1 - r^2) + U0 asin r], W = A - d, U0 = sqrt(mu g lambda W), r = min(v/U0, 1)")
+}
 
 impl ModelFile {
     /// The frictions the model covers without a flag: the fitted range widened by the factor.
@@ -110,9 +122,16 @@ impl ModelFile {
             }
         }
         let w_min = super::lane_width(MIN_APERTURE);
-        if !(c.dilatancy.is_finite() && c.dilatancy >= 0.0 && c.dilatancy < w_min) {
+        let bounded = !c.packing.is_linear() || c.dilatancy < w_min;
+        if !(c.dilatancy.is_finite() && c.dilatancy >= 0.0 && bounded) {
+            if c.packing.is_linear() {
+                anyhow::bail!(
+                    "{name}: constants.dilatancy = {}: must be in [0, {w_min}) d (the packing factor 1 - beta/(A - d) must stay positive down to A = {MIN_APERTURE} d)",
+                    c.dilatancy
+                );
+            }
             anyhow::bail!(
-                "{name}: constants.dilatancy = {}: must be in [0, {w_min}) d (the packing factor 1 - beta/(A - d) must stay positive down to A = {MIN_APERTURE} d)",
+                "{name}: constants.dilatancy = {}: must be a number >= 0 d",
                 c.dilatancy
             );
         }

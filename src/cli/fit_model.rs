@@ -3,6 +3,7 @@
 //! directories), written as a model file for `predict --model` (`crate::arch_model::fit`).
 
 use crate::arch_model::fit::{fit, read_flows, read_packing};
+use crate::arch_model::PackingLaw;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -13,6 +14,10 @@ pub struct FitModelArgs {
     /// `run --fields` directories whose outlet packing (fields.json) pins the dilatancy.
     #[arg(long = "fields", value_name = "DIR")]
     pub fields: Vec<PathBuf>,
+    /// The packing law's form: `linear`, n = n0 (1 - beta r d/W) (the committed model), or
+    /// `specific_volume`, n = n0 / (1 + beta r d/W) (under test: validation/model/REPORT.md).
+    #[arg(long, value_enum, default_value = "linear")]
+    pub packing: PackingLaw,
     /// The model file to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -31,14 +36,15 @@ pub fn execute(args: FitModelArgs) -> anyhow::Result<()> {
         .chain(args.fields.iter())
         .map(|p| p.display().to_string())
         .collect();
-    let m = fit(&flows, &packings, inputs)?;
+    let m = fit(&flows, &packings, args.packing, inputs)?;
     m.write(&args.out)?;
     let (c, f) = (&m.constants, &m.fit);
     println!(
-        "fitted on {} flow points and {} packings, {} (A, mu) group(s): chi2 = {:.2} for {} dof",
+        "fitted on {} flow points and {} packings, {} (A, mu) group(s), packing law {}: chi2 = {:.2} for {} dof",
         m.fitted_on.flow_points,
         m.fitted_on.packing_points,
         m.fitted_on.groups.len(),
+        c.packing.name(),
         f.chi2,
         f.dof
     );

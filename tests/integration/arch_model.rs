@@ -79,6 +79,35 @@ fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
     assert!((p["plateau_flow_rate"].as_f64().unwrap() / q_sat - 1.0).abs() < 1e-12);
 }
 
+#[test]
+fn predict_with_the_specific_volume_law_has_its_own_plateau_and_the_same_low_v_line() {
+    let text = std::fs::read_to_string("validation/model/model_specific_volume.json").unwrap();
+    let m: Value = serde_json::from_str(&text).unwrap();
+    let c = &m["constants"];
+    assert_eq!(c["packing"], Value::String("specific_volume".into()));
+    let f = |k: &str| c[k].as_f64().unwrap();
+    let (n0, lambda, beta) = (f("density"), f("arch_height_ratio"), f("dilatancy"));
+    let (a, mu) = (12.0, 0.4);
+    let w = a - 1.0;
+    let u0 = (mu * lambda * w).sqrt();
+    // The plateau with the packing factor 1 / (1 + beta d/W); the low-v line n0 W, as linear.
+    let q_sat = std::f64::consts::FRAC_PI_4 * n0 / (1.0 + beta / w) * w * u0;
+    let p = predict_json(&[
+        "--model",
+        "validation/model/model_specific_volume.json",
+        "--aperture",
+        "12",
+        "--friction",
+        "0.4",
+        "--velocity",
+        &(2.0 * u0).to_string(),
+    ]);
+    let q = p["points"][0]["flow_rate"].as_f64().unwrap();
+    assert!((q / q_sat - 1.0).abs() < 1e-12, "Q = {q}, plateau {q_sat}");
+    assert!((p["plateau_flow_rate"].as_f64().unwrap() / q_sat - 1.0).abs() < 1e-12);
+    assert!((p["low_v_slope"].as_f64().unwrap() / (n0 * w) - 1.0).abs() < 1e-12);
+}
+
 /// A results line of `sweep` with the given measurement (the other fields as a run has them).
 fn results_line(a: f64, mu: f64, v: f64, q: f64) -> String {
     format!(
@@ -89,16 +118,26 @@ fn results_line(a: f64, mu: f64, v: f64, q: f64) -> String {
 
 #[test]
 fn fit_model_recovers_known_constants_from_synthetic_data() {
-    // Q and the outlet packing made by the model's own laws (written out here, not called),
-    // noise-free: the fit must land on the constants to the solver's precision.
+    fit_recovers("linear", |x| 1.0 - x);
+}
+
+#[test]
+fn fit_model_recovers_known_constants_of_the_specific_volume_law() {
+    fit_recovers("specific_volume", |x| 1.0 / (1.0 + x));
+}
+
+/// Q and the outlet packing made by the model's own laws with the packing factor `pack(x)`,
+/// x = beta r d/W (written out here, not called), noise-free: `fit-model --packing LAW` must
+/// land on the constants to the solver's precision.
+fn fit_recovers(law: &str, pack: fn(f64) -> f64) {
     let (n0, lambda, beta, phi0) = (1.2, 2.1, 1.3, 0.8);
     let flow = |a: f64, mu: f64, v: f64| {
         let w = a - 1.0;
         let u0 = (mu * lambda * w).sqrt();
         let r = (v / u0).min(1.0);
-        n0 * (1.0 - beta * r / w) * w / 2.0 * (v.min(u0) * (1.0 - r * r).sqrt() + u0 * r.asin())
+        n0 * pack(beta * r / w) * w / 2.0 * (v.min(u0) * (1.0 - r * r).sqrt() + u0 * r.asin())
     };
-    let dir = scratch("fit-model");
+    let dir = scratch(&format!("fit-model-{law}"));
     let vs = [0.05, 0.1, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0, 10.0];
     let text: String = vs
         .iter()
@@ -106,10 +145,15 @@ fn fit_model_recovers_known_constants_from_synthetic_data() {
         .collect();
     let results = dir.join("results.jsonl");
     std::fs::write(&results, text).unwrap();
-    let mut args = vec!["fit-model".to_string(), results.display().to_string()];
+    let mut args = vec![
+        "fit-model".to_string(),
+        results.display().to_string(),
+        "--packing".into(),
+        law.into(),
+    ];
     for v in [0.3, 1.0, 2.0, 3.0, 6.0] {
         let u0 = (0.5 * lambda * 7.0f64).sqrt();
-        let phi = phi0 * (1.0 - beta * (v / u0).min(1.0) / 7.0);
+        let phi = phi0 * pack(beta * (v / u0).min(1.0) / 7.0);
         let d = dir.join(format!("fields-v{v}"));
         std::fs::create_dir_all(&d).unwrap();
         let j = serde_json::json!({"belt_velocity": v, "scenario": {"belt": {"friction": 0.5}},
@@ -123,6 +167,7 @@ fn fit_model_recovers_known_constants_from_synthetic_data() {
     let (ok, stdout, stderr) = run(&args);
     assert!(ok, "{stderr}");
     assert!(stdout.contains("12 flow points and 5 packings"), "{stdout}");
+    assert!(stdout.contains(&format!("packing law {law}")), "{stdout}");
     let m: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     for (key, want) in [
         ("density", n0),
