@@ -188,7 +188,11 @@ mod tests {
                 };
                 let q = n * sum * w / m as f64;
                 let got = c.flow_rate(a, mu, v);
-                assert!((got / q - 1.0).abs() < 1e-5, "{:?}, v = {v}: {got} against {q}", c.packing);
+                assert!(
+                    (got / q - 1.0).abs() < 1e-5,
+                    "{:?}, v = {v}: {got} against {q}",
+                    c.packing
+                );
             }
         }
     }

@@ -284,7 +284,13 @@ pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
         *f += law.force(*v - belt_velocity, zeta, dt, *m);
     }
     if !law.spin.is_default() {
-        for (((t, w), r), m) in b.torque.iter_mut().zip(&b.omega).zip(&b.radius).zip(&b.mass) {
+        for (((t, w), r), m) in b
+            .torque
+            .iter_mut()
+            .zip(&b.omega)
+            .zip(&b.radius)
+            .zip(&b.mass)
+        {
             *t += law.torque(*w, *r, *m);
         }
     }
