@@ -1,7 +1,7 @@
 //! Fitting the model's constants: a weighted Levenberg-Marquardt fit (crate::analysis::fits) of
 //! Q(v) to sweep results (weights 1/flow_rate_err^2) and, when `run --fields` directories are
-//! given, of the packing at the outlet's centre phi(v) = phi0 (1 - beta r d/W) (or the other
-//! packing law's form) to their Janda fits
+//! given, of the packing at the outlet's centre phi(v) = phi0 / (1 + beta r d/W) (or the linear
+//! law's phi0 (1 - beta r d/W)) to their Janda fits
 //! (weights 1/err^2; phi0 is a nuisance parameter). The packings pin beta down: Q of one (A, mu)
 //! alone determines n0 and lambda well but beta only weakly (validation/model/REPORT.md).
 

@@ -7,14 +7,15 @@
 //! belt's Coulomb friction mu m g over that distance: it crosses the exit line at
 //! u(x) = min(v, U(x)), U(x) = sqrt(2 mu g H(x)). The stream at the exit line is a dense flow
 //! whose packing falls with the inertial number I ~ (d/W) min(v, U0)/U0 (shear rate u/(W/2),
-//! pressure ~ n m mu g H0): n = n0 (1 - beta (d/W) r), r = min(v/U0, 1), U0 = U(0).
-//! The flow rate is the integral of n u across the lanes, in closed form:
+//! pressure ~ n m mu g H0): the area per disk grows linearly with I, n = n0 / (1 + beta (d/W) r),
+//! r = min(v/U0, 1), U0 = U(0). The flow rate is the integral of n u across the lanes, in
+//! closed form:
 //!
-//!   Q(v) = n0 (1 - beta r d/W) (W/2) [v sqrt(1 - r^2) + U0 asin r],  U0 = sqrt(mu g lambda W).
+//!   Q(v) = n0 / (1 + beta r d/W) (W/2) [v sqrt(1 - r^2) + U0 asin r],  U0 = sqrt(mu g lambda W).
 //!
 //! - low v: Q -> n0 W v (every lane at belt speed; the line of the paper's Q = A_eff v);
-//! - v >= U0: Q = Q_sat = (pi/4) n0 (1 - beta d/W) sqrt(mu g lambda) W^(3/2), a Beverloo law
-//!   whose packing factor (1 - beta d/W) is the finite-size correction;
+//! - v >= U0: Q = Q_sat = (pi/4) n0 / (1 + beta d/W) sqrt(mu g lambda) W^(3/2), a Beverloo law
+//!   whose packing factor 1 / (1 + beta d/W) is the finite-size correction;
 //! - P(v), the fraction of the flow in lanes where the disks reach the belt speed (U(x) >= v):
 //!   P = 2 v sqrt(1 - r^2) / [v sqrt(1 - r^2) + U0 asin r]; it vanishes at v_c = U0.
 //!
@@ -22,9 +23,9 @@
 //! (dilatancy). Reduced units: d = m = g = 1.
 //!
 //! The packing law has a second form with the same first order and the same constants
-//! ([`PackingLaw::SpecificVolume`]: the area per disk 1/n grows linearly with I, n = n0 /
-//! (1 + beta r d/W)); it differs where beta d/W is large, at small outlets. It is under test
-//! (validation/model/REPORT.md, "A revision under test"); the committed model is linear.
+//! ([`PackingLaw::Linear`], n = n0 (1 - beta r d/W), the packing linear in I: the first
+//! committed model); they differ where beta d/W is large, at small outlets, and the blind runs
+//! chose the specific-volume form (validation/model/REPORT.md, "The packing law").
 //!
 //! - [`stored`]: the model file (constants, what they were fitted on, the range), the committed
 //!   one compiled in;
@@ -43,7 +44,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PackingLaw {
-    /// n / n0 = 1 - x: the packing linear in the inertial number (GDR MiDi's phi(I)).
+    /// n / n0 = 1 - x: the packing linear in the inertial number (GDR MiDi's phi(I)); the
+    /// serde default, so a model file without the key reads as the first model did.
     #[default]
     Linear,
     /// n / n0 = 1 / (1 + x): the area per disk linear in the inertial number (each disk needs
@@ -81,9 +83,10 @@ pub struct Constants {
     pub density: f64,
     /// lambda: arch height at the outlet's centre over half the lane width, H0 = lambda W / 2.
     pub arch_height_ratio: f64,
-    /// beta: packing loss per unit inertial number, n = n0 (1 - beta r d / W) (linear law).
+    /// beta: free area per unit inertial number, n = n0 / (1 + beta r d / W) (or the packing
+    /// loss, n = n0 (1 - beta r d / W), under the linear law).
     pub dilatancy: f64,
-    /// The packing law's form; left out of the file when linear (the committed model's).
+    /// The packing law's form; left out of the file when linear (files from before the key).
     #[serde(default, skip_serializing_if = "PackingLaw::is_linear")]
     pub packing: PackingLaw,
 }
@@ -104,8 +107,8 @@ impl Constants {
         (v / self.critical_velocity(aperture, friction)).min(1.0)
     }
 
-    /// n / n0 (1 - beta r d / W, linear law): the packing at the exit line relative to the
-    /// slow limit.
+    /// n / n0 (1 / (1 + beta r d / W), or 1 - beta r d / W under the linear law): the packing
+    /// at the exit line relative to the slow limit.
     pub fn packing_factor(&self, aperture: f64, friction: f64, v: f64) -> f64 {
         self.packing
             .factor(self.dilatancy * self.speed_ratio(aperture, friction, v) / lane_width(aperture))
@@ -137,8 +140,8 @@ impl Constants {
         self.density * lane_width(aperture)
     }
 
-    /// The plateau, Q for every v >= v_c: (pi/4) n0 (1 - beta d/W) W U0 (linear law), disks
-    /// per sqrt(d/g).
+    /// The plateau, Q for every v >= v_c: (pi/4) n0 f(beta d/W) W U0, f the packing law's
+    /// factor, disks per sqrt(d/g).
     pub fn plateau(&self, aperture: f64, friction: f64) -> f64 {
         let w = lane_width(aperture);
         std::f64::consts::FRAC_PI_4

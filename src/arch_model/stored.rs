@@ -15,9 +15,10 @@ pub const COMMITTED_PATH: &str = "validation/model/model.json";
 /// Below this aperture the model is refused: the arches jam the outlet (2-D silos clog within
 /// a few diameters) and the lane and packing terms lose their meaning (1 - beta d/W -> 0).
 pub const MIN_APERTURE: f64 = 4.0;
-/// Below this aperture the model is flagged: the smallest validated one is 6 d, and at A = 5 d
-/// the measured plateau lies 15 % above the model (validation/model/REPORT.md).
-pub const MIN_VALIDATED_APERTURE: f64 = 6.0;
+/// Below this aperture the model is flagged: the smallest validated one is 5 d (A = 5 d within
+/// 6.2 %, A = 5.5 d, run blind, within 9.4 %; validation/model/REPORT.md). 2-D outlets this
+/// small also clog with a finite probability, which a model of the flowing state leaves out.
+pub const MIN_VALIDATED_APERTURE: f64 = 5.0;
 /// A friction more than this factor outside the fitted range is flagged as an extrapolation.
 pub const FRICTION_FACTOR: f64 = 2.0;
 

@@ -14,9 +14,9 @@ pub struct FitModelArgs {
     /// `run --fields` directories whose outlet packing (fields.json) pins the dilatancy.
     #[arg(long = "fields", value_name = "DIR")]
     pub fields: Vec<PathBuf>,
-    /// The packing law's form: `linear`, n = n0 (1 - beta r d/W) (the committed model), or
-    /// `specific_volume`, n = n0 / (1 + beta r d/W) (under test: validation/model/REPORT.md).
-    #[arg(long, value_enum, default_value = "linear")]
+    /// The packing law's form: `specific_volume`, n = n0 / (1 + beta r d/W) (the committed
+    /// model's), or `linear`, n = n0 (1 - beta r d/W) (the first model's; validation/model/REPORT.md).
+    #[arg(long, value_enum, default_value = "specific_volume")]
     pub packing: PackingLaw,
     /// The model file to write.
     #[arg(long)]

@@ -6,13 +6,24 @@ use crate::common;
 use common::{run_bin as run, scratch};
 use serde_json::Value;
 
-/// The committed model's constants, read from the file `predict` compiles in.
-fn committed() -> (f64, f64, f64) {
-    let text = std::fs::read_to_string("validation/model/model.json").unwrap();
+/// A model file's constants (n0, lambda, beta) and its packing factor n/n0 as a function of
+/// x = beta r d/W, written here from the laws' definitions (docs: validation/model/REPORT.md).
+fn constants(path: &str) -> (f64, f64, f64, fn(f64) -> f64) {
+    let text = std::fs::read_to_string(path).unwrap();
     let m: Value = serde_json::from_str(&text).unwrap();
     let c = &m["constants"];
     let f = |k: &str| c[k].as_f64().unwrap();
-    (f("density"), f("arch_height_ratio"), f("dilatancy"))
+    let factor: fn(f64) -> f64 = match c["packing"].as_str() {
+        None | Some("linear") => |x| 1.0 - x,
+        Some("specific_volume") => |x| 1.0 / (1.0 + x),
+        Some(other) => panic!("{path}: unknown packing law {other}"),
+    };
+    (f("density"), f("arch_height_ratio"), f("dilatancy"), factor)
+}
+
+/// The committed model, as `predict` compiles it in.
+fn committed() -> (f64, f64, f64, fn(f64) -> f64) {
+    constants("validation/model/model.json")
 }
 
 fn predict_json(args: &[&str]) -> Value {
@@ -25,11 +36,11 @@ fn predict_json(args: &[&str]) -> Value {
 
 #[test]
 fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
-    let (n0, lambda, beta) = committed();
+    let (n0, lambda, beta, factor) = committed();
     let (a, mu) = (9.0, 0.6);
     let w = a - 1.0;
     let u0 = (mu * lambda * w).sqrt(); // sqrt(2 mu g H0), H0 = lambda W / 2, g = 1
-    let q_sat = std::f64::consts::FRAC_PI_4 * n0 * (1.0 - beta / w) * w * u0;
+    let q_sat = std::f64::consts::FRAC_PI_4 * n0 * factor(beta / w) * w * u0;
     let vs = [1e-4 * u0, 1e-3 * u0, u0, 1.5 * u0, 10.0 * u0];
     let args: Vec<String> = vs
         .iter()
@@ -58,7 +69,8 @@ fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
         );
         let r = v / u0;
         if r < 0.01 {
-            // Q/v = n0 W (1 - beta r/W)(1 - r^2/6 + O(r^4)); P = 1 - O(r^2)
+            // Q/v = n0 W f(beta r/W)(1 - r^2/6 + O(r^4)), |f(x) - 1| <= x for both laws;
+            // P = 1 - O(r^2)
             let bound = beta * r / w + r * r / 6.0 + 1e-12;
             assert!(
                 (q / (n0 * w * v) - 1.0).abs() <= bound,
@@ -80,21 +92,17 @@ fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
 }
 
 #[test]
-fn predict_with_the_specific_volume_law_has_its_own_plateau_and_the_same_low_v_line() {
-    let text = std::fs::read_to_string("validation/model/model_specific_volume.json").unwrap();
-    let m: Value = serde_json::from_str(&text).unwrap();
-    let c = &m["constants"];
-    assert_eq!(c["packing"], Value::String("specific_volume".into()));
-    let f = |k: &str| c[k].as_f64().unwrap();
-    let (n0, lambda, beta) = (f("density"), f("arch_height_ratio"), f("dilatancy"));
+fn predict_with_the_linear_law_has_its_own_plateau_and_the_same_low_v_line() {
+    let path = "validation/model/model_linear.json";
+    let (n0, lambda, beta, _) = constants(path);
     let (a, mu) = (12.0, 0.4);
     let w = a - 1.0;
     let u0 = (mu * lambda * w).sqrt();
-    // The plateau with the packing factor 1 / (1 + beta d/W); the low-v line n0 W, as linear.
-    let q_sat = std::f64::consts::FRAC_PI_4 * n0 / (1.0 + beta / w) * w * u0;
+    // The plateau with the packing factor 1 - beta d/W; the low-v line n0 W, as the other law's.
+    let q_sat = std::f64::consts::FRAC_PI_4 * n0 * (1.0 - beta / w) * w * u0;
     let p = predict_json(&[
         "--model",
-        "validation/model/model_specific_volume.json",
+        path,
         "--aperture",
         "12",
         "--friction",
@@ -231,7 +239,7 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
     let bad = dir.join("model.json");
     let text = std::fs::read_to_string("validation/model/model.json").unwrap();
     let mut m: Value = serde_json::from_str(&text).unwrap();
-    m["constants"]["dilatancy"] = serde_json::json!(5.0);
+    m["constants"]["dilatancy"] = serde_json::json!(-1.0);
     std::fs::write(&bad, m.to_string()).unwrap();
     let b = bad.to_str().unwrap();
     let with_model = [
@@ -245,7 +253,7 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
         "--velocity",
         "1",
     ];
-    refused(&with_model, &["constants.dilatancy", "5"]);
+    refused(&with_model, &["constants.dilatancy", "-1"]);
     m["constants"].as_object_mut().unwrap().remove("density");
     std::fs::write(&bad, m.to_string()).unwrap();
     refused(&with_model, &["density"]);
@@ -283,11 +291,11 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
     }
     let p = predict_json(&["--aperture", "8", "--friction", "0.3", "--velocity", "1"]);
     assert_eq!(p["in_range"], Value::Bool(true));
-    let p = predict_json(&["--aperture", "5", "--friction", "0.5", "--velocity", "1"]);
+    let p = predict_json(&["--aperture", "4.5", "--friction", "0.5", "--velocity", "1"]);
     assert_eq!(
         p["in_range"],
         Value::Bool(false),
-        "A = 5 d is below the validated 6 d"
+        "A = 4.5 d is below the validated 5 d"
     );
-    assert!(p["warnings"][0].as_str().unwrap().contains("aperture = 5"));
+    assert!(p["warnings"][0].as_str().unwrap().contains("aperture = 4.5"));
 }

@@ -9,7 +9,7 @@ import glob, json, math, os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 pred = json.load(open(os.path.join(HERE, "prediction_v2.json")))
-lin = json.load(open(os.path.join(HERE, "model.json")))["constants"]
+lin = json.load(open(os.path.join(HERE, "model_linear.json")))["constants"]
 P = {(p["aperture"], p["friction"], q["belt_velocity"]): q for p in pred["predictions"] for q in p["points"]}
 
 

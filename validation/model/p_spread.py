@@ -15,7 +15,7 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 R = os.path.join(ROOT, "validation", "model")
 rows = (json.load(open(os.path.join(R, "paper", "comparison.json")))["rows"]
         + json.load(open(os.path.join(R, "new", "comparison.json")))["rows"])
-lam = json.load(open(os.path.join(R, "model.json")))["constants"]["arch_height_ratio"]
+lam = json.load(open(os.path.join(R, "model_linear.json")))["constants"]["arch_height_ratio"]
 
 
 def p_model(a, mu, v, sigma, tol=0.01, lanes=400, nodes=41):
