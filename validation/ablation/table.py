@@ -13,7 +13,8 @@ BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
 # trajectories a run gives); baseline: its runs, 22 of them by the code before the cell sort.
 VARIANTS = ["baseline_today", "baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
             "window_whole", "window_crossings", "window_time", "p_within", "p_within_5", "p_within_10", "dt_small",
-            "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4", "belt_spin"]
+            "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4", "belt_spin",
+            "bidisperse_1_4_disks_centres"]
 POINTS = 36
 PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
 # The paper's laws at A = 8 d, mu = 0.5: the plateau C sqrt(mu) (A - k)^(3/2) and the low-v
