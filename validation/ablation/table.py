@@ -16,6 +16,9 @@ VARIANTS = ["baseline_today", "baseline", "thick_square", "thick_round", "disks_
             "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4", "belt_spin",
             "bidisperse_1_4_disks_centres"]
 POINTS = 36
+# Points whose outlet clogged for good (the sweep records no result for a run with too few
+# crossings; its log says so): they are results of the variant, not work left to do.
+CLOGGED = {"bidisperse_1_4": ["A = 6 d, v = 0.12", "A = 6 d, v = 0.75"]}
 PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
 # The paper's laws at A = 8 d, mu = 0.5: the plateau C sqrt(mu) (A - k)^(3/2) and the low-v
 # slope Q/v = A - k [disks per d]. C and k are correlated (0.95 in our fits), so these two
@@ -99,7 +102,8 @@ for v, (n, c, err) in rows.items():
             sig = math.hypot(e, base[k][1])
             cell += f" ({d:+.3f}, {abs(d) / sig:.1f} σ)" if sig > 0 else f" ({d:+.3f})"
         cells.append(cell)
-    print(f"| {v} | {n}/{POINTS} | " + " | ".join(cells) + " |")
+    clogs = f" ({len(CLOGGED[v])} clogged)" if v in CLOGGED else ""
+    print(f"| {v} | {n}/{POINTS}{clogs} | " + " | ".join(cells) + " |")
 
 # How far each complete variant lands from the paper's four numbers: the sum of squared
 # differences in units of our own errors (the paper gives none), and the largest relative miss.
@@ -107,7 +111,7 @@ print()
 print("| variant | chi² to the paper's C, k, C_c, P (our errors) | largest relative miss |")
 print("| --- | --- | --- |")
 for v, (n, c, err) in rows.items():
-    if c is None or n < POINTS or any(c[k] is None or c[k][1] is None for k in TARGET):
+    if c is None or n + len(CLOGGED.get(v, [])) < POINTS or any(c[k] is None or c[k][1] is None for k in TARGET):
         continue
     chi2 = sum(((c[k][0] - PAPER[k]) / c[k][1]) ** 2 for k in TARGET)
     worst = max(TARGET, key=lambda k: abs(c[k][0] / PAPER[k] - 1))
