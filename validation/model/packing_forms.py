@@ -4,7 +4,7 @@ mu = 0.5 group and the five outlet packings of validation/fields, jointly), then
 point of validation/paper and the new pairs (v <= 10): n = n0 (1 - x) (the committed model),
 n = n0 / (1 + x) (the area per disk linear in the inertial number), n = n0 exp(-x), with
 x = beta r d / W. Also the plateau packings they predict at A = 6 and 20 d (measured 0.572 and
-0.768, validation/model/fields). REPORT.md, "A revision under test".
+0.768, validation/model/fields). REPORT.md, "The packing law: chosen by a blind test".
 
     python3 validation/model/packing_forms.py
 """

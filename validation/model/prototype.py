@@ -7,7 +7,7 @@ prints the predictions for the new (A, mu) pairs as JSON.
 
     python3 validation/model/prototype.py > validation/model/prediction.json
 
-`--packing specific_volume` is the revision under test (REPORT.md, "A revision under test"):
+`--packing specific_volume` is the committed model's packing law (REPORT.md, "The packing law: chosen by a blind test"):
 the area per disk, not the packing, grows linearly with the inertial number,
 n = n0 / (1 + beta r d/W) (the same law to first order); it prints the predictions for the
 second set of new pairs (prediction_v2.json), made before they were run.
