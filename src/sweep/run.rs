@@ -139,6 +139,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
     );
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs)
+        .start_handler(|_| crate::engine::reference::threads::run_points_here())
         .build()?;
     let appender = Mutex::new(Appender::open(&results_path)?);
     let failures = Mutex::new(Vec::<String>::new());

@@ -297,5 +297,8 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
         Value::Bool(false),
         "A = 4.5 d is below the validated 5 d"
     );
-    assert!(p["warnings"][0].as_str().unwrap().contains("aperture = 4.5"));
+    assert!(p["warnings"][0]
+        .as_str()
+        .unwrap()
+        .contains("aperture = 4.5"));
 }

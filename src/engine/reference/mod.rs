@@ -67,46 +67,66 @@ impl ReferenceEngine {
         watch
     }
 
-    /// The first half kick and the drift, on `threads` threads; true when the lists are stale.
-    fn kick_drift(&mut self, threads: usize) -> bool {
+    /// The first half kick and the drift; true when the lists are stale.
+    fn kick_drift(&mut self) -> bool {
         let (dt, skin) = (self.params.dt, self.list.skin);
         let n = self.bodies.len();
         let anchor = Some(self.list.anchor()).filter(|a| a.len() == n);
-        let run = DiskRun::whole(&mut self.bodies);
-        if threads == 1 {
-            return run.kick_drift(0.5 * dt, dt, anchor, skin);
-        }
-        use rayon::prelude::*;
-        run.chunks((n / (4 * threads)).max(1))
-            .into_par_iter()
-            .map(|r| r.kick_drift(0.5 * dt, dt, anchor, skin))
-            .reduce(|| false, |a, b| a | b)
+        DiskRun::whole(&mut self.bodies).kick_drift(0.5 * dt, dt, anchor, skin)
     }
 
-    /// The force pass and the second half kick; the pass's watch and whether every state is
-    /// finite. Serial on one thread, and while the contacts are recorded (the log keeps the
-    /// serial pass's order); the threaded pass gives the same forces bit for bit.
-    fn forces_and_kick(&mut self, threads: usize) -> (OverlapWatch, bool) {
+    /// One step on one thread: kick and drift, the rebuild if stale, the force pass, the kick.
+    fn serial_step(&mut self) -> (OverlapWatch, bool) {
         let dt = self.params.dt;
-        if threads > 1 && !self.report.contact_log.recording.get() {
-            let (watch, finite) = self.threaded.forces_and_kick(
-                &self.params,
-                dt,
-                0.5 * dt,
-                &mut self.bodies,
-                &self.walls,
-                &mut self.list,
-                threads,
-            );
-            self.report.contacts = watch.contacts;
-            return (watch, finite);
+        let stale = self.kick_drift();
+        self.report.timer.lap(|s| &mut s.integration);
+        if stale {
+            self.list.build(&mut self.bodies, &self.walls, true);
         }
+        self.report.timer.lap(|s| &mut s.neighbors);
         let watch = self.compute_forces(dt);
         self.report.timer.lap(|s| &mut s.forces);
-        (
-            watch,
-            DiskRun::whole(&mut self.bodies).kick_and_check(0.5 * dt),
-        )
+        let finite = DiskRun::whole(&mut self.bodies).kick_and_check(0.5 * dt);
+        self.report.timer.lap(|s| &mut s.integration);
+        (watch, finite)
+    }
+
+    /// One step on `threads` threads: the same bits as `serial_step` (see `parallel`). Its
+    /// kick, drift, forces and kick run in one parallel region, timed as the force pass.
+    fn threaded_step(&mut self, threads: usize) -> (OverlapWatch, bool) {
+        let dt = self.params.dt;
+        let done = self.threaded.step(
+            &self.params,
+            dt,
+            &mut self.bodies,
+            &self.walls,
+            &mut self.list,
+            threads,
+        );
+        let (watch, finite) = match done {
+            Some(r) => r,
+            None => {
+                // Stale (the kick and drift are done), or a list of other disks (nothing done).
+                if self.list.anchor().len() != self.bodies.len() {
+                    self.kick_drift();
+                }
+                self.report.timer.lap(|s| &mut s.forces);
+                self.list.build(&mut self.bodies, &self.walls, true);
+                self.report.timer.lap(|s| &mut s.neighbors);
+                self.threaded.forces_and_kick(
+                    &self.params,
+                    dt,
+                    0.5 * dt,
+                    &mut self.bodies,
+                    &self.walls,
+                    &mut self.list,
+                    threads,
+                )
+            }
+        };
+        self.report.contacts = watch.contacts;
+        self.report.timer.lap(|s| &mut s.forces);
+        (watch, finite)
     }
 }
 
@@ -119,20 +139,13 @@ impl Engine for ReferenceEngine {
         let dt = self.params.dt;
         let threads = threads::for_disks(self.bodies.len());
         self.report.timer.start();
-        let stale = self.kick_drift(threads);
-        self.report.timer.lap(|s| &mut s.integration);
-        if stale {
-            self.list.build(&mut self.bodies, &self.walls, true);
-        }
-        self.report.timer.lap(|s| &mut s.neighbors);
-        let (watch, finite) = self.forces_and_kick(threads);
-        self.steps += 1;
-        // The threaded pass gathers, kicks and checks in one: its time is all force pass.
-        if threads > 1 {
-            self.report.timer.lap(|s| &mut s.forces);
+        // While the contacts are recorded the serial pass runs: the log keeps its order.
+        let (watch, finite) = if threads > 1 && !self.report.contact_log.recording.get() {
+            self.threaded_step(threads)
         } else {
-            self.report.timer.lap(|s| &mut s.integration);
-        }
+            self.serial_step()
+        };
+        self.steps += 1;
         if !finite {
             let i = self.bodies.first_non_finite().unwrap_or(0);
             return Err(SimError::non_finite(&self.bodies, i, self.steps, dt));

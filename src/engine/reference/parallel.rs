@@ -1,5 +1,5 @@
-//! The reference engine's per-disk passes, and its force pass on several threads with the
-//! serial pass's result bit for bit.
+//! The reference engine's per-disk passes, and its step on several threads with the serial
+//! step's result bit for bit.
 //!
 //! A disk's force is a sum, and a floating-point sum depends on its order. The serial pass
 //! (`forces::force_pass`) adds each pair's force to both disks in the order of the pair list,
@@ -11,11 +11,18 @@
 //! into the sums of its own disks, in list order: for a disk that only its own range's pairs
 //! touch, that is the serial sum, addition for addition. A disk that a pair of an earlier range
 //! also touches (j in a later range than i: only near the cuts) is *deferred*: every thread
-//! files its contributions to such disks in list order, and after the join they are added range
-//! by range, which is list order again. Then each disk, in parallel, adds its wall contacts
+//! files its contributions to such disks in list order, and once all pairs are done they are
+//! added range by range, which is list order again. Then each disk adds its wall contacts
 //! (their forces computed on one thread: walls touch few disks) and the belt, and is kicked. The
 //! same additions in the same order as the serial pass, whatever the number of threads; the
 //! threads write disjoint ranges.
+//!
+//! The whole step is one parallel region (`rayon::broadcast`: thread k keeps range k from the
+//! first half kick to the second), its phases separated by a barrier that spins briefly before
+//! it sleeps: kick and drift | pairs | deferred sums and wall forces | gather and kick. Three
+//! regions per step with rayon's sleeping workers cost 15 to 20 % of a step at 20 000 disks on
+//! this VM (docs/threads.md). The threads share raw pointers into the arrays, each phase writing
+//! disjoint parts ([`StepShared`]).
 //!
 //! docs/threads.md gives the design for 16 and 64 cores.
 
@@ -24,11 +31,10 @@ use crate::engine::forces::{self, OverlapWatch, PairForce};
 use crate::engine::{Bodies, EngineParams};
 use crate::geometry::Wall;
 use crate::physics::Vec2;
-use rayon::prelude::*;
 
 /// The per-disk arrays of a contiguous run of disks, `first` the index of its first disk: what
 /// the kicks, the drift and the gather read and write, so that one code serves the whole array
-/// (one thread) and its chunks (several).
+/// (one thread) and each thread's range (several).
 pub struct DiskRun<'a> {
     first: usize,
     pos: &'a mut [Vec2],
@@ -62,54 +68,26 @@ impl<'a> DiskRun<'a> {
         self.pos.len()
     }
 
-    fn split_at(self, k: usize) -> (Self, Self) {
-        let (pos, pos2) = self.pos.split_at_mut(k);
-        let (vel, vel2) = self.vel.split_at_mut(k);
-        let (omega, omega2) = self.omega.split_at_mut(k);
-        let (force, force2) = self.force.split_at_mut(k);
-        let (torque, torque2) = self.torque.split_at_mut(k);
-        let (belt_zeta, belt_zeta2) = self.belt_zeta.split_at_mut(k);
-        let (mass, mass2) = self.mass.split_at(k);
-        let (inertia, inertia2) = self.inertia.split_at(k);
-        let (radius, radius2) = self.radius.split_at(k);
-        let head = DiskRun {
-            first: self.first,
-            pos,
-            vel,
-            omega,
-            force,
-            torque,
-            belt_zeta,
-            mass,
-            inertia,
-            radius,
-        };
-        let tail = DiskRun {
-            first: self.first + k,
-            pos: pos2,
-            vel: vel2,
-            omega: omega2,
-            force: force2,
-            torque: torque2,
-            belt_zeta: belt_zeta2,
-            mass: mass2,
-            inertia: inertia2,
-            radius: radius2,
-        };
-        (head, tail)
-    }
-
-    /// Runs of at most `size` disks, in order.
-    pub fn chunks(self, size: usize) -> Vec<Self> {
-        let mut runs = Vec::new();
-        let mut rest = self;
-        while rest.len() > size {
-            let (head, tail) = rest.split_at(size);
-            runs.push(head);
-            rest = tail;
+    /// The run of disks `start..end` from the arrays' base pointers.
+    ///
+    /// # Safety
+    /// The pointers are of live arrays of at least `end` disks, and no other reference to
+    /// these disks' entries is used while the run lives.
+    unsafe fn from_raw(base: &RawArrays, start: usize, end: usize) -> DiskRun<'a> {
+        let len = end - start;
+        use std::slice::{from_raw_parts, from_raw_parts_mut};
+        DiskRun {
+            first: start,
+            pos: from_raw_parts_mut(base.pos.add(start), len),
+            vel: from_raw_parts_mut(base.vel.add(start), len),
+            omega: from_raw_parts_mut(base.omega.add(start), len),
+            force: from_raw_parts_mut(base.force.add(start), len),
+            torque: from_raw_parts_mut(base.torque.add(start), len),
+            belt_zeta: from_raw_parts_mut(base.belt_zeta.add(start), len),
+            mass: from_raw_parts(base.mass.add(start), len),
+            inertia: from_raw_parts(base.inertia.add(start), len),
+            radius: from_raw_parts(base.radius.add(start), len),
         }
-        runs.push(rest);
-        runs
     }
 
     /// Half kick of disk k with its force and torque.
@@ -151,6 +129,113 @@ impl<'a> DiskRun<'a> {
             && self.omega[k].is_finite()
     }
 }
+
+/// The per-disk arrays' base pointers, taken once on the calling thread, so that the threads of
+/// one step can each make a run of their own disks (see `ThreadedPass::step`).
+struct RawArrays {
+    pos: *mut Vec2,
+    vel: *mut Vec2,
+    omega: *mut f64,
+    force: *mut Vec2,
+    torque: *mut f64,
+    belt_zeta: *mut Vec2,
+    mass: *const f64,
+    inertia: *const f64,
+    radius: *const f64,
+}
+
+impl RawArrays {
+    fn of(b: &mut Bodies) -> Self {
+        RawArrays {
+            pos: b.pos.as_mut_ptr(),
+            vel: b.vel.as_mut_ptr(),
+            omega: b.omega.as_mut_ptr(),
+            force: b.force.as_mut_ptr(),
+            torque: b.torque.as_mut_ptr(),
+            belt_zeta: b.belt_zeta.as_mut_ptr(),
+            mass: b.mass.as_ptr(),
+            inertia: b.inertia.as_ptr(),
+            radius: b.radius.as_ptr(),
+        }
+    }
+}
+
+/// A barrier for the threads of one step that spins a little before it sleeps: a sleeping
+/// thread on this VM takes tens of microseconds to wake, a large part of a step, while the
+/// phases it separates end within microseconds of each other when every thread has a core.
+/// When the cores are shared with other work (a partner thread descheduled), it sleeps on a
+/// condition variable after the spin instead of burning the core its partner needs.
+struct StepBarrier {
+    arrived: std::sync::atomic::AtomicUsize,
+    generation: std::sync::atomic::AtomicUsize,
+    threads: usize,
+    lock: std::sync::Mutex<()>,
+    woken: std::sync::Condvar,
+}
+
+/// About 20 microseconds of `spin_loop` hints.
+const BARRIER_SPINS: u32 = 1000;
+
+impl StepBarrier {
+    fn new(threads: usize) -> Self {
+        StepBarrier {
+            arrived: 0.into(),
+            generation: 0.into(),
+            threads,
+            lock: std::sync::Mutex::new(()),
+            woken: std::sync::Condvar::new(),
+        }
+    }
+
+    fn wait(&self) {
+        use std::sync::atomic::Ordering::{AcqRel, Acquire, Relaxed, Release};
+        let generation = self.generation.load(Acquire);
+        if self.arrived.fetch_add(1, AcqRel) + 1 == self.threads {
+            self.arrived.store(0, Relaxed);
+            let _guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
+            self.generation.fetch_add(1, Release);
+            self.woken.notify_all();
+            return;
+        }
+        for _ in 0..BARRIER_SPINS {
+            if self.generation.load(Acquire) != generation {
+                return;
+            }
+            std::hint::spin_loop();
+        }
+        let mut guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
+        while self.generation.load(Acquire) == generation {
+            guard = self.woken.wait(guard).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+}
+
+/// Everything the threads of one step share, as raw pointers: each phase writes disjoint parts,
+/// and the phases are separated by the barrier.
+struct StepShared<'s> {
+    bodies: *const Bodies,
+    arrays: RawArrays,
+    pairs: *mut crate::engine::forces::DiskPair,
+    pair_force: *mut Vec2,
+    pair_torque: *mut f64,
+    filed: *mut Vec<Filed>,
+    wall_pairs: *mut crate::engine::forces::WallPair,
+    wall_pair_count: usize,
+    wall_forces: *mut Vec<PairForce>,
+    cuts: &'s Cuts,
+    walls_inc: &'s WallIncidence,
+    walls: &'s [Wall],
+    p: &'s EngineParams,
+    n: usize,
+    barrier: StepBarrier,
+    /// When the step's first half kick and drift run in the same region: the list's anchor,
+    /// its skin, and whether a disk found it stale.
+    drift: Option<(&'s [Vec2], f64)>,
+    stale: std::sync::atomic::AtomicBool,
+}
+
+// SAFETY: the pointers are used by phase, each thread on its own part (see the step's body).
+unsafe impl Sync for StepShared<'_> {}
 
 /// Each disk's wall pairs in list order, as compressed rows: the wall pairs of disk k are
 /// `walls[wall_start[k]..wall_start[k + 1]]`.
@@ -276,8 +361,8 @@ impl ThreadedPass {
         self.cuts.of = None;
     }
 
-    /// The force pass and the second half kick on `threads` threads (of the current pool);
-    /// returns the pass's overlap watch and whether every disk's state is finite.
+    /// The force pass and the second half kick on `threads` threads of the current pool (after
+    /// a list rebuild); the pass's overlap watch and whether every disk's state is finite.
     #[allow(clippy::too_many_arguments)]
     pub fn forces_and_kick(
         &mut self,
@@ -289,109 +374,212 @@ impl ThreadedPass {
         list: &mut NeighborList,
         threads: usize,
     ) -> (OverlapWatch, bool) {
+        self.broadcast(p, dt, half_dt, b, walls, list, threads, false)
+            .expect("no drift, no staleness")
+    }
+
+    /// The whole step but the list rebuild in one parallel region: the first half kick and
+    /// drift of each thread's range first; None when the list went stale (the kick and drift are
+    /// done: rebuild, then `forces_and_kick`), or when the list is of other disks (nothing done).
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &mut self,
+        p: &EngineParams,
+        dt: f64,
+        b: &mut Bodies,
+        walls: &[Wall],
+        list: &mut NeighborList,
+        threads: usize,
+    ) -> Option<(OverlapWatch, bool)> {
+        self.broadcast(p, dt, 0.5 * dt, b, walls, list, threads, true)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn broadcast(
+        &mut self,
+        p: &EngineParams,
+        dt: f64,
+        half_dt: f64,
+        b: &mut Bodies,
+        walls: &[Wall],
+        list: &mut NeighborList,
+        threads: usize,
+        drift: bool,
+    ) -> Option<(OverlapWatch, bool)> {
         let n = b.len();
+        if drift && list.anchor().len() != n {
+            return None;
+        }
         self.walls.update(n, list);
         self.cuts.update(n, threads, list);
-        let law = &p.contact;
-        let bodies: &Bodies = b;
         self.pair_force.resize(n, Vec2::zeros());
         self.pair_torque.resize(n, 0.0);
         self.filed.resize_with(threads, Vec::new);
-        // One work item per thread: its disks' sums, its pairs, its filed contributions.
-        let cuts = &self.cuts;
-        let mut items = Vec::with_capacity(threads);
-        let (mut force, mut torque) = (&mut self.pair_force[..], &mut self.pair_torque[..]);
-        let mut pairs = &mut list.disk_pairs[..];
-        for (k, filed) in self.filed.iter_mut().enumerate() {
-            let len = cuts.disks[k + 1] - cuts.disks[k];
-            let (f, rest_f) = std::mem::take(&mut force).split_at_mut(len);
-            let (t, rest_t) = std::mem::take(&mut torque).split_at_mut(len);
-            let (pk, rest_p) =
-                std::mem::take(&mut pairs).split_at_mut(cuts.pairs[k + 1] - cuts.pairs[k]);
-            (force, torque, pairs) = (rest_f, rest_t, rest_p);
-            items.push((cuts.disks[k], f, t, pk, filed));
-        }
-        let watches: Vec<OverlapWatch> = items
-            .into_par_iter()
-            .map(|(first, force, torque, pairs, filed)| {
-                force.fill(Vec2::zeros());
-                torque.fill(0.0);
-                filed.clear();
-                let end = first + force.len();
-                let mut w = OverlapWatch::default();
-                let mut add = |x: usize, f: Vec2, t: f64| {
-                    if x < end && !cuts.deferred[x] {
-                        force[x - first] += f;
-                        torque[x - first] += t;
-                    } else {
-                        filed.push((x as u32, f, t));
-                    }
-                };
-                for pair in pairs.iter_mut() {
-                    if let Some((f, overlap)) = forces::disk_pair(law, dt, bodies, pair) {
-                        w.see(overlap, pair.i, pair.j, false);
-                        add(pair.i as usize, f.on_i, f.torque_i);
-                        add(pair.j as usize, -f.on_i, f.torque_j);
-                    }
+        let skin = list.skin;
+        let anchor: &[Vec2] = list.anchor();
+        // The anchor is read by phase 0 only, the pairs by phase 1: a copy of the anchor's
+        // pointer keeps the borrow of the list's pairs free.
+        let anchor: &[Vec2] = unsafe { std::slice::from_raw_parts(anchor.as_ptr(), anchor.len()) };
+        let shared = StepShared {
+            arrays: RawArrays::of(b),
+            bodies: b as *const Bodies,
+            pairs: list.disk_pairs.as_mut_ptr(),
+            pair_force: self.pair_force.as_mut_ptr(),
+            pair_torque: self.pair_torque.as_mut_ptr(),
+            filed: self.filed.as_mut_ptr(),
+            wall_pair_count: list.wall_pairs.len(),
+            wall_pairs: list.wall_pairs.as_mut_ptr(),
+            wall_forces: &mut self.wall_forces as *mut Vec<PairForce>,
+            cuts: &self.cuts,
+            walls_inc: &self.walls,
+            walls,
+            p,
+            n,
+            barrier: StepBarrier::new(threads),
+            drift: drift.then_some((anchor, skin)),
+            stale: false.into(),
+        };
+        let results: Vec<Option<(OverlapWatch, Option<OverlapWatch>, bool)>> =
+            rayon::broadcast(|ctx| {
+                let k = ctx.index();
+                if k >= threads {
+                    return None;
                 }
-                w
-            })
-            .collect();
-        let watch = watches
-            .into_iter()
-            .fold(OverlapWatch::default(), OverlapWatch::then);
-        // The deferred disks start from zero and take every filed contribution in list order.
-        for &d in &self.cuts.deferred_list {
-            self.pair_force[d as usize] = Vec2::zeros();
-            self.pair_torque[d as usize] = 0.0;
+                // SAFETY: phase by phase, each thread touches its own parts; see StepShared.
+                unsafe { broadcast_step(&shared, k, threads, dt, half_dt) }
+            });
+        if shared.stale.load(std::sync::atomic::Ordering::Acquire) {
+            return None;
         }
-        for filed in &self.filed {
-            for &(x, f, t) in filed {
-                self.pair_force[x as usize] += f;
-                self.pair_torque[x as usize] += t;
+        let mut watch = OverlapWatch::default();
+        let mut wall_watch = OverlapWatch::default();
+        let mut finite = true;
+        for (w, ww, f) in results.into_iter().flatten() {
+            watch = watch.then(w);
+            if let Some(ww) = ww {
+                wall_watch = ww;
+            }
+            finite &= f;
+        }
+        Some((watch.then(wall_watch), finite))
+    }
+}
+
+/// One thread's part of a threaded step: (its pair watch, the wall watch if it did
+/// the walls, whether its disks are finite).
+///
+/// # Safety
+/// Called once per thread k < threads in one broadcast, with `threads` >= 2.
+unsafe fn broadcast_step(
+    sh: &StepShared,
+    k: usize,
+    threads: usize,
+    dt: f64,
+    half_dt: f64,
+) -> Option<(OverlapWatch, Option<OverlapWatch>, bool)> {
+    let cuts = sh.cuts;
+    let law = &sh.p.contact;
+    let (first, end) = (cuts.disks[k], cuts.disks[k + 1]);
+    // Phase 0 (with the drift): this range's first half kick and drift, and the staleness.
+    if let Some((anchor, skin)) = sh.drift {
+        let run = DiskRun::from_raw(&sh.arrays, first, end);
+        if run.kick_drift(half_dt, dt, Some(anchor), skin) {
+            sh.stale.store(true, std::sync::atomic::Ordering::Release);
+        }
+        sh.barrier.wait();
+        if sh.stale.load(std::sync::atomic::Ordering::Acquire) {
+            return None;
+        }
+    }
+    // Phase 1: this range's pairs, into this range's sums or filed.
+    let bodies: &Bodies = &*sh.bodies;
+    let force = std::slice::from_raw_parts_mut(sh.pair_force.add(first), end - first);
+    let torque = std::slice::from_raw_parts_mut(sh.pair_torque.add(first), end - first);
+    let pairs = std::slice::from_raw_parts_mut(
+        sh.pairs.add(cuts.pairs[k]),
+        cuts.pairs[k + 1] - cuts.pairs[k],
+    );
+    let filed = &mut *sh.filed.add(k);
+    force.fill(Vec2::zeros());
+    torque.fill(0.0);
+    filed.clear();
+    let mut w = OverlapWatch::default();
+    {
+        let mut add = |x: usize, f: Vec2, t: f64| {
+            if x < end && !cuts.deferred[x] {
+                force[x - first] += f;
+                torque[x - first] += t;
+            } else {
+                filed.push((x as u32, f, t));
+            }
+        };
+        for pair in pairs.iter_mut() {
+            if let Some((f, overlap)) = forces::disk_pair(law, dt, bodies, pair) {
+                w.see(overlap, pair.i, pair.j, false);
+                add(pair.i as usize, f.on_i, f.torque_i);
+                add(pair.j as usize, -f.on_i, f.torque_j);
             }
         }
-        // Walls touch few disks: one thread.
-        let mut wall_watch = OverlapWatch::default();
-        self.wall_forces.clear();
-        for pair in list.wall_pairs.iter_mut() {
-            let f = match forces::wall_pair(law, dt, bodies, walls, pair) {
+    }
+    sh.barrier.wait();
+    // Phase 2: thread 0 completes the deferred disks' sums (list order: range by range),
+    // thread 1 computes the walls' forces (in the wall list's order).
+    let mut wall_watch = None;
+    if k == 0 {
+        let pf = std::slice::from_raw_parts_mut(sh.pair_force, sh.n);
+        let pt = std::slice::from_raw_parts_mut(sh.pair_torque, sh.n);
+        for &d in &cuts.deferred_list {
+            pf[d as usize] = Vec2::zeros();
+            pt[d as usize] = 0.0;
+        }
+        for t in 0..threads {
+            for &(x, f, tq) in (*sh.filed.add(t)).iter() {
+                pf[x as usize] += f;
+                pt[x as usize] += tq;
+            }
+        }
+    }
+    if k == 1 {
+        let wall_pairs = std::slice::from_raw_parts_mut(sh.wall_pairs, sh.wall_pair_count);
+        let wall_forces = &mut *sh.wall_forces;
+        let mut ww = OverlapWatch::default();
+        wall_forces.clear();
+        for pair in wall_pairs.iter_mut() {
+            let f = match forces::wall_pair(law, dt, bodies, sh.walls, pair) {
                 Some((f, overlap, _)) => {
-                    wall_watch.see(overlap, pair.i, pair.wall, true);
+                    ww.see(overlap, pair.i, pair.wall, true);
                     f
                 }
                 None => PairForce::default(),
             };
-            self.wall_forces.push(f);
+            wall_forces.push(f);
         }
-        let finite = DiskRun::whole(b)
-            .chunks((n / (4 * threads)).max(1))
-            .into_par_iter()
-            .map(|run| self.gather(run, p, dt).kick_and_check(half_dt))
-            .reduce(|| true, |a, b| a & b);
-        (watch.then(wall_watch), finite)
+        wall_watch = Some(ww);
     }
-
-    /// Sets each disk's force and torque of `run`: its pairs' sum, then its walls', then the
-    /// belt's (the serial pass's order).
-    fn gather<'a>(&self, run: DiskRun<'a>, p: &EngineParams, dt: f64) -> DiskRun<'a> {
-        let inc = &self.walls;
-        for k in 0..run.len() {
-            let d = run.first + k;
-            let (mut f, mut t) = (self.pair_force[d], self.pair_torque[d]);
-            for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
-                let wf = &self.wall_forces[e as usize];
-                f += wf.on_i;
-                t += wf.torque_i;
-            }
-            let u = run.vel[k] - p.belt_velocity;
-            f += p.belt.force(u, &mut run.belt_zeta[k], dt, run.mass[k]);
-            if !p.belt.spin.is_default() {
-                t += p.belt.torque(run.omega[k], run.radius[k], run.mass[k]);
-            }
-            run.force[k] = f;
-            run.torque[k] = t;
+    sh.barrier.wait();
+    // Phase 3: this range's disks gather their forces and are kicked.
+    let pf = std::slice::from_raw_parts(sh.pair_force, sh.n);
+    let pt = std::slice::from_raw_parts(sh.pair_torque, sh.n);
+    let wall_forces = &*sh.wall_forces;
+    let run = DiskRun::from_raw(&sh.arrays, first, end);
+    let inc = sh.walls_inc;
+    let p = sh.p;
+    for i in 0..run.len() {
+        let d = run.first + i;
+        let (mut f, mut t) = (pf[d], pt[d]);
+        for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
+            let wf = &wall_forces[e as usize];
+            f += wf.on_i;
+            t += wf.torque_i;
         }
-        run
+        let u = run.vel[i] - p.belt_velocity;
+        f += p.belt.force(u, &mut run.belt_zeta[i], dt, run.mass[i]);
+        if !p.belt.spin.is_default() {
+            t += p.belt.torque(run.omega[i], run.radius[i], run.mass[i]);
+        }
+        run.force[i] = f;
+        run.torque[i] = t;
     }
+    let finite = run.kick_and_check(half_dt);
+    Some((w, wall_watch, finite))
 }

@@ -1,7 +1,7 @@
-//! How many threads the reference engine's step uses: those of the rayon pool it runs in (the
-//! global pool, sized by `--threads`; inside a sweep, the sweep's pool, so points and steps
-//! share the same cores instead of multiplying them). The result does not depend on the count
-//! (see `parallel`), so this is a choice of speed only.
+//! How many threads the reference engine's step uses: those of the global rayon pool, sized by
+//! `--threads`, or of the pool `bench` installs (inside a sweep, one: the sweep's pool runs
+//! points, not steps). The result does not depend on the count (see `parallel`), so this is a
+//! choice of speed only.
 
 /// Below this many disks per thread a step is too short to share: the fork and join of a
 /// parallel pass (a few microseconds) would cost more than the pass.
@@ -34,8 +34,23 @@ pub fn use_threads(threads: Option<usize>) -> Result<usize, String> {
     Ok(n)
 }
 
+thread_local! {
+    static POINTS_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Marks this thread as one of a pool that runs several simulations at once (a sweep's): its
+/// steps stay serial. The threaded step occupies every thread of its pool for the whole step
+/// (`rayon::broadcast`), and there the other threads are busy with other points, so it would
+/// wait for them; the points share the cores instead.
+pub fn run_points_here() {
+    POINTS_THREAD.with(|p| p.set(true));
+}
+
 /// The threads a step of `disks` disks shares its work with (1: the serial pass).
 pub fn for_disks(disks: usize) -> usize {
+    if POINTS_THREAD.with(|p| p.get()) {
+        return 1;
+    }
     rayon::current_num_threads()
         .min(disks / min_disks_per_thread())
         .max(1)
