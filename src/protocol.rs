@@ -32,6 +32,15 @@ pub enum RunError {
     },
     #[error(transparent)]
     Window(#[from] WindowError),
+    #[error(
+        "the outlet clogged: no disk crossed from t = {since:.1} sqrt(d/g) for run.clog_time = {clog_time} sqrt(d/g), after {crossings} crossings ({window})"
+    )]
+    Clogged {
+        crossings: usize,
+        since: f64,
+        clog_time: f64,
+        window: WindowError,
+    },
     #[error("{0}")]
     Observer(String),
     #[error(transparent)]
@@ -52,6 +61,8 @@ pub enum StopReason {
     MaxTime,
     /// Fewer than `measure.min_pile` disks remain: the steady window is closed.
     PileExhausted,
+    /// No disk crossed for `run.clog_time`: the outlet clogged.
+    Clogged,
 }
 
 /// What a run reports while it goes.
@@ -481,13 +492,21 @@ impl Feed {
 }
 
 /// Whether the discharge stops after this step, and why.
-fn stop_reason(s: &Scenario, crossings: usize, pile: u32, t: f64) -> Option<StopReason> {
+fn stop_reason(
+    s: &Scenario,
+    crossings: usize,
+    last_crossing: f64,
+    pile: u32,
+    t: f64,
+) -> Option<StopReason> {
     if s.run.max_crossings.is_some_and(|m| crossings >= m as usize) {
         Some(StopReason::MaxExits)
     } else if s.run.mode == FeedMode::Discharge && pile < s.measure.min_pile {
         Some(StopReason::PileExhausted)
     } else if t >= s.run.max_time {
         Some(StopReason::MaxTime)
+    } else if s.run.clog_time.is_some_and(|c| t - last_crossing >= c) {
+        Some(StopReason::Clogged)
     } else {
         None
     }
@@ -608,13 +627,24 @@ pub fn discharge_from(
                 });
             }
         }
-        if let Some(stop) = stop_reason(s, d.sensor.crossings.len(), pile, t) {
+        let last_crossing = d.sensor.crossings.last().map_or(0.0, |c| c.t);
+        if let Some(stop) = stop_reason(s, d.sensor.crossings.len(), last_crossing, pile, t) {
             break stop;
         }
         ctl.boundary(t, &mut next_save, || d.checkpoint(s, ctl))?;
     };
     let discharge_time = d.engine.steps() as f64 * dt;
-    let measurement = sensor::measure_with(&d.sensor.crossings, &s.measure)?;
+    let measurement = match sensor::measure_with(&d.sensor.crossings, &s.measure) {
+        Err(window) if stop == StopReason::Clogged => {
+            return Err(RunError::Clogged {
+                crossings: d.sensor.crossings.len(),
+                since: d.sensor.crossings.last().map_or(0.0, |c| c.t),
+                clog_time: s.run.clog_time.unwrap_or(f64::NAN),
+                window,
+            })
+        }
+        m => m?,
+    };
     Ok(RunRecord {
         engine: kind.into(),
         measurement,

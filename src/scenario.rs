@@ -142,6 +142,11 @@ pub struct Run {
     pub removal_distance: f64,
     /// Stop with an error if any overlap exceeds this [d].
     pub max_overlap: f64,
+    /// Stop when no disk has crossed for this long [sqrt(d/g)]: the outlet has clogged (a
+    /// permanent arch, as 2-D silos form below a few diameters); null: wait to `max_time`.
+    /// Absent from written configs while null, so that existing scenarios keep their keys.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clog_time: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -462,6 +467,9 @@ impl Scenario {
         )?;
         check("settle.max_time", self.settle.max_time, 0.0, 1e9, false)?;
         check("run.max_time", self.run.max_time, 0.0, 1e9, false)?;
+        if let Some(c) = self.run.clog_time {
+            check("run.clog_time", c, 0.0, 1e9, false)?;
+        }
         if self.run.max_crossings == Some(0) {
             return Err(out_of_range(
                 "run.max_crossings",

@@ -8,6 +8,7 @@ mod arch_model;
 mod bad_input;
 mod bench_pack;
 mod checkpoint;
+mod clogging;
 mod common;
 mod discharge_scaling;
 mod dump;
