@@ -78,7 +78,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
             eprintln!("failed: {f}");
         }
         anyhow::bail!(
-            "{} of {} points failed (not recorded; a rerun retries them)",
+            "{} of {} points failed (not recorded, listed in failed.jsonl beside the results; a rerun retries them)",
             done.failures.len(),
             done.ran
         );

@@ -142,7 +142,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
         .start_handler(|_| crate::engine::reference::threads::run_points_here())
         .build()?;
     let appender = Mutex::new(Appender::open(&results_path)?);
-    let failures = Mutex::new(Vec::<String>::new());
+    let failures = Mutex::new(Vec::<Failure>::new());
     let cache = PackCache::new(Some(opts.out.join("packs")));
     let tally = Tally::default();
     let bar = progress_bar(mine.len(), mine.len() - todo.len());
@@ -176,11 +176,11 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
                     Ok(store.as_ref().map_or(Ok(()), Store::remove)?)
                 });
             if let Err(e) = recorded {
-                let label = point.label();
-                failures
-                    .lock()
-                    .unwrap()
-                    .push(format!("point {} ({label}): {e}", point.index));
+                failures.lock().unwrap().push(Failure {
+                    index: point.index,
+                    point: point.label(),
+                    error: e.to_string(),
+                });
             }
             let left = tally.running.fetch_sub(1, Ordering::SeqCst) - 1;
             bar.set_message(format!("{left} running"));
@@ -189,12 +189,50 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
     });
     bar.finish_and_clear();
     report_packs(&cache, &tally);
+    let mut failures = failures.into_inner().unwrap();
+    failures.sort_by_key(|f| f.index);
+    write_failures(&results_path, &failures)?;
     Ok(Done {
         results: results_path,
         points: mine.len(),
         ran: todo.len(),
-        failures: failures.into_inner().unwrap(),
+        failures: failures
+            .iter()
+            .map(|f| format!("point {} ({}): {}", f.index, f.point, f.error))
+            .collect(),
     })
+}
+
+/// A point this run could not record (a clogged outlet, a blow-up): a rerun retries it.
+#[derive(Clone, Debug, Serialize)]
+struct Failure {
+    index: usize,
+    point: String,
+    error: String,
+}
+
+/// The points of the last run that failed, one JSON line each, beside the results (`failed.jsonl`,
+/// or `failed.shard-K-of-N.jsonl`); removed when the last run had none. Written atomically.
+fn write_failures(results_path: &Path, failures: &[Failure]) -> anyhow::Result<()> {
+    let name = results_path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("results.jsonl")
+        .replacen("results", "failed", 1);
+    let path = results_path.with_file_name(name);
+    if failures.is_empty() {
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e.into()),
+            _ => return Ok(()),
+        }
+    }
+    let mut text = String::new();
+    for f in failures {
+        text.push_str(&serde_json::to_string(f)?);
+        text.push('\n');
+    }
+    crate::output::write_atomic(&path, text.as_bytes())?;
+    Ok(())
 }
 
 /// What the pack cache saved, on stderr.

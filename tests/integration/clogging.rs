@@ -68,3 +68,43 @@ fn a_clog_time_that_never_triggers_changes_nothing() {
     assert!(plain.lines().count() > 60);
     assert_eq!(plain, clog);
 }
+
+#[test]
+fn a_sweep_lists_its_clogged_point_in_failed_jsonl_and_records_the_others() {
+    // Two points: A = 8 d flows, A = 2.5 d clogs (see above). The flowing one is recorded, the
+    // clogged one is listed with its error beside the results, and the sweep exits non-zero.
+    let dir = common::scratch("clogging-sweep");
+    let file = dir.join("clog.json");
+    std::fs::write(
+        &file,
+        r#"{ "name": "clog", "engine": "reference",
+  "set": { "disks.count": 150, "run.max_crossings": 60, "run.clog_time": 5, "belt.velocity": 3,
+           "measure.transient_crossings": 10, "measure.min_pile": 20 },
+  "grid": { "barrier.aperture": [8, 2.5] } }"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (ok, _, err) = common::run_bin(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--jobs",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok, "{err}");
+    assert!(err.contains("failed.jsonl"), "{err}");
+    let results = std::fs::read_to_string(out.join("results.jsonl")).unwrap();
+    assert_eq!(results.lines().count(), 1, "{results}");
+    let failed = std::fs::read_to_string(out.join("failed.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = failed
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 1, "{failed}");
+    assert_eq!(lines[0]["index"], 1);
+    assert!(lines[0]["error"]
+        .as_str()
+        .unwrap()
+        .contains("the outlet clogged"));
+}
