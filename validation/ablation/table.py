@@ -18,7 +18,15 @@ VARIANTS = ["baseline_today", "baseline", "thick_square", "thick_round", "disks_
 POINTS = 36
 # Points whose outlet clogged for good (the sweep records no result for a run with too few
 # crossings; its log says so): they are results of the variant, not work left to do.
+# Those run before `sweep` wrote failed.jsonl are listed here; later ones are read from it (a
+# point that failed because its outlet clogged, i.e. too few crossings for a window).
 CLOGGED = {"bidisperse_1_4": ["A = 6 d, v = 0.12", "A = 6 d, v = 0.75"], "bidisperse_1_2": ["A = 6 d, v = 0.12"]}
+for _v in glob.glob(os.path.join(ROOT, "*", "failed*.jsonl")):
+    _name = os.path.basename(os.path.dirname(_v))
+    for _line in open(_v):
+        _f = json.loads(_line)
+        if "clogged" in _f["error"] or "too few crossings" in _f["error"]:
+            CLOGGED.setdefault(_name, []).append(_f["point"])
 PAPER = {"C": 0.866, "k": 3.23, "c_low": 1.0, "k_low": 3.23, "C_c": 1.3, "P_low": 0.8}
 # The paper's laws at A = 8 d, mu = 0.5: the plateau C sqrt(mu) (A - k)^(3/2) and the low-v
 # slope Q/v = A - k [disks per d]. C and k are correlated (0.95 in our fits), so these two
