@@ -415,20 +415,21 @@ impl ThreadedPass {
         self.pair_force.resize(n, Vec2::zeros());
         self.pair_torque.resize(n, 0.0);
         self.filed.resize_with(threads, Vec::new);
+        // The raw pointers first: the anchor's shared borrow of the list then lasts the step.
+        let pairs = list.disk_pairs.as_mut_ptr();
+        let wall_pair_count = list.wall_pairs.len();
+        let wall_pairs = list.wall_pairs.as_mut_ptr();
         let skin = list.skin;
         let anchor: &[Vec2] = list.anchor();
-        // The anchor is read by phase 0 only, the pairs by phase 1: a copy of the anchor's
-        // pointer keeps the borrow of the list's pairs free.
-        let anchor: &[Vec2] = unsafe { std::slice::from_raw_parts(anchor.as_ptr(), anchor.len()) };
         let shared = StepShared {
             arrays: RawArrays::of(b),
             bodies: b as *const Bodies,
-            pairs: list.disk_pairs.as_mut_ptr(),
+            pairs,
             pair_force: self.pair_force.as_mut_ptr(),
             pair_torque: self.pair_torque.as_mut_ptr(),
             filed: self.filed.as_mut_ptr(),
-            wall_pair_count: list.wall_pairs.len(),
-            wall_pairs: list.wall_pairs.as_mut_ptr(),
+            wall_pair_count,
+            wall_pairs,
             wall_forces: &mut self.wall_forces as *mut Vec<PairForce>,
             cuts: &self.cuts,
             walls_inc: &self.walls,
