@@ -161,25 +161,51 @@ pub struct PairForce {
     pub torque_j: f64,
 }
 
+/// What the contact law reads of the disks, as slices of one length: a pair then needs one
+/// bounds check on its two indices (the rest are proved by it), not one per array read.
+#[derive(Clone, Copy)]
+pub struct DiskStates<'a> {
+    pos: &'a [Vec2],
+    vel: &'a [Vec2],
+    omega: &'a [f64],
+    radius: &'a [f64],
+    mass: &'a [f64],
+}
+
+impl<'a> DiskStates<'a> {
+    pub fn of(b: &'a Bodies) -> Self {
+        let n = b.pos.len();
+        DiskStates {
+            pos: &b.pos[..n],
+            vel: &b.vel[..n],
+            omega: &b.omega[..n],
+            radius: &b.radius[..n],
+            mass: &b.mass[..n],
+        }
+    }
+}
+
 /// The contact law on one disk–disk candidate: its force and overlap [d], or `None` when the
 /// disks are apart (and the pair's history is reset).
 #[inline(always)]
 pub fn disk_pair(
     law: &ContactLaw,
     dt: f64,
-    b: &Bodies,
+    s: &DiskStates,
     p: &mut DiskPair,
 ) -> Option<(PairForce, f64)> {
     let (i, j) = (p.i as usize, p.j as usize);
-    let (ri, rj) = (b.radius[i], b.radius[j]);
-    let (xi, xj, vi, vj) = (b.pos[i], b.pos[j], b.vel[i], b.vel[j]);
-    match contact::disk_disk(xi, xj, vi, vj, b.omega[i], b.omega[j], ri, rj) {
+    let n = s.pos.len();
+    assert!(i < n && j < n, "pair ({i}, {j}) of {n} disks");
+    let (ri, rj) = (s.radius[i], s.radius[j]);
+    let (xi, xj, vi, vj) = (s.pos[i], s.pos[j], s.vel[i], s.vel[j]);
+    match contact::disk_disk(xi, xj, vi, vj, s.omega[i], s.omega[j], ri, rj) {
         None => {
             p.zeta = 0.0;
             None
         }
         Some(k) => {
-            let f = law.between(b.mass[i], b.mass[j]).force(&k, &mut p.zeta, dt);
+            let f = law.between(s.mass[i], s.mass[j]).force(&k, &mut p.zeta, dt);
             let on_i = f.on_i(&k);
             let (torque_i, torque_j) = (f.torque(ri), f.torque(rj));
             Some((
@@ -237,17 +263,71 @@ pub fn disk_disk(
     watch: &mut OverlapWatch,
     log: &mut ContactLog,
 ) {
+    // The recording test is taken out of the loop: an unsampled pass has no branch per contact.
+    if log.recording.get() {
+        disk_disk_logged::<true>(law, dt, b, pairs, watch, log)
+    } else {
+        disk_disk_logged::<false>(law, dt, b, pairs, watch, log)
+    }
+}
+
+/// [`disk_disk`] with the contact log on (`LOG`) or off.
+///
+/// The sums of disk i are carried in registers over each run of consecutive pairs (i, ·) and
+/// stored when the run ends: no pair of the run writes disk i's sums otherwise (its partners
+/// are other disks), so these are the same additions in the same order as adding into the
+/// arrays pair by pair — bit for bit — with a load and a store per pair less. The list is in
+/// increasing i, so a disk has one run.
+fn disk_disk_logged<const LOG: bool>(
+    law: &ContactLaw,
+    dt: f64,
+    b: &mut Bodies,
+    pairs: &mut [DiskPair],
+    watch: &mut OverlapWatch,
+    log: &mut ContactLog,
+) {
+    let Some(first) = pairs.first() else {
+        return;
+    };
+    let states = DiskStates {
+        pos: &b.pos,
+        vel: &b.vel,
+        omega: &b.omega,
+        radius: &b.radius,
+        mass: &b.mass,
+    };
+    let n = states.pos.len();
+    let (force, torque) = (&mut b.force[..n], &mut b.torque[..n]);
+    let states = DiskStates {
+        vel: &states.vel[..n],
+        omega: &states.omega[..n],
+        radius: &states.radius[..n],
+        mass: &states.mass[..n],
+        ..states
+    };
+    let mut run = first.i as usize;
+    let (mut force_i, mut torque_i) = (force[run], torque[run]);
     for p in pairs.iter_mut() {
-        if let Some((f, overlap)) = disk_pair(law, dt, b, p) {
-            let (i, j) = (p.i as usize, p.j as usize);
+        let (i, j) = (p.i as usize, p.j as usize);
+        if i != run {
+            force[run] = force_i;
+            torque[run] = torque_i;
+            run = i;
+            (force_i, torque_i) = (force[i], torque[i]);
+        }
+        if let Some((f, overlap)) = disk_pair(law, dt, &states, p) {
             watch.see(overlap, p.i, p.j, false);
-            b.force[i] += f.on_i;
-            b.force[j] -= f.on_i;
-            log.see(b.pos[i], b.pos[i] - b.pos[j], f.on_i, false);
-            b.torque[i] += f.torque_i;
-            b.torque[j] += f.torque_j;
+            force_i += f.on_i;
+            force[j] -= f.on_i;
+            if LOG {
+                log.see(states.pos[i], states.pos[i] - states.pos[j], f.on_i, false);
+            }
+            torque_i += f.torque_i;
+            torque[j] += f.torque_j;
         }
     }
+    force[run] = force_i;
+    torque[run] = torque_i;
 }
 
 /// Adds the contact forces of the disk–wall candidates.

@@ -100,24 +100,46 @@ impl<'a> DiskRun<'a> {
     /// The first half kick and the drift; true when a disk moved more than skin/2 from its
     /// place in `anchor` (the positions of all disks at the last list build; None: the list is
     /// of other disks).
-    pub fn kick_drift(mut self, half_dt: f64, dt: f64, anchor: Option<&[Vec2]>, skin: f64) -> bool {
+    pub fn kick_drift(self, half_dt: f64, dt: f64, anchor: Option<&[Vec2]>, skin: f64) -> bool {
+        let mut self_ = self.equal_lengths();
         let limit2 = 0.25 * skin * skin;
-        let anchor = anchor.map(|a| &a[self.first..self.first + self.len()]);
+        let anchor = anchor.map(|a| &a[self_.first..self_.first + self_.len()]);
         let mut stale = anchor.is_none();
-        for k in 0..self.len() {
-            self.kick(k, half_dt);
-            self.pos[k] += self.vel[k] * dt;
-            stale |= anchor.is_some_and(|a| (self.pos[k] - a[k]).norm_squared() > limit2);
+        for k in 0..self_.len() {
+            self_.kick(k, half_dt);
+            self_.pos[k] += self_.vel[k] * dt;
+            stale |= anchor.is_some_and(|a| (self_.pos[k] - a[k]).norm_squared() > limit2);
         }
         stale
     }
 
     /// The second half kick; false if a disk's state is not finite.
-    pub fn kick_and_check(mut self, half_dt: f64) -> bool {
-        (0..self.len()).fold(true, |finite, k| {
-            self.kick(k, half_dt);
-            finite & self.is_finite(k)
+    pub fn kick_and_check(self, half_dt: f64) -> bool {
+        let mut run = self.equal_lengths();
+        (0..run.len()).fold(true, |finite, k| {
+            run.kick(k, half_dt);
+            finite & run.is_finite(k)
         })
+    }
+
+    /// The run with every array cut to the length of its positions (they are of one length
+    /// already): the loops' index checks then reduce to the one on the positions, which the
+    /// loop bound proves.
+    #[inline(always)]
+    fn equal_lengths(self) -> Self {
+        let n = self.len();
+        DiskRun {
+            first: self.first,
+            pos: &mut self.pos[..n],
+            vel: &mut self.vel[..n],
+            omega: &mut self.omega[..n],
+            force: &mut self.force[..n],
+            torque: &mut self.torque[..n],
+            belt_zeta: &mut self.belt_zeta[..n],
+            mass: &self.mass[..n],
+            inertia: &self.inertia[..n],
+            radius: &self.radius[..n],
+        }
     }
 
     fn is_finite(&self, k: usize) -> bool {
@@ -505,6 +527,7 @@ unsafe fn broadcast_step(
     torque.fill(0.0);
     filed.clear();
     let mut w = OverlapWatch::default();
+    let states = forces::DiskStates::of(bodies);
     {
         let mut add = |x: usize, f: Vec2, t: f64| {
             if x < end && !cuts.deferred[x] {
@@ -515,7 +538,7 @@ unsafe fn broadcast_step(
             }
         };
         for pair in pairs.iter_mut() {
-            if let Some((f, overlap)) = forces::disk_pair(law, dt, bodies, pair) {
+            if let Some((f, overlap)) = forces::disk_pair(law, dt, &states, pair) {
                 w.see(overlap, pair.i, pair.j, false);
                 add(pair.i as usize, f.on_i, f.torque_i);
                 add(pair.j as usize, -f.on_i, f.torque_j);
