@@ -84,9 +84,14 @@ impl BeltLaw {
         let f = -*zeta * self.kt - u * self.gamma_t;
         let cap = self.cap(mass);
         let f2 = f.norm_squared();
-        if f2 > cap * cap {
-            let capped = f * (cap / f2.sqrt());
-            *zeta = -(capped + u * self.gamma_t) / self.kt;
+        // Both outcomes are computed and one is selected, so that the loop over the disks has
+        // no branch and runs two disks per vector instruction (the divisions and the square
+        // root, which bound it; a held disk's unused quotient may be 0/0, never selected).
+        let sliding = f2 > cap * cap;
+        let capped = f * (cap / f2.sqrt());
+        let rescaled = -(capped + u * self.gamma_t) / self.kt;
+        *zeta = if sliding { rescaled } else { *zeta };
+        if sliding {
             capped
         } else {
             f
