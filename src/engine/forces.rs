@@ -185,6 +185,30 @@ impl<'a> DiskStates<'a> {
     }
 }
 
+/// What the contact law reads of one disk.
+#[derive(Clone, Copy, Debug)]
+pub struct DiskState {
+    pub pos: Vec2,
+    pub vel: Vec2,
+    pub omega: f64,
+    pub radius: f64,
+    pub mass: f64,
+}
+
+impl DiskStates<'_> {
+    /// Disk i's state; `i` must be below the number of disks.
+    #[inline(always)]
+    pub fn disk(&self, i: usize) -> DiskState {
+        DiskState {
+            pos: self.pos[i],
+            vel: self.vel[i],
+            omega: self.omega[i],
+            radius: self.radius[i],
+            mass: self.mass[i],
+        }
+    }
+}
+
 /// The contact law on one disk–disk candidate: its force and overlap [d], or `None` when the
 /// disks are apart (and the pair's history is reset).
 #[inline(always)]
@@ -197,15 +221,26 @@ pub fn disk_pair(
     let (i, j) = (p.i as usize, p.j as usize);
     let n = s.pos.len();
     assert!(i < n && j < n, "pair ({i}, {j}) of {n} disks");
-    let (ri, rj) = (s.radius[i], s.radius[j]);
-    let (xi, xj, vi, vj) = (s.pos[i], s.pos[j], s.vel[i], s.vel[j]);
-    match contact::disk_disk(xi, xj, vi, vj, s.omega[i], s.omega[j], ri, rj) {
+    pair_force(law, dt, &s.disk(i), &s.disk(j), &mut p.zeta)
+}
+
+/// The contact law between two disks with the pair's shear history `zeta` (reset when apart).
+#[inline(always)]
+pub fn pair_force(
+    law: &ContactLaw,
+    dt: f64,
+    di: &DiskState,
+    dj: &DiskState,
+    zeta: &mut f64,
+) -> Option<(PairForce, f64)> {
+    let (ri, rj) = (di.radius, dj.radius);
+    match contact::disk_disk(di.pos, dj.pos, di.vel, dj.vel, di.omega, dj.omega, ri, rj) {
         None => {
-            p.zeta = 0.0;
+            *zeta = 0.0;
             None
         }
         Some(k) => {
-            let f = law.between(s.mass[i], s.mass[j]).force(&k, &mut p.zeta, dt);
+            let f = law.between(di.mass, dj.mass).force(&k, zeta, dt);
             let on_i = f.on_i(&k);
             let (torque_i, torque_j) = (f.torque(ri), f.torque(rj));
             Some((
@@ -307,6 +342,7 @@ fn disk_disk_logged<const LOG: bool>(
     };
     let mut run = first.i as usize;
     let (mut force_i, mut torque_i) = (force[run], torque[run]);
+    let mut disk_i = states.disk(run);
     for p in pairs.iter_mut() {
         let (i, j) = (p.i as usize, p.j as usize);
         if i != run {
@@ -314,8 +350,10 @@ fn disk_disk_logged<const LOG: bool>(
             torque[run] = torque_i;
             run = i;
             (force_i, torque_i) = (force[i], torque[i]);
+            disk_i = states.disk(i);
         }
-        if let Some((f, overlap)) = disk_pair(law, dt, &states, p) {
+        assert!(j < n, "pair ({i}, {j}) of {n} disks");
+        if let Some((f, overlap)) = pair_force(law, dt, &disk_i, &states.disk(j), &mut p.zeta) {
             watch.see(overlap, p.i, p.j, false);
             force_i += f.on_i;
             force[j] -= f.on_i;
