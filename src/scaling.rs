@@ -16,11 +16,12 @@ pub const SIZES: [u32; 5] = [500, 2000, 20_000, 100_000, 1_000_000];
 /// hold 4 GB and take minutes for a few hundred steps, to say what 10^5 already says.
 pub const RAPIER_MAX: u32 = 100_000;
 
-/// Steps timed at N disks: about 2e7 particle-steps, at least 50 steps (at 10^6 disks fewer
-/// steps than a list rebuild's worth of motion: the rebuild, about 1 % of the time at
-/// N = 2000, is then left out).
+/// Steps timed at N disks: about 6e7 particle-steps (a second or two of the reference engine:
+/// with 2e7, half a second, one run in three at 20 000 disks caught the other vCPU busy and
+/// timed two threads as one), at least 50 steps (at 10^6 disks fewer steps than a list
+/// rebuild's worth of motion: the rebuild, about 1 % of the time at N = 2000, is then left out).
 pub fn steps_for(disks: u32) -> u64 {
-    (2e7 / disks as f64).clamp(50.0, 20_000.0) as u64
+    (6e7 / disks as f64).clamp(50.0, 20_000.0) as u64
 }
 
 /// Times every engine at every size: the reference engine on 1 and on `all` threads, rapier up

@@ -11,17 +11,18 @@
 //! into the sums of its own disks, in list order: for a disk that only its own range's pairs
 //! touch, that is the serial sum, addition for addition. A disk that a pair of an earlier range
 //! also touches (j in a later range than i: only near the cuts) is *deferred*: every thread
-//! files its contributions to such disks in list order, and once all pairs are done they are
-//! added range by range, which is list order again. Then each disk adds its wall contacts
-//! (their forces computed on one thread: walls touch few disks) and the belt, and is kicked. The
+//! files its contributions to such disks in list order, and once all pairs are done the thread
+//! that owns a deferred disk adds them range by range, which is list order again. The wall list
+//! is in disk order too, so each thread also computes the wall forces of its own disks. Then
+//! each disk adds its wall contacts (in the wall list's order) and the belt, and is kicked. The
 //! same additions in the same order as the serial pass, whatever the number of threads; the
 //! threads write disjoint ranges.
 //!
 //! The whole step is one parallel region (`rayon::broadcast`: thread k keeps range k from the
-//! first half kick to the second), its phases separated by a barrier that spins briefly before
-//! it sleeps: kick and drift | pairs | deferred sums and wall forces | gather and kick. Three
-//! regions per step with rayon's sleeping workers cost 15 to 20 % of a step at 20 000 disks on
-//! this VM (docs/threads.md). The threads share raw pointers into the arrays, each phase writing
+//! first half kick to the second), its phases separated by a barrier that spins before it
+//! sleeps: kick and drift | pairs and walls | deferred sums, gather and kick. Three regions per
+//! step with rayon's sleeping workers cost 15 to 20 % of a step at 20 000 disks on this VM
+//! (docs/threads.md). The threads share raw pointers into the arrays, each phase writing
 //! disjoint parts ([`StepShared`]).
 //!
 //! docs/threads.md gives the design for 16 and 64 cores.
@@ -182,11 +183,12 @@ impl RawArrays {
     }
 }
 
-/// A barrier for the threads of one step that spins a little before it sleeps: a sleeping
-/// thread on this VM takes tens of microseconds to wake, a large part of a step, while the
-/// phases it separates end within microseconds of each other when every thread has a core.
-/// When the cores are shared with other work (a partner thread descheduled), it sleeps on a
-/// condition variable after the spin instead of burning the core its partner needs.
+/// A barrier for the threads of one step that spins before it sleeps: a sleeping thread on
+/// this VM takes tens of microseconds to wake, a large part of a step, while the phases it
+/// separates end within tens of microseconds of each other when every thread has a core (at
+/// 20 000 disks on two threads the pair phases differ by about 3 %, some 15 us of a step's
+/// 500). When the cores are shared with other work (a partner thread descheduled), it sleeps on
+/// a condition variable after the spin instead of burning the core its partner needs.
 struct StepBarrier {
     arrived: std::sync::atomic::AtomicUsize,
     generation: std::sync::atomic::AtomicUsize,
@@ -195,8 +197,10 @@ struct StepBarrier {
     woken: std::sync::Condvar,
 }
 
-/// About 20 microseconds of `spin_loop` hints.
-const BARRIER_SPINS: u32 = 1000;
+/// How long a thread spins at the barrier before it sleeps. A 1000-hint spin (about 20 us)
+/// slept at most barriers of a 20 000-disk step on two threads and lost 14 % of the rate
+/// against a spin long enough never to sleep (docs/threads.md).
+const BARRIER_SPIN: std::time::Duration = std::time::Duration::from_micros(200);
 
 impl StepBarrier {
     fn new(threads: usize) -> Self {
@@ -219,11 +223,17 @@ impl StepBarrier {
             self.woken.notify_all();
             return;
         }
-        for _ in 0..BARRIER_SPINS {
-            if self.generation.load(Acquire) != generation {
-                return;
+        let start = std::time::Instant::now();
+        loop {
+            for _ in 0..64 {
+                if self.generation.load(Acquire) != generation {
+                    return;
+                }
+                std::hint::spin_loop();
             }
-            std::hint::spin_loop();
+            if start.elapsed() > BARRIER_SPIN {
+                break;
+            }
         }
         let mut guard = self.lock.lock().unwrap_or_else(|e| e.into_inner());
         while self.generation.load(Acquire) == generation {
@@ -243,12 +253,11 @@ struct StepShared<'s> {
     filed: *mut Vec<Filed>,
     wall_pairs: *mut crate::engine::forces::WallPair,
     wall_pair_count: usize,
-    wall_forces: *mut Vec<PairForce>,
+    wall_forces: *mut PairForce,
     cuts: &'s Cuts,
     walls_inc: &'s WallIncidence,
     walls: &'s [Wall],
     p: &'s EngineParams,
-    n: usize,
     barrier: StepBarrier,
     /// When the step's first half kick and drift run in the same region: the list's anchor,
     /// its skin, and whether a disk found it stale.
@@ -314,8 +323,10 @@ type Filed = (u32, Vec2, f64);
 struct Cuts {
     /// Disk ranges: thread k has disks `disks[k]..disks[k + 1]` ...
     disks: Vec<usize>,
-    /// ... and the pairs `pairs[k]..pairs[k + 1]` of the list (those with i in its range).
+    /// ... and the pairs `pairs[k]..pairs[k + 1]` of the list (those with i in its range), and
+    /// the wall pairs `walls[k]..walls[k + 1]` of the wall list (in disk order too).
     pairs: Vec<usize>,
+    walls: Vec<usize>,
     /// Disks a pair of an earlier range touches (a flag per disk, and their list).
     deferred: Vec<bool>,
     deferred_list: Vec<u32>,
@@ -329,9 +340,13 @@ impl Cuts {
             return;
         }
         let pairs = &list.disk_pairs;
-        debug_assert!(pairs
-            .windows(2)
-            .all(|w| w[0].i <= w[1].i && w[0].i < w[0].j));
+        // The ranges below are slices of the lists: both must be in disk order (the build's).
+        assert!(
+            pairs
+                .windows(2)
+                .all(|w| w[0].i <= w[1].i && w[0].i < w[0].j),
+            "the pair list is not in the build's order"
+        );
         // Cut where the pairs are shared evenly (the pair forces are most of the pass; the
         // per-disk parts are chunked by disks on their own).
         let np = pairs.len();
@@ -346,6 +361,16 @@ impl Cuts {
             .disks
             .iter()
             .map(|&h| pairs.partition_point(|p| (p.i as usize) < h))
+            .collect();
+        let wall_pairs = &list.wall_pairs;
+        assert!(
+            wall_pairs.windows(2).all(|w| w[0].i <= w[1].i),
+            "the wall list is not in disk order"
+        );
+        self.walls = self
+            .disks
+            .iter()
+            .map(|&h| wall_pairs.partition_point(|p| (p.i as usize) < h))
             .collect();
         self.deferred.clear();
         self.deferred.resize(n, false);
@@ -437,6 +462,8 @@ impl ThreadedPass {
         self.pair_force.resize(n, Vec2::zeros());
         self.pair_torque.resize(n, 0.0);
         self.filed.resize_with(threads, Vec::new);
+        self.wall_forces
+            .resize(list.wall_pairs.len(), PairForce::default());
         // The raw pointers first: the anchor's shared borrow of the list then lasts the step.
         let pairs = list.disk_pairs.as_mut_ptr();
         let wall_pair_count = list.wall_pairs.len();
@@ -452,25 +479,23 @@ impl ThreadedPass {
             filed: self.filed.as_mut_ptr(),
             wall_pair_count,
             wall_pairs,
-            wall_forces: &mut self.wall_forces as *mut Vec<PairForce>,
+            wall_forces: self.wall_forces.as_mut_ptr(),
             cuts: &self.cuts,
             walls_inc: &self.walls,
             walls,
             p,
-            n,
             barrier: StepBarrier::new(threads),
             drift: drift.then_some((anchor, skin)),
             stale: false.into(),
         };
-        let results: Vec<Option<(OverlapWatch, Option<OverlapWatch>, bool)>> =
-            rayon::broadcast(|ctx| {
-                let k = ctx.index();
-                if k >= threads {
-                    return None;
-                }
-                // SAFETY: phase by phase, each thread touches its own parts; see StepShared.
-                unsafe { broadcast_step(&shared, k, threads, dt, half_dt) }
-            });
+        let results: Vec<Option<(OverlapWatch, OverlapWatch, bool)>> = rayon::broadcast(|ctx| {
+            let k = ctx.index();
+            if k >= threads {
+                return None;
+            }
+            // SAFETY: phase by phase, each thread touches its own parts; see StepShared.
+            unsafe { broadcast_step(&shared, k, threads, dt, half_dt) }
+        });
         if shared.stale.load(std::sync::atomic::Ordering::Acquire) {
             return None;
         }
@@ -479,17 +504,15 @@ impl ThreadedPass {
         let mut finite = true;
         for (w, ww, f) in results.into_iter().flatten() {
             watch = watch.then(w);
-            if let Some(ww) = ww {
-                wall_watch = ww;
-            }
+            wall_watch = wall_watch.then(ww);
             finite &= f;
         }
         Some((watch.then(wall_watch), finite))
     }
 }
 
-/// One thread's part of a threaded step: (its pair watch, the wall watch if it did
-/// the walls, whether its disks are finite).
+/// One thread's part of a threaded step: (its pair watch, its wall watch, whether its disks
+/// are finite).
 ///
 /// # Safety
 /// Called once per thread k < threads in one broadcast, with `threads` >= 2.
@@ -499,7 +522,7 @@ unsafe fn broadcast_step(
     threads: usize,
     dt: f64,
     half_dt: f64,
-) -> Option<(OverlapWatch, Option<OverlapWatch>, bool)> {
+) -> Option<(OverlapWatch, OverlapWatch, bool)> {
     let cuts = sh.cuts;
     let law = &sh.p.contact;
     let (first, end) = (cuts.disks[k], cuts.disks[k + 1]);
@@ -528,69 +551,90 @@ unsafe fn broadcast_step(
     filed.clear();
     let mut w = OverlapWatch::default();
     let states = forces::DiskStates::of(bodies);
-    {
-        let mut add = |x: usize, f: Vec2, t: f64| {
-            if x < end && !cuts.deferred[x] {
-                force[x - first] += f;
-                torque[x - first] += t;
-            } else {
-                filed.push((x as u32, f, t));
-            }
-        };
+    if let Some(head) = pairs.first() {
+        // As in the serial pass, disk i's sums ride in registers over the run of its pairs
+        // (none of the run's pairs touches them otherwise), unless i is deferred: then each
+        // contribution is filed, in list order.
+        let mut run = head.i as usize;
+        let mut run_local = !cuts.deferred[run];
+        let (mut force_i, mut torque_i) = (force[run - first], torque[run - first]);
+        let mut disk_i = states.disk(run);
         for pair in pairs.iter_mut() {
-            if let Some((f, overlap)) = forces::disk_pair(law, dt, &states, pair) {
-                w.see(overlap, pair.i, pair.j, false);
-                add(pair.i as usize, f.on_i, f.torque_i);
-                add(pair.j as usize, -f.on_i, f.torque_j);
-            }
-        }
-    }
-    sh.barrier.wait();
-    // Phase 2: thread 0 completes the deferred disks' sums (list order: range by range),
-    // thread 1 computes the walls' forces (in the wall list's order).
-    let mut wall_watch = None;
-    if k == 0 {
-        let pf = std::slice::from_raw_parts_mut(sh.pair_force, sh.n);
-        let pt = std::slice::from_raw_parts_mut(sh.pair_torque, sh.n);
-        for &d in &cuts.deferred_list {
-            pf[d as usize] = Vec2::zeros();
-            pt[d as usize] = 0.0;
-        }
-        for t in 0..threads {
-            for &(x, f, tq) in (*sh.filed.add(t)).iter() {
-                pf[x as usize] += f;
-                pt[x as usize] += tq;
-            }
-        }
-    }
-    if k == 1 {
-        let wall_pairs = std::slice::from_raw_parts_mut(sh.wall_pairs, sh.wall_pair_count);
-        let wall_forces = &mut *sh.wall_forces;
-        let mut ww = OverlapWatch::default();
-        wall_forces.clear();
-        for pair in wall_pairs.iter_mut() {
-            let f = match forces::wall_pair(law, dt, bodies, sh.walls, pair) {
-                Some((f, overlap, _)) => {
-                    ww.see(overlap, pair.i, pair.wall, true);
-                    f
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            if i != run {
+                if run_local {
+                    force[run - first] = force_i;
+                    torque[run - first] = torque_i;
                 }
-                None => PairForce::default(),
-            };
-            wall_forces.push(f);
+                run = i;
+                run_local = !cuts.deferred[i];
+                (force_i, torque_i) = (force[i - first], torque[i - first]);
+                disk_i = states.disk(i);
+            }
+            let disk_j = states.disk(j);
+            if let Some((f, overlap)) =
+                forces::pair_force(law, dt, &disk_i, &disk_j, &mut pair.zeta)
+            {
+                w.see(overlap, pair.i, pair.j, false);
+                if run_local {
+                    force_i += f.on_i;
+                    torque_i += f.torque_i;
+                } else {
+                    filed.push((pair.i, f.on_i, f.torque_i));
+                }
+                if j < end && !cuts.deferred[j] {
+                    force[j - first] -= f.on_i;
+                    torque[j - first] += f.torque_j;
+                } else {
+                    filed.push((pair.j, -f.on_i, f.torque_j));
+                }
+            }
         }
-        wall_watch = Some(ww);
+        if run_local {
+            force[run - first] = force_i;
+            torque[run - first] = torque_i;
+        }
+    }
+    // This range's wall contacts (the wall list is in disk order too), forces kept per entry.
+    let wall_pairs = std::slice::from_raw_parts_mut(
+        sh.wall_pairs.add(cuts.walls[k]),
+        cuts.walls[k + 1] - cuts.walls[k],
+    );
+    let wall_forces = std::slice::from_raw_parts_mut(
+        sh.wall_forces.add(cuts.walls[k]),
+        cuts.walls[k + 1] - cuts.walls[k],
+    );
+    let mut wall_watch = OverlapWatch::default();
+    for (pair, wf) in wall_pairs.iter_mut().zip(wall_forces.iter_mut()) {
+        *wf = match forces::wall_pair(law, dt, bodies, sh.walls, pair) {
+            Some((f, overlap, _)) => {
+                wall_watch.see(overlap, pair.i, pair.wall, true);
+                f
+            }
+            None => PairForce::default(),
+        };
     }
     sh.barrier.wait();
-    // Phase 3: this range's disks gather their forces and are kicked.
-    let pf = std::slice::from_raw_parts(sh.pair_force, sh.n);
-    let pt = std::slice::from_raw_parts(sh.pair_torque, sh.n);
-    let wall_forces = &*sh.wall_forces;
+    // Phase 2: this range's deferred disks complete their sums from every thread's filings,
+    // range by range (list order); then this range's disks gather their forces and are kicked.
+    let pf = std::slice::from_raw_parts_mut(sh.pair_force.add(first), end - first);
+    let pt = std::slice::from_raw_parts_mut(sh.pair_torque.add(first), end - first);
+    for t in 0..threads {
+        for &(x, f, tq) in (*sh.filed.add(t)).iter() {
+            let x = x as usize;
+            if (first..end).contains(&x) {
+                pf[x - first] += f;
+                pt[x - first] += tq;
+            }
+        }
+    }
+    let wall_forces = std::slice::from_raw_parts(sh.wall_forces, sh.wall_pair_count);
     let run = DiskRun::from_raw(&sh.arrays, first, end);
     let inc = sh.walls_inc;
     let p = sh.p;
     for i in 0..run.len() {
         let d = run.first + i;
-        let (mut f, mut t) = (pf[d], pt[d]);
+        let (mut f, mut t) = (pf[i], pt[i]);
         for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
             let wf = &wall_forces[e as usize];
             f += wf.on_i;
