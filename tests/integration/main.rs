@@ -9,6 +9,7 @@ mod bad_input;
 mod bench_pack;
 mod checkpoint;
 mod clogging;
+mod closest_variant;
 mod common;
 mod discharge_scaling;
 mod dump;
