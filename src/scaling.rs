@@ -118,11 +118,12 @@ fn panel(
         x_log: true,
         y_log: true,
         x_range: (300.0, 2e6),
-        y_range: (lo.min(hi) / 2.0, hi * 2.0),
+        // Room above the highest series for the legend, which would hide a point below.
+        y_range: (lo.min(hi) / 2.0, hi * 5.0),
         series,
         lines: Vec::new(),
         arrows: Vec::new(),
-        legend: plotters::chart::SeriesLabelPosition::LowerRight,
+        legend: plotters::chart::SeriesLabelPosition::UpperRight,
     }
 }
 

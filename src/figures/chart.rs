@@ -91,7 +91,22 @@ fn marker(shape: usize) -> Vec<(i32, i32)> {
     }
 }
 
+/// The labelled values of a log axis over [lo, hi]: 1, 2 and 5 times each power of ten. (Left
+/// to itself, plotters labels the top decade only, and a rate axis from 10^6 to 10^8 then has
+/// no label under 10^7.)
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    (first..=last)
+        .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+        .filter(|v| (lo..=hi).contains(v))
+        .collect()
+}
+
 pub fn tick(v: &f64) -> String {
+    if v.abs() >= 1e4 {
+        // Rates of 10^6 to 10^8: "4e7" reads where "40000000" has to be counted.
+        return format!("{v:.1e}").replace(".0e", "e");
+    }
     let s = if v.abs() >= 100.0 {
         format!("{v:.0}")
     } else {
@@ -198,11 +213,20 @@ fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Fig) -> DrawResu
     let (y0, y1) = f.y_range;
     match (f.x_log, f.y_log) {
         (true, true) => body(
-            &mut b.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?,
+            &mut b.build_cartesian_2d(
+                (x0..x1).log_scale(),
+                (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
+            )?,
             f,
         )?,
         (true, false) => body(&mut b.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?, f)?,
-        (false, true) => body(&mut b.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?, f)?,
+        (false, true) => body(
+            &mut b.build_cartesian_2d(
+                x0..x1,
+                (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
+            )?,
+            f,
+        )?,
         (false, false) => {
             let mut c = b.build_cartesian_2d::<RangedCoordf64, RangedCoordf64>(
                 (x0..x1).into(),
