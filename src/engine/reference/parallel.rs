@@ -248,8 +248,6 @@ struct StepShared<'s> {
     bodies: *const Bodies,
     arrays: RawArrays,
     pairs: *mut crate::engine::forces::DiskPair,
-    pair_force: *mut Vec2,
-    pair_torque: *mut f64,
     filed: *mut Vec<Filed>,
     wall_pairs: *mut crate::engine::forces::WallPair,
     wall_pair_count: usize,
@@ -393,9 +391,6 @@ impl Cuts {
 pub struct ThreadedPass {
     walls: WallIncidence,
     cuts: Cuts,
-    /// Each disk's sum of its pair forces and torques.
-    pair_force: Vec<Vec2>,
-    pair_torque: Vec<f64>,
     /// Per thread: its contributions to deferred disks, in list order.
     filed: Vec<Vec<Filed>>,
     wall_forces: Vec<PairForce>,
@@ -459,8 +454,6 @@ impl ThreadedPass {
         }
         self.walls.update(n, list);
         self.cuts.update(n, threads, list);
-        self.pair_force.resize(n, Vec2::zeros());
-        self.pair_torque.resize(n, 0.0);
         self.filed.resize_with(threads, Vec::new);
         self.wall_forces
             .resize(list.wall_pairs.len(), PairForce::default());
@@ -474,8 +467,6 @@ impl ThreadedPass {
             arrays: RawArrays::of(b),
             bodies: b as *const Bodies,
             pairs,
-            pair_force: self.pair_force.as_mut_ptr(),
-            pair_torque: self.pair_torque.as_mut_ptr(),
             filed: self.filed.as_mut_ptr(),
             wall_pair_count,
             wall_pairs,
@@ -539,8 +530,10 @@ unsafe fn broadcast_step(
     }
     // Phase 1: this range's pairs, into this range's sums or filed.
     let bodies: &Bodies = &*sh.bodies;
-    let force = std::slice::from_raw_parts_mut(sh.pair_force.add(first), end - first);
-    let torque = std::slice::from_raw_parts_mut(sh.pair_torque.add(first), end - first);
+    // The sums go straight into the range's own force and torque entries: a disk of another
+    // range is deferred by definition, so no thread writes outside its range.
+    let force = std::slice::from_raw_parts_mut(sh.arrays.force.add(first), end - first);
+    let torque = std::slice::from_raw_parts_mut(sh.arrays.torque.add(first), end - first);
     let pairs = std::slice::from_raw_parts_mut(
         sh.pairs.add(cuts.pairs[k]),
         cuts.pairs[k + 1] - cuts.pairs[k],
@@ -617,24 +610,22 @@ unsafe fn broadcast_step(
     sh.barrier.wait();
     // Phase 2: this range's deferred disks complete their sums from every thread's filings,
     // range by range (list order); then this range's disks gather their forces and are kicked.
-    let pf = std::slice::from_raw_parts_mut(sh.pair_force.add(first), end - first);
-    let pt = std::slice::from_raw_parts_mut(sh.pair_torque.add(first), end - first);
+    let run = DiskRun::from_raw(&sh.arrays, first, end);
     for t in 0..threads {
         for &(x, f, tq) in (*sh.filed.add(t)).iter() {
             let x = x as usize;
             if (first..end).contains(&x) {
-                pf[x - first] += f;
-                pt[x - first] += tq;
+                run.force[x - first] += f;
+                run.torque[x - first] += tq;
             }
         }
     }
     let wall_forces = std::slice::from_raw_parts(sh.wall_forces, sh.wall_pair_count);
-    let run = DiskRun::from_raw(&sh.arrays, first, end);
     let inc = sh.walls_inc;
     let p = sh.p;
     for i in 0..run.len() {
         let d = run.first + i;
-        let (mut f, mut t) = (pf[i], pt[i]);
+        let (mut f, mut t) = (run.force[i], run.torque[i]);
         for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
             let wf = &wall_forces[e as usize];
             f += wf.on_i;
