@@ -324,22 +324,16 @@ fn disk_disk_logged<const LOG: bool>(
     let Some(first) = pairs.first() else {
         return;
     };
+    // The fields borrowed apart, every one cut to n (see `DiskStates`).
+    let n = b.pos.len();
     let states = DiskStates {
-        pos: &b.pos,
-        vel: &b.vel,
-        omega: &b.omega,
-        radius: &b.radius,
-        mass: &b.mass,
+        pos: &b.pos[..n],
+        vel: &b.vel[..n],
+        omega: &b.omega[..n],
+        radius: &b.radius[..n],
+        mass: &b.mass[..n],
     };
-    let n = states.pos.len();
     let (force, torque) = (&mut b.force[..n], &mut b.torque[..n]);
-    let states = DiskStates {
-        vel: &states.vel[..n],
-        omega: &states.omega[..n],
-        radius: &states.radius[..n],
-        mass: &states.mass[..n],
-        ..states
-    };
     let mut run = first.i as usize;
     let (mut force_i, mut torque_i) = (force[run], torque[run]);
     let mut disk_i = states.disk(run);
