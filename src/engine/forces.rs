@@ -209,22 +209,8 @@ impl DiskStates<'_> {
     }
 }
 
-/// The contact law on one disk–disk candidate: its force and overlap [d], or `None` when the
-/// disks are apart (and the pair's history is reset).
-#[inline(always)]
-pub fn disk_pair(
-    law: &ContactLaw,
-    dt: f64,
-    s: &DiskStates,
-    p: &mut DiskPair,
-) -> Option<(PairForce, f64)> {
-    let (i, j) = (p.i as usize, p.j as usize);
-    let n = s.pos.len();
-    assert!(i < n && j < n, "pair ({i}, {j}) of {n} disks");
-    pair_force(law, dt, &s.disk(i), &s.disk(j), &mut p.zeta)
-}
-
-/// The contact law between two disks with the pair's shear history `zeta` (reset when apart).
+/// The contact law on one disk–disk candidate, with the pair's shear history `zeta`: its force
+/// and overlap [d], or `None` when the disks are apart (and the history is reset).
 #[inline(always)]
 pub fn pair_force(
     law: &ContactLaw,
