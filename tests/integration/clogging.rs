@@ -7,13 +7,7 @@ use crate::common;
 /// crossings.csv text or "", stderr).
 fn discharge(tag: &str, extra: &[&str]) -> (bool, String, String) {
     let dir = common::scratch(&format!("clogging-{tag}"));
-    let mut args = vec![
-        "run",
-        "--engine",
-        "reference",
-        "--out",
-        dir.to_str().unwrap(),
-    ];
+    let mut args = common::reference_run(&dir);
     args.extend(["--set", "disks.count=150", "--set", "measure.min_pile=20"]);
     args.extend(["--set", "measure.transient_crossings=10", "--no-pack-cache"]);
     args.extend(extra);

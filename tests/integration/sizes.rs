@@ -119,15 +119,8 @@ fn the_continuous_feed_puts_each_disk_back_with_its_size() {
 fn a_bidisperse_run_writes_diameters_classes_and_order() {
     let dir = common::scratch("sizes-run");
     let size = size_set();
-    let mut args = vec![
-        "run",
-        "--engine",
-        "reference",
-        "--out",
-        dir.to_str().unwrap(),
-        "--set",
-        &size,
-    ];
+    let mut args = common::reference_run(&dir);
+    args.extend(["--set", &size]);
     args.extend(common::SMALL_RUN);
     let (ok, _, err) = common::run_bin(&args);
     assert!(ok, "{err}");

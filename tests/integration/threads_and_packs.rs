@@ -11,21 +11,8 @@ use std::path::Path;
 /// crossings.csv text (numbers in shortest round-trip form: equal text is equal bits), stderr.
 fn crossings(tag: &str, extra: &[&str], cache: &Path) -> (String, String) {
     let dir = common::scratch(&format!("threads-packs-{tag}"));
-    let mut args = vec![
-        "run",
-        "--engine",
-        "reference",
-        "--out",
-        dir.to_str().unwrap(),
-    ];
-    args.extend(["--set", "disks.count=150", "--set", "belt.velocity=3"]);
-    args.extend([
-        "--set",
-        "run.max_crossings=60",
-        "--set",
-        "measure.transient_crossings=10",
-    ]);
-    args.extend(["--set", "measure.min_pile=20"]);
+    let mut args = common::reference_run(&dir);
+    args.extend(common::SMALL_RUN);
     args.extend(extra);
     let out = common::bin()
         .args(&args)

@@ -4,7 +4,7 @@
 
 pub mod server;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `beltsim-rapier` binary cargo built for these tests.
@@ -23,6 +23,12 @@ pub fn run_bin(args: &[&str]) -> (bool, String, String) {
         String::from_utf8_lossy(&out.stdout).into(),
         String::from_utf8_lossy(&out.stderr).into(),
     )
+}
+
+/// The arguments that start a `run` on the reference engine writing into `dir`.
+pub fn reference_run(dir: &Path) -> Vec<&str> {
+    let dir = dir.to_str().expect("scratch paths are UTF-8");
+    vec!["run", "--engine", "reference", "--out", dir]
 }
 
 /// The `--set` arguments of a short discharge: 150 disks at v = 3 sqrt(d g), 60 crossings.
