@@ -193,15 +193,13 @@ pub fn time_lammps(
     })?;
     let _ = std::fs::remove_dir_all(&dir);
     let bad = || {
-        LammpsError::Import(format!(
-            "no `Loop time` line in the LAMMPS log of the bench deck"
-        ))
+        LammpsError::Import("no `Loop time` line in the LAMMPS log of the bench deck".to_string())
     };
     // "Loop time of T on P procs for S steps with N atoms"
     let loop_line = log
         .lines()
         .filter_map(|l| l.trim().strip_prefix("Loop time of "))
-        .last()
+        .next_back()
         .ok_or_else(bad)?;
     let w: Vec<&str> = loop_line.split_whitespace().collect();
     let seconds: f64 = w.first().and_then(|x| x.parse().ok()).ok_or_else(bad)?;
@@ -222,7 +220,7 @@ pub fn time_lammps(
         .lines()
         .filter_map(|l| l.trim().strip_prefix("Per MPI rank memory allocation"))
         .filter_map(|l| l.split('|').nth(1)?.trim().parse::<f64>().ok())
-        .last();
+        .next_back();
     Ok(BenchResult {
         engine: Simulator::Lammps,
         bytes_per_disk: mbytes.map(|m| m * procs as f64 * 1048576.0 / atoms as f64),

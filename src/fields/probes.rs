@@ -8,6 +8,9 @@ use crate::physics::Vec2;
 /// A set of points the coarse-grained sums are kept at.
 pub trait Probes {
     fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     fn point(&self, k: usize) -> Vec2;
     /// Calls `f(k, r2)` for every probe k within `range` of `p`, with its squared distance.
     fn near(&self, p: Vec2, range: f64, f: impl FnMut(usize, f64));

@@ -86,10 +86,10 @@ impl FieldSampler {
     pub fn observe(&mut self, m: &Moment, e: &mut dyn Engine) {
         let k = self.settings.every;
         let step = e.steps();
-        if step % k == 0 && self.in_window(m) {
+        if step.is_multiple_of(k) && self.in_window(m) {
             self.sample(m.t, e);
         }
-        e.record_contacts((step + 1) % k == 0);
+        e.record_contacts((step + 1).is_multiple_of(k));
     }
 
     fn sample(&mut self, t: f64, e: &dyn Engine) {

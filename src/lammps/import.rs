@@ -164,11 +164,7 @@ pub fn read_dump(
     let mut prev_step: Option<u64> = None;
     let mut every = 0u64;
     let mut rows: Vec<DumpRow> = Vec::new();
-    loop {
-        let (ln, head) = match need("ITEM: TIMESTEP") {
-            Ok(x) => x,
-            Err(_) => break,
-        };
+    while let Ok((ln, head)) = need("ITEM: TIMESTEP") {
         if head.trim().is_empty() {
             continue;
         }

@@ -67,7 +67,7 @@ impl Dump {
     }
 
     pub fn observe(&mut self, t: f64, b: &Bodies) -> Result<(), String> {
-        let due = self.steps % self.every == 0;
+        let due = self.steps.is_multiple_of(self.every);
         self.steps += 1;
         if due {
             write_frame(&mut self.file, t, b, self.box_)

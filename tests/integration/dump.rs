@@ -27,7 +27,7 @@ fn a_dump_parses_back_into_the_positions_written() {
     let mut step = 0u64;
     protocol::run_observed(&s, EngineKind::Reference, &mut |_| {}, &mut |m, e| {
         let (t, b) = (m.t, e.bodies());
-        if step % 500 == 0 {
+        if step.is_multiple_of(500) {
             xyz::write_frame(&mut text, t, b, g.placement).map_err(|e| e.to_string())?;
             let disks: Vec<_> = (0..b.len())
                 .map(|i| (b.id[i], b.pos[i].x, b.pos[i].y, b.vel[i].x, b.vel[i].y))

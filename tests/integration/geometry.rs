@@ -269,7 +269,7 @@ fn touching_is_a_contact(wall: Wall, at: Vec2, normal: Vec2, what: &str) {
     );
     for kind in ENGINES {
         let disk = NewDisk::at_rest(0, pos);
-        let mut e = engine::build(kind, params.clone(), &[wall.clone()], &[disk]);
+        let mut e = engine::build(kind, params.clone(), std::slice::from_ref(&wall), &[disk]);
         e.step().unwrap();
         assert_eq!(e.contact_count(), 1, "{what} on {}", kind.name());
         // Pushed away along the normal.

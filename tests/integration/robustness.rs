@@ -260,7 +260,7 @@ proptest! {
 #[test]
 fn regression_a_polyline_point_far_away_is_refused_not_a_panic() {
     let mut v: serde_json::Value = serde_json::from_str(CONFIGS[4]).unwrap();
-    v["barrier"]["extra"][0]["points"][0][0] = serde_json::json!(-2.2458202211619700e43);
+    v["barrier"]["extra"][0]["points"][0][0] = serde_json::json!(-2.245_820_221_161_97e43);
     let e = Scenario::from_json_str(&v.to_string(), "case", &[])
         .unwrap_err()
         .to_string();

@@ -224,7 +224,11 @@ impl RapierEngine {
         let max2 = self
             .dynamics
             .read_state(&mut b.pos, &mut b.vel, &mut b.omega, &self.anchor);
-        self.graph_stale |= !(2.0 * max2.sqrt() < self.prediction);
+        // Written as "not below" so that a NaN displacement (a blown-up state) marks it stale too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        {
+            self.graph_stale |= !(2.0 * max2.sqrt() < self.prediction);
+        }
         self.report.timer.lap(|s| &mut s.transfer);
     }
 
