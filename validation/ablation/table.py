@@ -124,3 +124,26 @@ for v, (n, c, err) in rows.items():
     chi2 = sum(((c[k][0] - PAPER[k]) / c[k][1]) ** 2 for k in TARGET)
     worst = max(TARGET, key=lambda k: abs(c[k][0] / PAPER[k] - 1))
     print(f"| {v} | {chi2:.0f} | {worst} {100 * (c[worst][0] / PAPER[worst] - 1):+.0f} % |")
+
+# Each complete variant's change from the baseline as a share of the gap to the paper (the
+# paper minus the baseline): 100 % closes it, a negative share moves away; "–" where the change
+# is within 1 σ (combined) of none.
+print()
+SHARE = ["C", "k", "C_c", "P_low", "Qsat8", "slope8"]
+print("| variant | " + " | ".join(names[k].split(" [")[0] for k in SHARE) + " |")
+print("| --- | " + " | ".join("---" for _ in SHARE) + " |")
+print("| the gap (paper - " + BASE + ") | " + " | ".join(f"{PAPER[k] - base[k][0]:+.3f}" for k in SHARE) + " |")
+for v, (n, c, err) in rows.items():
+    if v == BASE or c is None or n + len(CLOGGED.get(v, [])) < POINTS:
+        continue
+    cells = []
+    for k in SHARE:
+        if c[k] is None or c[k][1] is None:
+            cells.append("–")
+            continue
+        d = c[k][0] - base[k][0]
+        if abs(d) <= math.hypot(c[k][1], base[k][1]):
+            cells.append("–")
+        else:
+            cells.append(f"{100 * d / (PAPER[k] - base[k][0]):+.0f} %")
+    print(f"| {v} | " + " | ".join(cells) + " |")
