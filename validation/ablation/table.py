@@ -77,7 +77,11 @@ for v in VARIANTS:
     if not files:
         continue
     n = sum(1 for f in files for l in open(f) if l.strip())
-    out = subprocess.run([BIN, "analyze", *files], capture_output=True, text=True)
+    # Paths relative to the repository's root, so that fits.json names its inputs the same on
+    # every checkout.
+    repo = os.path.join(ROOT, "..", "..")
+    rel = [os.path.relpath(f, repo) for f in files]
+    out = subprocess.run([BIN, "analyze", *rel], capture_output=True, text=True, cwd=repo)
     if out.returncode != 0:
         rows[v] = (n, None, out.stderr.strip().splitlines()[-1:])
         continue
