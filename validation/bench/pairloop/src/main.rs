@@ -33,24 +33,11 @@ fn main() {
         let recs: Vec<Rec> = (0..n).map(|i| Rec { x: xs[i], y: ys[i], vx: vx[i], vy: vy[i], w: w[i], r: r[i], m: m[i], _p: 0.0 }).collect();
         let (mut kv, mut kw, mut kz) = (vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; 2 * n]);
         let steps = (4e7 / n as f64).max(20.0) as usize;
-        let kn = 1e5; let g = 300.0;
+        let soa_arrays = pairbench::Soa { xs: xs.clone(), ys: ys.clone(), vx: vx.clone(), vy: vy.clone(), w: w.clone(), r: r.clone(), m: m.clone() };
         let soa = |pairs: &mut Vec<(u32, u32, f64)>, fx: &mut Vec<f64>, fy: &mut Vec<f64>, t: &mut Vec<f64>| {
-            for q in pairs.iter_mut() {
-                let (i, j) = (q.0 as usize, q.1 as usize);
-                let (dx, dy) = (xs[i] - xs[j], ys[i] - ys[j]);
-                let d2 = dx * dx + dy * dy; let reach = r[i] + r[j];
-                if d2 >= reach * reach { q.2 = 0.0; continue; }
-                let d = d2.sqrt(); let (nx, ny) = (dx / d, dy / d);
-                let ov = reach - d;
-                let vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
-                let meff = m[i] * m[j] / (m[i] + m[j]);
-                let f = (kn * ov - g * meff * vn).max(0.0);
-                let vt = -(vx[i] - vx[j]) * ny + (vy[i] - vy[j]) * nx - w[i] * r[i] - w[j] * r[j];
-                q.2 += vt * 1e-4; let ft = (-66666.0 * q.2).clamp(-0.5 * f, 0.5 * f);
-                fx[i] += f * nx - ft * ny; fy[i] += f * ny + ft * nx; fx[j] -= f * nx - ft * ny; fy[j] -= f * ny + ft * nx;
-                t[i] += ft * r[i]; t[j] += ft * r[j];
-            }
+            pairbench::pair_pass(&soa_arrays, pairs, fx, fy, t)
         };
+        let (kn, g) = (1e5, 300.0);
         let aos = |pairs: &mut Vec<(u32, u32, f64)>, fx: &mut Vec<f64>, fy: &mut Vec<f64>, t: &mut Vec<f64>| {
             for q in pairs.iter_mut() {
                 let (i, j) = (q.0 as usize, q.1 as usize);

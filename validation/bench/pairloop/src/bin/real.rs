@@ -17,31 +17,15 @@ fn main() {
         let shuffle = std::env::var_os("SHUFFLE").is_some();
         if shuffle { // lattice-like: keep pairs, same code
         }
+        let arrays = pairbench::Soa { xs, ys, vx, vy, w, r, m };
+        let contacts = pairs.iter().filter(|q| { let (i, j) = (q.0 as usize, q.1 as usize); let (dx, dy) = (arrays.xs[i] - arrays.xs[j], arrays.ys[i] - arrays.ys[j]); let rr = arrays.r[i] + arrays.r[j]; dx * dx + dy * dy < rr * rr }).count();
         let mut fx = vec![0.0; n]; let mut fy = vec![0.0; n]; let mut t = vec![0.0; n];
         let steps = (4e7 / n as f64).max(20.0) as usize;
-        let kn = 1e5; let g = 300.0;
         let mut best = f64::INFINITY;
-        let mut contacts = 0;
         for _ in 0..3 {
             let s = Instant::now();
             for _ in 0..steps {
-                contacts = 0;
-                for q in pairs.iter_mut() {
-                    let (i, j) = (q.0 as usize, q.1 as usize);
-                    let (dx, dy) = (xs[i] - xs[j], ys[i] - ys[j]);
-                    let d2 = dx * dx + dy * dy; let reach = r[i] + r[j];
-                    if d2 >= reach * reach { q.2 = 0.0; continue; }
-                    contacts += 1;
-                    let d = d2.sqrt(); let (nx, ny) = (dx / d, dy / d);
-                    let ov = reach - d;
-                    let vn = (vx[i] - vx[j]) * nx + (vy[i] - vy[j]) * ny;
-                    let meff = m[i] * m[j] / (m[i] + m[j]);
-                    let f = (kn * ov - g * meff * vn).max(0.0);
-                    let vt = -(vx[i] - vx[j]) * ny + (vy[i] - vy[j]) * nx - w[i] * r[i] - w[j] * r[j];
-                    q.2 += vt * 1e-4; let ft = (-66666.0 * q.2).clamp(-0.5 * f, 0.5 * f);
-                    fx[i] += f * nx - ft * ny; fy[i] += f * ny + ft * nx; fx[j] -= f * nx - ft * ny; fy[j] -= f * ny + ft * nx;
-                    t[i] += ft * r[i]; t[j] += ft * r[j];
-                }
+                pairbench::pair_pass(&arrays, &mut pairs, &mut fx, &mut fy, &mut t);
             }
             best = best.min(s.elapsed().as_secs_f64() / (steps * n) as f64 * 1e9);
         }
