@@ -104,6 +104,20 @@ pub struct BenchResult {
     /// LAMMPS's own timing breakdown (section: share of the loop time, in %), for LAMMPS.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lammps_sections: Option<Vec<(String, f64)>>,
+    /// How this binary was built (ours: [`build_kind`]; None for LAMMPS).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub build: Option<&'static str>,
+}
+
+/// How this binary was built: "pgo" from `validation/bench/pgo-build.sh` (a profile-guided
+/// build of the same source: the same bits, another speed), else "release" or "debug". A
+/// rate is only comparable with rates of the same kind of build.
+pub fn build_kind() -> &'static str {
+    match option_env!("BELTSIM_BUILD") {
+        Some("pgo") => "pgo",
+        _ if cfg!(debug_assertions) => "debug",
+        _ => "release",
+    }
 }
 
 /// An engine of `kind` on the settled `pack`, aperture open, belt at `belt.velocity`: where the
@@ -168,6 +182,7 @@ pub fn time_engine_ordered(
         contacts: e.contact_count(),
         stages: e.stage_seconds(),
         lammps_sections: None,
+        build: Some(build_kind()),
     })
 }
 
@@ -232,6 +247,7 @@ pub fn time_lammps(
         contacts: 0,
         stages: None,
         lammps_sections: Some(sections),
+        build: None,
     })
 }
 
@@ -252,8 +268,9 @@ impl BenchResult {
     pub fn text(&self) -> String {
         match &self.lammps_sections {
             None => format!(
-                "{:<14} N = {:>7} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts)",
-                self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts
+                "{:<14} N = {:>7} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts){}",
+                self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts,
+                if self.build == Some("pgo") { ", profile-guided build" } else { "" }
             ),
             Some(_) => format!(
                 "{:<14} N = {:>7} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",
