@@ -293,12 +293,6 @@ pub fn disk_disk(
 }
 
 /// [`disk_disk`] with the contact log on (`LOG`) or off.
-///
-/// The sums of disk i are carried in registers over each run of consecutive pairs (i, ·) and
-/// stored when the run ends: no pair of the run writes disk i's sums otherwise (its partners
-/// are other disks), so these are the same additions in the same order as adding into the
-/// arrays pair by pair — bit for bit — with a load and a store per pair less. The list is in
-/// increasing i, so a disk has one run.
 fn disk_disk_logged<const LOG: bool>(
     law: &ContactLaw,
     dt: f64,
@@ -307,9 +301,6 @@ fn disk_disk_logged<const LOG: bool>(
     watch: &mut OverlapWatch,
     log: &mut ContactLog,
 ) {
-    let Some(first) = pairs.first() else {
-        return;
-    };
     // The fields borrowed apart, every one cut to n (see `DiskStates`).
     let n = b.pos.len();
     let states = DiskStates {
@@ -319,33 +310,95 @@ fn disk_disk_logged<const LOG: bool>(
         radius: &b.radius[..n],
         mass: &b.mass[..n],
     };
-    let (force, torque) = (&mut b.force[..n], &mut b.torque[..n]);
-    let mut run = first.i as usize;
-    let (mut force_i, mut torque_i) = (force[run], torque[run]);
+    let sums = PairSums {
+        force: &mut b.force[..n],
+        torque: &mut b.torque[..n],
+        first: 0,
+    };
+    pair_sums::<LOG>(law, dt, &states, pairs, sums, watch, log);
+}
+
+/// [`pair_sums`] without the contact log, as a function of its own: the threaded step calls
+/// it, and inlined into that step's larger body the loop ran 10 % slower than here.
+#[inline(never)]
+pub fn pair_sums_unlogged(
+    law: &ContactLaw,
+    dt: f64,
+    states: &DiskStates,
+    pairs: &mut [DiskPair],
+    sums: PairSums,
+    watch: &mut OverlapWatch,
+) {
+    let mut no_log = ContactLog::default();
+    pair_sums::<false>(law, dt, states, pairs, sums, watch, &mut no_log);
+}
+
+/// The force and torque sums of the disks `first..first + force.len()`.
+pub struct PairSums<'a> {
+    pub force: &'a mut [Vec2],
+    pub torque: &'a mut [f64],
+    pub first: usize,
+}
+
+/// Adds the contact forces of `pairs` into `sums`, which must hold both disks of every pair
+/// (the serial pass: all disks; a thread: its own range, for the pairs that touch no other).
+///
+/// The sums of disk i are carried in registers over each run of consecutive pairs (i, ·) and
+/// stored when the run ends: no pair of the run writes disk i's sums otherwise (its partners
+/// are other disks), so these are the same additions in the same order as adding into the
+/// arrays pair by pair — bit for bit — with a load and a store per pair less. The list is in
+/// increasing i, so a disk has one run.
+#[inline(always)]
+pub fn pair_sums<const LOG: bool>(
+    law: &ContactLaw,
+    dt: f64,
+    states: &DiskStates,
+    pairs: &mut [DiskPair],
+    sums: PairSums,
+    watch: &mut OverlapWatch,
+    log: &mut ContactLog,
+) {
+    let Some(first_pair) = pairs.first() else {
+        return;
+    };
+    let PairSums {
+        force,
+        torque,
+        first,
+    } = sums;
+    let len = force.len();
+    let torque = &mut torque[..len];
+    let mut run = first_pair.i as usize;
+    let (mut force_i, mut torque_i) = (force[run - first], torque[run - first]);
     let mut disk_i = states.disk(run);
     for p in pairs.iter_mut() {
         let (i, j) = (p.i as usize, p.j as usize);
         if i != run {
-            force[run] = force_i;
-            torque[run] = torque_i;
+            force[run - first] = force_i;
+            torque[run - first] = torque_i;
             run = i;
-            (force_i, torque_i) = (force[i], torque[i]);
+            (force_i, torque_i) = (force[i - first], torque[i - first]);
             disk_i = states.disk(i);
         }
-        assert!(j < n, "pair ({i}, {j}) of {n} disks");
+        let local_j = j.wrapping_sub(first);
+        assert!(
+            local_j < len && j < states.pos.len(),
+            "pair ({i}, {j}) outside disks {first}..{}",
+            first + len
+        );
         if let Some((f, overlap)) = pair_force(law, dt, &disk_i, &states.disk(j), &mut p.zeta) {
             watch.see(overlap, p.i, p.j, false);
             force_i += f.on_i;
-            force[j] -= f.on_i;
+            force[local_j] -= f.on_i;
             if LOG {
                 log.see(states.pos[i], states.pos[i] - states.pos[j], f.on_i, false);
             }
             torque_i += f.torque_i;
-            torque[j] += f.torque_j;
+            torque[local_j] += f.torque_j;
         }
     }
-    force[run] = force_i;
-    torque[run] = torque_i;
+    force[run - first] = force_i;
+    torque[run - first] = torque_i;
 }
 
 /// Adds the contact forces of the disk–wall candidates.

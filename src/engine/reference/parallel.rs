@@ -328,6 +328,9 @@ struct Cuts {
     /// Disks a pair of an earlier range touches (a flag per disk, and their list).
     deferred: Vec<bool>,
     deferred_list: Vec<u32>,
+    /// Per range, the pairs (relative to its first) `clean[k].0..clean[k].1` that touch only
+    /// disks of the range that are not deferred.
+    clean: Vec<(usize, usize)>,
     /// (list build, threads, disks) these are of.
     of: Option<(u64, usize, usize)>,
 }
@@ -382,6 +385,23 @@ impl Cuts {
                 }
             }
         }
+        self.clean = (0..threads)
+            .map(|k| {
+                let end = self.disks[k + 1];
+                let range = &pairs[self.pairs[k]..self.pairs[k + 1]];
+                let shared = |p: &crate::engine::forces::DiskPair| {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    self.deferred[i] || j >= end || self.deferred[j]
+                };
+                let half = range.len() / 2;
+                let c0 = range[..half].iter().rposition(shared).map_or(0, |x| x + 1);
+                let c1 = range[half..]
+                    .iter()
+                    .position(shared)
+                    .map_or(range.len(), |x| half + x);
+                (c0, c1)
+            })
+            .collect();
         self.of = Some((list.builds, threads, n));
     }
 }
@@ -502,6 +522,76 @@ impl ThreadedPass {
     }
 }
 
+/// A thread's range of disks, for the pairs near its ends.
+struct Range<'a> {
+    first: usize,
+    end: usize,
+    deferred: &'a [bool],
+}
+
+impl Range<'_> {
+    /// Adds the forces of `pairs` (of this range's disks, in list order) into the range's own
+    /// sums, and files those of deferred disks. As in the serial pass, disk i's sums ride in
+    /// registers over the run of its pairs (none of the run's pairs touches them otherwise),
+    /// unless i is deferred: then each contribution is filed, in list order.
+    #[allow(clippy::too_many_arguments)]
+    fn pairs_filing(
+        &self,
+        law: &crate::physics::ContactLaw,
+        dt: f64,
+        states: &forces::DiskStates,
+        pairs: &mut [crate::engine::forces::DiskPair],
+        force: &mut [Vec2],
+        torque: &mut [f64],
+        filed: &mut Vec<Filed>,
+        w: &mut OverlapWatch,
+    ) {
+        let Some(head) = pairs.first() else {
+            return;
+        };
+        let (first, end) = (self.first, self.end);
+        let mut run = head.i as usize;
+        let mut run_local = !self.deferred[run];
+        let (mut force_i, mut torque_i) = (force[run - first], torque[run - first]);
+        let mut disk_i = states.disk(run);
+        for pair in pairs.iter_mut() {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            if i != run {
+                if run_local {
+                    force[run - first] = force_i;
+                    torque[run - first] = torque_i;
+                }
+                run = i;
+                run_local = !self.deferred[i];
+                (force_i, torque_i) = (force[i - first], torque[i - first]);
+                disk_i = states.disk(i);
+            }
+            let disk_j = states.disk(j);
+            if let Some((f, overlap)) =
+                forces::pair_force(law, dt, &disk_i, &disk_j, &mut pair.zeta)
+            {
+                w.see(overlap, pair.i, pair.j, false);
+                if run_local {
+                    force_i += f.on_i;
+                    torque_i += f.torque_i;
+                } else {
+                    filed.push((pair.i, f.on_i, f.torque_i));
+                }
+                if j < end && !self.deferred[j] {
+                    force[j - first] -= f.on_i;
+                    torque[j - first] += f.torque_j;
+                } else {
+                    filed.push((pair.j, -f.on_i, f.torque_j));
+                }
+            }
+        }
+        if run_local {
+            force[run - first] = force_i;
+            torque[run - first] = torque_i;
+        }
+    }
+}
+
 /// One thread's part of a threaded step: (its pair watch, its wall watch, whether its disks
 /// are finite).
 ///
@@ -544,50 +634,24 @@ unsafe fn broadcast_step(
     filed.clear();
     let mut w = OverlapWatch::default();
     let states = forces::DiskStates::of(bodies);
-    if let Some(head) = pairs.first() {
-        // As in the serial pass, disk i's sums ride in registers over the run of its pairs
-        // (none of the run's pairs touches them otherwise), unless i is deferred: then each
-        // contribution is filed, in list order.
-        let mut run = head.i as usize;
-        let mut run_local = !cuts.deferred[run];
-        let (mut force_i, mut torque_i) = (force[run - first], torque[run - first]);
-        let mut disk_i = states.disk(run);
-        for pair in pairs.iter_mut() {
-            let (i, j) = (pair.i as usize, pair.j as usize);
-            if i != run {
-                if run_local {
-                    force[run - first] = force_i;
-                    torque[run - first] = torque_i;
-                }
-                run = i;
-                run_local = !cuts.deferred[i];
-                (force_i, torque_i) = (force[i - first], torque[i - first]);
-                disk_i = states.disk(i);
-            }
-            let disk_j = states.disk(j);
-            if let Some((f, overlap)) =
-                forces::pair_force(law, dt, &disk_i, &disk_j, &mut pair.zeta)
-            {
-                w.see(overlap, pair.i, pair.j, false);
-                if run_local {
-                    force_i += f.on_i;
-                    torque_i += f.torque_i;
-                } else {
-                    filed.push((pair.i, f.on_i, f.torque_i));
-                }
-                if j < end && !cuts.deferred[j] {
-                    force[j - first] -= f.on_i;
-                    torque[j - first] += f.torque_j;
-                } else {
-                    filed.push((pair.j, -f.on_i, f.torque_j));
-                }
-            }
-        }
-        if run_local {
-            force[run - first] = force_i;
-            torque[run - first] = torque_i;
-        }
-    }
+    // The pairs that touch a deferred disk or one of a later range lie near the range's ends;
+    // those between (`cuts.clean`) take the serial pass's loop.
+    let (c0, c1) = cuts.clean[k];
+    let (head, rest) = pairs.split_at_mut(c0);
+    let (clean, tail) = rest.split_at_mut(c1 - c0);
+    let range = Range {
+        first,
+        end,
+        deferred: &cuts.deferred,
+    };
+    range.pairs_filing(law, dt, &states, head, force, torque, filed, &mut w);
+    let sums = forces::PairSums {
+        force: &mut *force,
+        torque: &mut *torque,
+        first,
+    };
+    forces::pair_sums_unlogged(law, dt, &states, clean, sums, &mut w);
+    range.pairs_filing(law, dt, &states, tail, force, torque, filed, &mut w);
     // This range's wall contacts (the wall list is in disk order too), forces kept per entry.
     let wall_pairs = std::slice::from_raw_parts_mut(
         sh.wall_pairs.add(cuts.walls[k]),
