@@ -706,3 +706,43 @@ unsafe fn broadcast_step(
     let finite = run.kick_and_check(half_dt);
     Some((w, wall_watch, finite))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::NewDisk;
+
+    /// The clean ranges are what lets the serial loop run inside the threaded step: a pair in
+    /// one that touched a deferred disk or a later range's would be summed into the wrong place
+    /// (or out of the range's sums). Every pair outside them must be one the filing loop handles,
+    /// which any pair is; the test is that none inside is shared, and that the ranges are not
+    /// empty on a pile (else the serial loop would never run there).
+    #[test]
+    fn clean_ranges_hold_only_pairs_of_their_own_undeferred_disks() {
+        // A triangular lattice of touching disks, 60 wide and 40 deep.
+        let disks: Vec<NewDisk> = (0..2400u32)
+            .map(|id| {
+                let (row, col) = ((id / 60) as f64, (id % 60) as f64);
+                let x = col + 0.5 * (row as u32 % 2) as f64;
+                NewDisk::at_rest(id, Vec2::new(x, row * 0.9))
+            })
+            .collect();
+        let mut b = Bodies::new(&disks);
+        let mut list = NeighborList::new(0.3);
+        list.build(&mut b, &[], false);
+        for threads in [2, 3, 5] {
+            let mut cuts = Cuts::default();
+            cuts.update(b.len(), threads, &list);
+            for k in 0..threads {
+                let (c0, c1) = cuts.clean[k];
+                let end = cuts.disks[k + 1];
+                let range = &list.disk_pairs[cuts.pairs[k]..cuts.pairs[k + 1]];
+                assert!(c0 < c1, "{threads} threads, range {k}: no clean pairs");
+                for p in &range[c0..c1] {
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    assert!(!cuts.deferred[i] && !cuts.deferred[j] && j < end, "{p:?}");
+                }
+            }
+        }
+    }
+}
