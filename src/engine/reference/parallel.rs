@@ -325,9 +325,8 @@ struct Cuts {
     /// the wall pairs `walls[k]..walls[k + 1]` of the wall list (in disk order too).
     pairs: Vec<usize>,
     walls: Vec<usize>,
-    /// Disks a pair of an earlier range touches (a flag per disk, and their list).
+    /// Disks a pair of an earlier range touches (a flag per disk).
     deferred: Vec<bool>,
-    deferred_list: Vec<u32>,
     /// Per range, the pairs (relative to its first) `clean[k].0..clean[k].1` that touch only
     /// disks of the range that are not deferred.
     clean: Vec<(usize, usize)>,
@@ -375,13 +374,11 @@ impl Cuts {
             .collect();
         self.deferred.clear();
         self.deferred.resize(n, false);
-        self.deferred_list.clear();
         for k in 0..threads {
             for p in &pairs[self.pairs[k]..self.pairs[k + 1]] {
                 let j = p.j as usize;
                 if j >= self.disks[k + 1] && !self.deferred[j] {
                     self.deferred[j] = true;
-                    self.deferred_list.push(p.j);
                 }
             }
         }
