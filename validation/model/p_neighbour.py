@@ -1,0 +1,39 @@
+"""P with a geometric riding condition (no fitted constant): a disk keeps the belt speed only if
+the disks just downstream of it, whose centres lie half a diameter to either side in a dense
+packing, ride too, i.e. the riding lanes shrink from |x| < x* to |x| < x* - delta, delta = d/2.
+Also delta = 0 (the model), d/4, 3d/4 and d for comparison. Q is unchanged (the lanes' speeds
+are not, to first order: a disk knocked off v leaves just below it).
+
+Reads validation/model/model.json and the comparison rows of paper/, new/ and new2/ (their
+measured P); prints the largest and mean |P_form - P_sim| and the points above 0.1 (v <= 10).
+"""
+import json
+import math
+
+lam = json.load(open("validation/model/model.json"))["constants"]["arch_height_ratio"]
+
+
+def p_form(a, mu, v, delta):
+    w = a - 1.0
+    u0 = math.sqrt(mu * lam * w)
+    r = min(v / u0, 1.0)
+    s_star = math.sqrt(1.0 - r * r)
+    s_ride = max(0.0, s_star - 2.0 * delta / w)  # delta [d] in s = 2x/W
+    return 2.0 * v * s_ride / (v * s_star + u0 * math.asin(r))
+
+
+sets = {n: json.load(open(f"validation/model/{n}/comparison.json"))["rows"] for n in ("paper", "new", "new2")}
+print("| delta [d] | set | largest abs(P_form - P_sim) (where: P_sim, P_form) | mean | above 0.1 |")
+print("| --- | --- | --- | --- | --- |")
+for delta in (0.0, 0.25, 0.5, 0.75, 1.0):
+    for name, rows in sets.items():
+        errs = []
+        for r in rows:
+            if r["v"] <= 10:
+                p = p_form(r["aperture"], r["friction"], r["v"], delta)
+                errs.append((abs(p - r["p"]), r, p))
+        e, r, p = max(errs, key=lambda x: x[0])
+        mean = sum(x[0] for x in errs) / len(errs)
+        above = sum(x[0] > 0.1 for x in errs)
+        where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
+        print(f"| {delta:g} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")
