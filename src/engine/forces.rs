@@ -425,23 +425,44 @@ pub fn disk_wall(
 /// Adds the belt force to every disk (capped at mu m_i g, each disk's own weight), and the belt's
 /// torque where the spin is braked.
 pub fn belt(law: &BeltLaw, belt_velocity: Vec2, dt: f64, b: &mut Bodies) {
-    for (((f, v), zeta), m) in b
+    let n = b.len();
+    let disks = BeltDisks {
+        force: &mut b.force[..n],
+        torque: &mut b.torque[..n],
+        belt_zeta: &mut b.belt_zeta[..n],
+        vel: &b.vel[..n],
+        omega: &b.omega[..n],
+        radius: &b.radius[..n],
+        mass: &b.mass[..n],
+    };
+    belt_of(law, belt_velocity, dt, disks);
+}
+
+/// What the belt law reads and writes of a run of disks (all of them, or a thread's range).
+pub struct BeltDisks<'a> {
+    pub force: &'a mut [Vec2],
+    pub torque: &'a mut [f64],
+    pub belt_zeta: &'a mut [Vec2],
+    pub vel: &'a [Vec2],
+    pub omega: &'a [f64],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+}
+
+/// [`belt`] on a run of disks. A loop of its own: its divisions and square roots then overlap
+/// from disk to disk, two disks to a vector instruction.
+pub fn belt_of(law: &BeltLaw, belt_velocity: Vec2, dt: f64, d: BeltDisks) {
+    for (((f, v), zeta), m) in d
         .force
         .iter_mut()
-        .zip(&b.vel)
-        .zip(b.belt_zeta.iter_mut())
-        .zip(&b.mass)
+        .zip(d.vel)
+        .zip(d.belt_zeta.iter_mut())
+        .zip(d.mass)
     {
         *f += law.force(*v - belt_velocity, zeta, dt, *m);
     }
     if !law.spin.is_default() {
-        for (((t, w), r), m) in b
-            .torque
-            .iter_mut()
-            .zip(&b.omega)
-            .zip(&b.radius)
-            .zip(&b.mass)
-        {
+        for (((t, w), r), m) in d.torque.iter_mut().zip(d.omega).zip(d.radius).zip(d.mass) {
             *t += law.torque(*w, *r, *m);
         }
     }

@@ -253,7 +253,6 @@ struct StepShared<'s> {
     wall_pair_count: usize,
     wall_forces: *mut PairForce,
     cuts: &'s Cuts,
-    walls_inc: &'s WallIncidence,
     walls: &'s [Wall],
     p: &'s EngineParams,
     barrier: StepBarrier,
@@ -265,52 +264,6 @@ struct StepShared<'s> {
 
 // SAFETY: the pointers are used by phase, each thread on its own part (see the step's body).
 unsafe impl Sync for StepShared<'_> {}
-
-/// Each disk's wall pairs in list order, as compressed rows: the wall pairs of disk k are
-/// `walls[wall_start[k]..wall_start[k + 1]]`.
-#[derive(Debug, Default)]
-struct WallIncidence {
-    wall_start: Vec<u32>,
-    walls: Vec<u32>,
-    /// The list build these rows are of.
-    of_build: Option<u64>,
-}
-
-/// Rows of `n` disks from (disk, entry) items, each row in the items' order.
-fn rows<I: Iterator<Item = (u32, u32)>>(
-    n: usize,
-    items: impl Fn() -> I,
-    start: &mut Vec<u32>,
-    entries: &mut Vec<u32>,
-) {
-    start.clear();
-    start.resize(n + 1, 0);
-    for (d, _) in items() {
-        start[d as usize + 1] += 1;
-    }
-    for k in 0..n {
-        start[k + 1] += start[k];
-    }
-    entries.clear();
-    entries.resize(start[n] as usize, 0);
-    let mut fill = start.clone();
-    for (d, e) in items() {
-        entries[fill[d as usize] as usize] = e;
-        fill[d as usize] += 1;
-    }
-}
-
-impl WallIncidence {
-    fn update(&mut self, n: usize, list: &NeighborList) {
-        if self.of_build == Some(list.builds) && self.wall_start.len() == n + 1 {
-            return;
-        }
-        let walls = &list.wall_pairs;
-        let items = || (0..walls.len() as u32).map(move |p| (walls[p as usize].i, p));
-        rows(n, items, &mut self.wall_start, &mut self.walls);
-        self.of_build = Some(list.builds);
-    }
-}
 
 /// A pair's force and torque on a deferred disk: (disk, force, torque).
 type Filed = (u32, Vec2, f64);
@@ -406,7 +359,6 @@ impl Cuts {
 /// The scratch of the threaded force pass, kept from step to step.
 #[derive(Debug, Default)]
 pub struct ThreadedPass {
-    walls: WallIncidence,
     cuts: Cuts,
     /// Per thread: its contributions to deferred disks, in list order.
     filed: Vec<Vec<Filed>>,
@@ -416,7 +368,6 @@ pub struct ThreadedPass {
 impl ThreadedPass {
     /// The pair lists changed without a rebuild (a restored state): the rows are stale.
     pub fn forget_lists(&mut self) {
-        self.walls.of_build = None;
         self.cuts.of = None;
     }
 
@@ -469,7 +420,6 @@ impl ThreadedPass {
         if drift && list.anchor().len() != n {
             return None;
         }
-        self.walls.update(n, list);
         self.cuts.update(n, threads, list);
         self.filed.resize_with(threads, Vec::new);
         self.wall_forces
@@ -489,7 +439,6 @@ impl ThreadedPass {
             wall_pairs,
             wall_forces: self.wall_forces.as_mut_ptr(),
             cuts: &self.cuts,
-            walls_inc: &self.walls,
             walls,
             p,
             barrier: StepBarrier::new(threads),
@@ -681,25 +630,27 @@ unsafe fn broadcast_step(
             }
         }
     }
+    // The range's wall contacts in the wall list's order (it is in disk order), then the belt
+    // in a loop of its own, as in the serial pass (inside one loop with the walls its divisions
+    // and square root no longer overlapped from disk to disk: 46 % more time in this phase).
     let wall_forces = std::slice::from_raw_parts(sh.wall_forces, sh.wall_pair_count);
-    let inc = sh.walls_inc;
-    let p = sh.p;
-    for i in 0..run.len() {
-        let d = run.first + i;
-        let (mut f, mut t) = (run.force[i], run.torque[i]);
-        for &e in &inc.walls[inc.wall_start[d] as usize..inc.wall_start[d + 1] as usize] {
-            let wf = &wall_forces[e as usize];
-            f += wf.on_i;
-            t += wf.torque_i;
-        }
-        let u = run.vel[i] - p.belt_velocity;
-        f += p.belt.force(u, &mut run.belt_zeta[i], dt, run.mass[i]);
-        if !p.belt.spin.is_default() {
-            t += p.belt.torque(run.omega[i], run.radius[i], run.mass[i]);
-        }
-        run.force[i] = f;
-        run.torque[i] = t;
+    let wall_pairs = std::slice::from_raw_parts(sh.wall_pairs, sh.wall_pair_count);
+    for e in cuts.walls[k]..cuts.walls[k + 1] {
+        let i = wall_pairs[e].i as usize - first;
+        run.force[i] += wall_forces[e].on_i;
+        run.torque[i] += wall_forces[e].torque_i;
     }
+    let p = sh.p;
+    let disks = forces::BeltDisks {
+        force: &mut *run.force,
+        torque: &mut *run.torque,
+        belt_zeta: &mut *run.belt_zeta,
+        vel: &*run.vel,
+        omega: &*run.omega,
+        radius: run.radius,
+        mass: run.mass,
+    };
+    forces::belt_of(&p.belt, p.belt_velocity, dt, disks);
     let finite = run.kick_and_check(half_dt);
     Some((w, wall_watch, finite))
 }
