@@ -4,6 +4,11 @@ packing, ride too, i.e. the riding lanes shrink from |x| < x* to |x| < x* - delt
 Also delta = 0 (the model), d/4, 3d/4 and d for comparison. Q is unchanged (the lanes' speeds
 are not, to first order: a disk knocked off v leaves just below it).
 
+A second table adds a fluctuating arch, also without a fitted constant: the height a disk leaves
+the arch from is H(x) + sigma_H xi, xi a standard normal (the arch is made of disks, its line
+defined to about one of them: sigma_H = d gives the measured 10-90 % spread of the exit speed at
+one lane at A = 8 d), averaged over xi for the riding flux and the whole flux.
+
 Reads validation/model/model.json and the comparison rows of paper/, new/ and new2/ (their
 measured P); prints the largest and mean |P_form - P_sim| and the points above 0.1 (v <= 10).
 """
@@ -37,3 +42,45 @@ for delta in (0.0, 0.25, 0.5, 0.75, 1.0):
         above = sum(x[0] > 0.1 for x in errs)
         where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
         print(f"| {delta:g} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")
+
+
+def p_fluctuating(a, mu, v, delta, sigma_h, lanes=200, nodes=40):
+    """P with the lanes narrowed by delta [d] and the arch height fluctuating by sigma_h [d]."""
+    w = a - 1.0
+    h0 = lam * w / 2.0
+    dx = w / lanes
+    xs = [-w / 2 + (k + 0.5) * dx for k in range(lanes)]
+    if sigma_h > 0:
+        zs = [-4.0 + 8.0 * (k + 0.5) / nodes for k in range(nodes)]
+        ws = [math.exp(-0.5 * z * z) for z in zs]
+    else:
+        zs, ws = [0.0], [1.0]
+    ride = total = 0.0
+    for z, wz in zip(zs, ws):
+        hz = lambda x: max(h0 * (1.0 - (2.0 * x / w) ** 2) + sigma_h * z, 0.0)
+        for x in xs:
+            u_free = math.sqrt(2.0 * mu * hz(x))
+            total += wz * min(v, u_free)
+            # rides if the lanes delta to either side reach v too (and lie inside the outlet)
+            if abs(x) + delta <= w / 2 and all(
+                math.sqrt(2.0 * mu * hz(x + e)) >= v for e in (-delta, 0.0, delta)
+            ):
+                ride += wz * v
+    return ride / total
+
+
+print()
+print("| delta [d] | sigma_H [d] | set | largest abs(P_form - P_sim) (where: P_sim, P_form) | mean | above 0.1 |")
+print("| --- | --- | --- | --- | --- | --- |")
+for delta, sigma_h in ((0.5, 0.0), (0.5, 0.5), (0.5, 1.0), (0.0, 1.0)):
+    for name, rows in sets.items():
+        errs = []
+        for r in rows:
+            if r["v"] <= 10:
+                p = p_fluctuating(r["aperture"], r["friction"], r["v"], delta, sigma_h)
+                errs.append((abs(p - r["p"]), r, p))
+        e, r, p = max(errs, key=lambda x: x[0])
+        mean = sum(x[0] for x in errs) / len(errs)
+        above = sum(x[0] > 0.1 for x in errs)
+        where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
+        print(f"| {delta:g} | {sigma_h:g} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")

@@ -366,7 +366,7 @@ pub struct ThreadedPass {
 }
 
 impl ThreadedPass {
-    /// The pair lists changed without a rebuild (a restored state): the rows are stale.
+    /// The pair lists changed without a rebuild (a restored state): the cuts are stale.
     pub fn forget_lists(&mut self) {
         self.cuts.of = None;
     }
