@@ -28,20 +28,28 @@ def p_form(a, mu, v, delta):
 
 
 sets = {n: json.load(open(f"validation/model/{n}/comparison.json"))["rows"] for n in ("paper", "new", "new2")}
+
+
+def table(params, form):
+    """One markdown table: per parameter tuple and set, the largest and mean |P_form - P_sim|."""
+    for args in params:
+        for name, rows in sets.items():
+            errs = []
+            for r in rows:
+                if r["v"] <= 10:
+                    p = form(r["aperture"], r["friction"], r["v"], *args)
+                    errs.append((abs(p - r["p"]), r, p))
+            e, r, p = max(errs, key=lambda x: x[0])
+            mean = sum(x[0] for x in errs) / len(errs)
+            above = sum(x[0] > 0.1 for x in errs)
+            where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
+            cols = " | ".join(f"{x:g}" for x in args)
+            print(f"| {cols} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")
+
+
 print("| delta [d] | set | largest abs(P_form - P_sim) (where: P_sim, P_form) | mean | above 0.1 |")
 print("| --- | --- | --- | --- | --- |")
-for delta in (0.0, 0.25, 0.5, 0.75, 1.0):
-    for name, rows in sets.items():
-        errs = []
-        for r in rows:
-            if r["v"] <= 10:
-                p = p_form(r["aperture"], r["friction"], r["v"], delta)
-                errs.append((abs(p - r["p"]), r, p))
-        e, r, p = max(errs, key=lambda x: x[0])
-        mean = sum(x[0] for x in errs) / len(errs)
-        above = sum(x[0] > 0.1 for x in errs)
-        where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
-        print(f"| {delta:g} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")
+table([(d,) for d in (0.0, 0.25, 0.5, 0.75, 1.0)], p_form)
 
 
 def p_fluctuating(a, mu, v, delta, sigma_h, lanes=200, nodes=40):
@@ -72,15 +80,4 @@ def p_fluctuating(a, mu, v, delta, sigma_h, lanes=200, nodes=40):
 print()
 print("| delta [d] | sigma_H [d] | set | largest abs(P_form - P_sim) (where: P_sim, P_form) | mean | above 0.1 |")
 print("| --- | --- | --- | --- | --- | --- |")
-for delta, sigma_h in ((0.5, 0.0), (0.5, 0.5), (0.5, 1.0), (0.0, 1.0)):
-    for name, rows in sets.items():
-        errs = []
-        for r in rows:
-            if r["v"] <= 10:
-                p = p_fluctuating(r["aperture"], r["friction"], r["v"], delta, sigma_h)
-                errs.append((abs(p - r["p"]), r, p))
-        e, r, p = max(errs, key=lambda x: x[0])
-        mean = sum(x[0] for x in errs) / len(errs)
-        above = sum(x[0] > 0.1 for x in errs)
-        where = f"A = {r['aperture']:g}, mu = {r['friction']:g}, v = {r['v']:g}: {r['p']:.3f}, {p:.3f}"
-        print(f"| {delta:g} | {sigma_h:g} | {name} | {e:.3f} ({where}) | {mean:.3f} | {above} of {len(errs)} |")
+table(((0.5, 0.0), (0.5, 0.5), (0.5, 1.0), (0.0, 1.0)), p_fluctuating)
