@@ -631,8 +631,9 @@ unsafe fn broadcast_step(
         }
     }
     // The range's wall contacts in the wall list's order (it is in disk order), then the belt
-    // in a loop of its own, as in the serial pass (inside one loop with the walls its divisions
-    // and square root no longer overlapped from disk to disk: 46 % more time in this phase).
+    // in a loop of its own, as in the serial pass: inside one per-disk loop with the walls, the
+    // belt's divisions and square root did not overlap from disk to disk (that phase took 0.26-
+    // 0.28 of the pair phase's CPU time, this one 0.21-0.25; docs/threads.md, session 18).
     let wall_forces = std::slice::from_raw_parts(sh.wall_forces, sh.wall_pair_count);
     let wall_pairs = std::slice::from_raw_parts(sh.wall_pairs, sh.wall_pair_count);
     for e in cuts.walls[k]..cuts.walls[k + 1] {
