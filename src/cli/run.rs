@@ -70,7 +70,12 @@ impl RunArgs {
     /// Where the pack is kept: --packs, else the user's cache (unless the run is checkpointed:
     /// then its settling is, and not cached).
     fn pack_dir(&self) -> Option<PathBuf> {
-        let cache = || packs::user_cache_dir().filter(|_| self.checkpoint_dir().is_none());
+        let cache = || {
+            self.checkpoint_dir()
+                .is_none()
+                .then(packs::user_cache)
+                .flatten()
+        };
         (!self.no_pack_cache)
             .then(|| self.packs.clone().or_else(cache))
             .flatten()

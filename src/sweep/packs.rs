@@ -105,18 +105,41 @@ impl PackCache {
     }
 }
 
+/// The digest of the source this program was built from (`build.rs`): the user's pack cache is
+/// kept per digest.
+pub const SOURCE_DIGEST: &str = env!("BELTSIM_SOURCE_DIGEST");
+
 /// Where `run` and `bench` keep settled packs unless told otherwise: the user's cache directory
-/// (`$XDG_CACHE_HOME`, else `~/.cache`), one folder per version of this program, since a new
-/// version may settle the same key to another pack.
+/// (`$XDG_CACHE_HOME`, else `~/.cache`), one folder per build of the source
+/// (`packs-VERSION-DIGEST`), since other code may settle the same key to another pack: the crate's
+/// version alone stayed 0.1.0 while the settling changed, and an older pack was read back as this
+/// code's. A directory the user names (`--packs`, a sweep's `packs/`) is read as it is.
 pub fn user_cache_dir() -> Option<PathBuf> {
     let base = std::env::var_os("XDG_CACHE_HOME")
         .map(PathBuf::from)
         .filter(|p| p.is_absolute())
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
-    Some(
-        base.join("beltsim-rapier")
-            .join(format!("packs-{}", env!("CARGO_PKG_VERSION"))),
-    )
+    Some(base.join("beltsim-rapier").join(format!(
+        "packs-{}-{SOURCE_DIGEST}",
+        env!("CARGO_PKG_VERSION")
+    )))
+}
+
+/// [`user_cache_dir`], with the packs of other builds removed the first time this build uses
+/// it: nothing would read them again, and a large system's pack is tens of megabytes.
+pub fn user_cache() -> Option<PathBuf> {
+    let dir = user_cache_dir()?;
+    if !dir.exists() {
+        if let Some(parent) = dir.parent() {
+            for e in std::fs::read_dir(parent).into_iter().flatten().flatten() {
+                let name = e.file_name();
+                if name.to_string_lossy().starts_with("packs-") && e.path() != dir {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+    }
+    Some(dir)
 }
 
 /// One whole run of `s`, its settled pack from `dir` (settled and kept there on first use), so

@@ -11,7 +11,6 @@ use beltsim::geometry::Rect;
 use beltsim::physics::Vec2;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use std::process::Command;
 
 const BELT: BeltFrame = BeltFrame {
     direction: Vec2::new(0.0, -1.0),
@@ -309,7 +308,7 @@ fn the_contact_stress_across_the_barrier_carries_the_barriers_force() {
 }
 
 fn run_cli(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+    crate::common::bin()
         .args(["run", "--engine", "reference", "--set", "disks.count=100"])
         .args(args)
         .output()
@@ -357,7 +356,7 @@ fn bad_fields_options_are_refused_by_name() {
 #[test]
 fn run_fields_covers_two_outlets_on_the_rapier_engine() {
     let dir = std::env::temp_dir().join(format!("beltsim-fields-two-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_beltsim-rapier"))
+    let out = crate::common::bin()
         .args([
             "run",
             "--engine",

@@ -30,6 +30,9 @@ fn rerun(engine: &str) -> std::path::PathBuf {
         engine,
         "--out",
         dir.to_str().unwrap(),
+        // The whole run, settling included: a pack read from a cache may have been settled by
+        // other code (the fixture's README tells how that once made this fixture).
+        "--no-pack-cache",
     ]);
     assert!(ok, "{err}");
     dir

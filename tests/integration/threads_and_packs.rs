@@ -66,3 +66,31 @@ fn zero_threads_is_refused_by_name() {
     let (ok, _, err) = common::run_bin(&["run", "--threads", "0", "--set", "disks.count=10"]);
     assert!(!ok && err.contains("--threads = 0"), "{err}");
 }
+
+/// The user's cache is kept per build of the source: a pack another build kept (here the old
+/// layout, one folder per crate version, with every disk given a sideways push, so that reading
+/// it would move every crossing) is not read back; the run settles afresh, gives what it gave
+/// before, and the other build's folder is gone.
+#[test]
+fn a_pack_kept_by_another_build_is_not_read_back() {
+    let cache = common::scratch("packs-other-build");
+    let (first, said) = crossings("o1", &["--threads", "1"], &cache);
+    assert!(said.contains("settled pack kept in"), "{said}");
+    let root = cache.join("beltsim-rapier");
+    let ours: Vec<_> = std::fs::read_dir(&root).unwrap().flatten().collect();
+    assert_eq!(ours.len(), 1, "one folder for this build");
+    let other = root.join(format!("packs-{}", env!("CARGO_PKG_VERSION")));
+    std::fs::rename(ours[0].path(), &other).unwrap();
+    for f in std::fs::read_dir(&other).unwrap().flatten() {
+        let mut pack: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(f.path()).unwrap()).unwrap();
+        for d in pack["disks"].as_array_mut().unwrap() {
+            d["vx"] = serde_json::json!(d["vx"].as_f64().unwrap() + 0.5);
+        }
+        std::fs::write(f.path(), pack.to_string()).unwrap();
+    }
+    let (second, said) = crossings("o2", &["--threads", "1"], &cache);
+    assert!(said.contains("settled pack kept in"), "{said}");
+    assert_eq!(first, second);
+    assert!(!other.exists(), "the other build's packs are removed");
+}

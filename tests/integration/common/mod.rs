@@ -10,9 +10,17 @@ use std::process::{Command, Output};
 /// The `beltsim-rapier` binary cargo built for these tests.
 pub const BIN: &str = env!("CARGO_BIN_EXE_beltsim-rapier");
 
-/// A command running the binary.
+/// A command running the binary. Its user cache is a scratch folder of this test process, so
+/// no test reads the packs a developer's own runs keep (nor leaves its own there).
 pub fn bin() -> Command {
-    Command::new(BIN)
+    let mut c = Command::new(BIN);
+    c.env("XDG_CACHE_HOME", user_cache());
+    c
+}
+
+/// The `XDG_CACHE_HOME` the binary gets in these tests, one per test process.
+pub fn user_cache() -> PathBuf {
+    std::env::temp_dir().join(format!("beltsim-user-cache-{}", std::process::id()))
 }
 
 /// Runs the binary with `args`: (success, stdout, stderr).
