@@ -58,6 +58,10 @@ fn assert_ratio(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
     // Test a = ratio * b; the error of the difference combines both.
     let diff = a.0 - ratio * b.0;
     let sigma = (a.1 * a.1 + ratio * ratio * b.1 * b.1).sqrt();
+    eprintln!(
+        "{what}: {:.4} ± {:.4} vs {ratio} x ({:.4} ± {:.4}) disks/sqrt(d/g)",
+        a.0, a.1, b.0, b.1
+    );
     assert!(
         diff.abs() <= 3.0 * sigma,
         "{what}: {} vs {ratio} x {} (difference {diff:.3}, 3 sigma = {:.3})",
@@ -70,8 +74,8 @@ fn assert_ratio(a: (f64, f64), b: (f64, f64), ratio: f64, what: &str) {
 // Low v (v << v_c = 1.3 sqrt(mu g A) = 2.6): every disk leaves at the belt velocity, Q ∝ v.
 #[test]
 fn low_velocity_flow_is_proportional_to_v() {
-    let q1 = q(&["belt.velocity=0.1", "disks.count=700"], 2);
-    let q2 = q(&["belt.velocity=0.2", "disks.count=700"], 2);
+    let q1 = q(&["belt.velocity=0.1"], 2);
+    let q2 = q(&["belt.velocity=0.2"], 2);
     assert_ratio(q2, q1, 2.0, "Q(0.2) = 2 Q(0.1)");
 }
 

@@ -93,7 +93,7 @@ fn sweep_analyze_plot_show_the_two_regimes() {
     let by_a = sweep(
         &dir,
         "aperture",
-        r#"{ "barrier.aperture": [6, 10], "belt.velocity": [0.1, 0.2, 6, 10] }"#,
+        r#"{ "barrier.aperture": [6, 10], "belt.velocity": [0.2, 0.4, 6, 10] }"#,
     );
     let by_mu = sweep(
         &dir,
@@ -108,13 +108,13 @@ fn sweep_analyze_plot_show_the_two_regimes() {
     };
     let p = |a: u64, mu: u64, v: u64| r[&(a * 1000, mu, v)].2;
     for a in [6, 10] {
-        // Linear regime: 2 (a plateau would give 1).
+        // Linear regime (0.4 is a sixth of v_c = 1.3 sqrt(mu g A) at A = 6): 2 (a plateau would give 1).
         ratio(
+            q(a, 500, 400),
             q(a, 500, 200),
-            q(a, 500, 100),
             1.5,
             2.5,
-            &format!("A = {a}: Q(0.2) / Q(0.1)"),
+            &format!("A = {a}: Q(0.4) / Q(0.2)"),
         );
         // Plateau: 1 (the linear regime would give 1.67).
         ratio(
@@ -125,7 +125,7 @@ fn sweep_analyze_plot_show_the_two_regimes() {
             &format!("A = {a}: Q(10) / Q(6)"),
         );
         // The paper: about 80 % reach the belt velocity at low v; none do far above v_c.
-        assert!(p(a, 500, 100) > 0.6, "A = {a}: P(0.1) = {}", p(a, 500, 100));
+        assert!(p(a, 500, 200) > 0.6, "A = {a}: P(0.2) = {}", p(a, 500, 200));
         assert_eq!(p(a, 500, 10_000), 0.0, "A = {a}: P(10)");
     }
     // Beverloo: ((10 - k) / (6 - k))^(3/2) is 1.7 for k = 0 and 3.6 for the paper's k = 3.2.

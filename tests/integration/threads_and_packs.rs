@@ -24,9 +24,15 @@ fn crossings(tag: &str, extra: &[&str], cache: &Path) -> (String, String) {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(out.status.success(), "{err}");
     let text = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
-    assert!(
-        text.lines().count() > 60,
-        "60 crossings and a header: {text}"
+    let wanted = args
+        .iter()
+        .rev()
+        .find_map(|a| a.strip_prefix("run.max_crossings="))
+        .map_or(60, |n| n.parse().unwrap());
+    assert_eq!(
+        text.lines().count(),
+        wanted + 1,
+        "{wanted} crossings and a header: {text}"
     );
     (text, err)
 }
@@ -34,16 +40,19 @@ fn crossings(tag: &str, extra: &[&str], cache: &Path) -> (String, String) {
 #[test]
 fn one_and_two_threads_give_the_same_crossings_bit_for_bit() {
     let cache = common::scratch("threads-cache");
-    let one = crossings("t1", &["--threads", "1"], &cache);
+    // 32 crossings (about 50 000 steps): a difference in the last bit of one force grows
+    // through the contacts to the printed digits of the crossings long before that.
+    let short = ["--set", "run.max_crossings=32"];
+    let one = crossings("t1", &[&short[..], &["--threads", "1"]].concat(), &cache);
     // The threaded runs discharge the pack the first settled (the cache's; the next test shows
     // it is what a fresh settling gives): with 20 disks per thread a step takes microseconds,
     // and a thread without a core (three threads on this 2-core machine, or the other tests
     // running) holds up every phase of it, so a threaded settling would take minutes here.
-    let two = crossings("t2", &["--threads", "2"], &cache);
+    let two = crossings("t2", &[&short[..], &["--threads", "2"]].concat(), &cache);
     assert!(two.1.contains("(settling skipped)"), "{}", two.1);
     assert_eq!(one.0, two.0);
     // Three ranges: a middle one both receives from an earlier range and gives to a later one.
-    let three = crossings("t3", &["--threads", "3"], &cache);
+    let three = crossings("t3", &[&short[..], &["--threads", "3"]].concat(), &cache);
     assert_eq!(one.0, three.0);
 }
 
