@@ -187,8 +187,11 @@ impl RawArrays {
 /// this VM takes tens of microseconds to wake, a large part of a step, while the phases it
 /// separates end within tens of microseconds of each other when every thread has a core (at
 /// 20 000 disks on two threads the pair phases differ by about 3 %, some 15 us of a step's
-/// 500). When the cores are shared with other work (a partner thread descheduled), it sleeps on
-/// a condition variable after the spin instead of burning the core its partner needs.
+/// 500). When the cores are shared with other work (a partner thread descheduled), it yields the
+/// core between rounds of the spin, so a partner waiting for this core runs at once (three
+/// threads on two cores, 150 disks: 20.9 s -> 1.35 s for the same run; with a core per thread
+/// B/A 1.003 at 2000 disks and 0.994 at 20 000, best of 10 and 6), and sleeps on a condition
+/// variable after the spin instead of burning the core its partner needs.
 struct StepBarrier {
     arrived: std::sync::atomic::AtomicUsize,
     generation: std::sync::atomic::AtomicUsize,
@@ -231,6 +234,7 @@ impl StepBarrier {
                 }
                 std::hint::spin_loop();
             }
+            std::thread::yield_now();
             if start.elapsed() > BARRIER_SPIN {
                 break;
             }
