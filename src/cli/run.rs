@@ -70,12 +70,7 @@ impl RunArgs {
     /// Where the pack is kept: --packs, else the user's cache (unless the run is checkpointed:
     /// then its settling is, and not cached).
     fn pack_dir(&self) -> Option<PathBuf> {
-        let cache = || {
-            self.checkpoint_dir()
-                .is_none()
-                .then(packs::user_cache)
-                .flatten()
-        };
+        let cache = || self.checkpoint_dir().is_none().then(packs::user_cache)?;
         (!self.no_pack_cache)
             .then(|| self.packs.clone().or_else(cache))
             .flatten()
