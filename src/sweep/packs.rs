@@ -126,7 +126,7 @@ pub fn user_cache_dir() -> Option<PathBuf> {
 }
 
 /// [`user_cache_dir`], with the packs of other builds removed the first time this build uses
-/// it: nothing would read them again, and a large system's pack is tens of megabytes.
+/// it: nothing would read them again, and a pack takes about 140 bytes per disk.
 pub fn user_cache() -> Option<PathBuf> {
     let dir = user_cache_dir()?;
     if !dir.exists() {
