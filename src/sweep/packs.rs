@@ -133,7 +133,8 @@ pub fn user_cache() -> Option<PathBuf> {
         if let Some(parent) = dir.parent() {
             for e in std::fs::read_dir(parent).into_iter().flatten().flatten() {
                 let name = e.file_name();
-                if name.to_string_lossy().starts_with("packs-") && e.path() != dir {
+                // `dir` does not exist yet, so every `packs-` folder here is another build's.
+                if name.to_string_lossy().starts_with("packs-") {
                     let _ = std::fs::remove_dir_all(e.path());
                 }
             }

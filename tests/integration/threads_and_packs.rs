@@ -28,7 +28,9 @@ fn crossings(tag: &str, extra: &[&str], cache: &Path) -> (String, String) {
         .iter()
         .rev()
         .find_map(|a| a.strip_prefix("run.max_crossings="))
-        .map_or(60, |n| n.parse().unwrap());
+        .expect("SMALL_RUN sets run.max_crossings")
+        .parse::<usize>()
+        .unwrap();
     assert_eq!(
         text.lines().count(),
         wanted + 1,

@@ -12,6 +12,7 @@ B=./target/release/beltsim-rapier
 W=validation/settle_engine/runs
 mkdir -p "$W"
 settle() { # $1 seed: both engines' packs (the rapier one by its v = 1 run)
+  set -e  # a failed run fails the script (xargs exits non-zero), not only the last command
   s=$1
   $B run --engine reference --set seed=$s --set run.max_crossings=80 --packs "$W/ref-packs-s$s" --out "$W/ref-s$s" >/dev/null 2>&1
   $B run --engine rapier --set seed=$s --set belt.velocity=1 --packs "$W/rapier-packs-s$s" --out "$W/own-s$s-v1" >/dev/null 2>&1
