@@ -20,9 +20,10 @@ pub fn scenario(disks: u32) -> Scenario {
     Scenario::from_json_str("{}", "bench", &sets).expect("the bench scenario is valid")
 }
 
-/// A settled pack (settled on the reference engine, the faster one), as disks at rest.
+/// A settled pack (on `settle.engine`: the bench's scenario keeps the default, the reference
+/// engine, the faster one), as disks at rest.
 pub fn settled_pack(s: &Scenario) -> Result<Vec<NewDisk>, RunError> {
-    Ok(protocol::settle(s, EngineKind::Reference, &mut |_| {})?.new_disks())
+    Ok(protocol::settle(s, &mut |_| {})?.new_disks())
 }
 
 /// The disks of the smallest bench pack that widens ([`scenario`]): a larger one is built from
@@ -78,7 +79,7 @@ pub fn bench_pack(disks: u32, cache: Option<&std::path::Path>) -> Result<Vec<New
     let (tile_disks, copies) = tiling(disks);
     let packs = crate::sweep::packs::PackCache::new(cache.map(|c| c.to_path_buf()));
     let (pack, _) = packs
-        .get(&scenario(tile_disks), EngineKind::Reference, &mut |_| {})
+        .get(&scenario(tile_disks), &mut |_| {})
         .map_err(RunError::Observer)?;
     let width = scenario(tile_disks).frame.width;
     Ok(side_by_side(&pack.new_disks(), width, copies))

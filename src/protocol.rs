@@ -207,9 +207,16 @@ impl Pack {
 }
 
 /// What a pack depends on: the scenario without the keys that only matter once the aperture
-/// opens (belt velocity, aperture, run and measurement settings), and the engine.
-pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
+/// opens (belt velocity, aperture, run and measurement settings), and the engine that settles it
+/// (`settle.engine`, whatever engine then discharges it: a rapier run settled on the reference
+/// engine shares the reference run's pack). The key is the one that engine's packs had before
+/// `settle.engine` existed, so the packs kept by earlier sweeps are still found.
+pub fn pack_key(s: &Scenario) -> String {
+    let kind = s.settle.engine;
     let mut v = crate::scenario::json_with_first_key_names(s);
+    if let Some(settle) = v["settle"].as_object_mut() {
+        settle.remove("engine");
+    }
     v["belt"]["velocity"] = serde_json::Value::Null;
     if s.barrier.is_plain_flat() {
         // The closed flat barrier does not depend on A; other barriers settle differently.
@@ -222,22 +229,25 @@ pub fn pack_key(s: &Scenario, kind: EngineKind) -> String {
     format!("{}-n{}-s{}-{h}", kind.name(), s.disks.count, s.seed)
 }
 
-/// Settles the pack: the belt runs at `settle.velocity` against the closed barrier for at least
-/// the time a free disk needs to cross the frame (v_s/(mu g) to reach belt speed, then H/v_s),
-/// then until the kinetic energy per disk is below `settle.kinetic_energy`.
-pub fn settle(
-    s: &Scenario,
-    kind: EngineKind,
-    progress: &mut dyn FnMut(Progress),
-) -> Result<Pack, RunError> {
-    settle_with(s, kind, progress, &Control::default(), None)
+/// Settles the pack on `settle.engine`: the belt runs at `settle.velocity` against the closed
+/// barrier for at least the time a free disk needs to cross the frame (v_s/(mu g) to reach belt
+/// speed, then H/v_s), then until the kinetic energy per disk is below `settle.kinetic_energy`.
+pub fn settle(s: &Scenario, progress: &mut dyn FnMut(Progress)) -> Result<Pack, RunError> {
+    settle_with(s, s.settle.engine, progress, &Control::default(), None)
 }
 
-/// A checkpoint of the settling: the engine and the disk-steps so far.
-fn settling_checkpoint(s: &Scenario, engine: &dyn Engine, ctl: &Control, ps: u64) -> Checkpoint {
+/// A checkpoint of the settling of a run on `run_engine`: the settling engine's state (the
+/// scenario's `settle.engine`) and the disk-steps so far.
+fn settling_checkpoint(
+    s: &Scenario,
+    run_engine: EngineKind,
+    engine: &dyn Engine,
+    ctl: &Control,
+    ps: u64,
+) -> Checkpoint {
     Checkpoint {
         scenario_json: scenario_json(s),
-        engine: engine.kind(),
+        engine: run_engine,
         phase: Phase::Settling,
         canonical_pairs: ctl.checkpoints(),
         settle_time: 0.0,
@@ -254,23 +264,29 @@ fn settling_checkpoint(s: &Scenario, engine: &dyn Engine, ctl: &Control, ps: u64
     }
 }
 
-/// [`settle`] under `ctl` (checkpoints, signals), from the start or from a settling checkpoint.
+/// [`settle`] of a run on `run_engine` under `ctl` (checkpoints, signals), from the start or
+/// from a settling checkpoint. The settling itself runs on `settle.engine`.
 pub fn settle_with(
     s: &Scenario,
-    kind: EngineKind,
+    run_engine: EngineKind,
     progress: &mut dyn FnMut(Progress),
     ctl: &Control,
     from: Option<&Checkpoint>,
 ) -> Result<Pack, RunError> {
     let g = s.geometry();
     let params = engine_params(s, s.settle.velocity);
+    let kind = s.settle.engine;
     let (mut engine, mut particle_steps) = match from {
         Some(c) => (
             engine::restore(kind, params, &g.closed, &c.engine_state)?,
             c.particle_steps,
         ),
         None => {
-            crate::resources::check_memory(s, kind)?;
+            // The run's engine must fit as well as the settling one: it takes the pack next.
+            crate::resources::check_memory(s, run_engine)?;
+            if kind != run_engine {
+                crate::resources::check_memory(s, kind)?;
+            }
             let disks = placement::place(&s.diameters(), g.placement, &g.closed, s.seed)?;
             (engine::build(kind, params, &g.closed, &disks), 0)
         }
@@ -326,7 +342,7 @@ pub fn settle_with(
             });
         }
         ctl.boundary(t, &mut next_save, || {
-            settling_checkpoint(s, engine.as_ref(), ctl, particle_steps)
+            settling_checkpoint(s, run_engine, engine.as_ref(), ctl, particle_steps)
         })?;
     }
 }

@@ -118,6 +118,24 @@ pub struct Settle {
     pub kinetic_energy: f64,
     /// Give up (with an error) if not settled after this long [sqrt(d/g)].
     pub max_time: f64,
+    /// The engine that settles the pack; the discharge runs on the run's engine. Both integrate
+    /// the one contact and belt law, so a pack at rest is a state of either; the reference engine
+    /// settles several times faster (validation/settle_engine: the rapier engine's Q and P from
+    /// its packs and from these agree). Left out of the serialized scenario when it is the
+    /// default, so that pack keys, sweep ids and summaries stay what they were.
+    #[serde(
+        default = "settling_default",
+        skip_serializing_if = "is_settling_default"
+    )]
+    pub engine: crate::engine::EngineKind,
+}
+
+fn settling_default() -> crate::engine::EngineKind {
+    crate::engine::EngineKind::Reference
+}
+
+fn is_settling_default(kind: &crate::engine::EngineKind) -> bool {
+    *kind == settling_default()
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -541,6 +559,13 @@ impl Scenario {
                 fill
             }
         })
+    }
+
+    /// This scenario with its pack settled by `kind` itself: a comparison of engines runs each
+    /// on its own settling, so that the engines share no pack and the check stays independent.
+    pub fn settled_by(mut self, kind: crate::engine::EngineKind) -> Self {
+        self.settle.engine = kind;
+        self
     }
 
     /// The diameters of the disks [d], drawn from the seed, largest first (the order of

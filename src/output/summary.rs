@@ -54,6 +54,8 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub psi_6: Option<f64>,
     pub stop: StopReason,
+    /// The engine that settled the pack (`settle.engine`; LAMMPS for an imported run).
+    pub settle_engine: Simulator,
     pub settle_time: f64,
     pub discharge_time: f64,
     pub steps: u64,
@@ -89,6 +91,10 @@ impl Summary {
             size_classes,
             psi_6: r.psi_6,
             stop: r.stop,
+            settle_engine: match r.engine {
+                Simulator::Lammps => Simulator::Lammps,
+                _ => s.settle.engine.into(),
+            },
             settle_time: r.settle_time,
             discharge_time: r.discharge_time,
             steps: r.steps,
@@ -164,8 +170,8 @@ impl Summary {
         );
         let _ = writeln!(
             o,
-            "settling          {:.2} sqrt(d/g); discharge {:.2} sqrt(d/g)",
-            self.settle_time, self.discharge_time
+            "settling          {:.2} sqrt(d/g) on the {} engine; discharge {:.2} sqrt(d/g)",
+            self.settle_time, self.settle_engine, self.discharge_time
         );
         let _ = writeln!(
             o,

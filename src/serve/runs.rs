@@ -227,7 +227,7 @@ fn simulate(
         interrupt: Some(stop),
         ..Control::default()
     };
-    let key = protocol::pack_key(s, engine);
+    let key = protocol::pack_key(s);
     let pack = match packs.get(&key) {
         Some(pack) => {
             let status = json!({ "phase": "pack reused", "t": pack.settle_time });

@@ -50,15 +50,14 @@ impl PackCache {
         }
     }
 
-    /// The pack of this scenario on this engine: from memory, from disk, or settled now (once,
-    /// however many workers ask at the same time).
+    /// The pack of this scenario (settled on its `settle.engine`): from memory, from disk, or
+    /// settled now (once, however many workers ask at the same time).
     pub fn get(
         &self,
         s: &Scenario,
-        kind: EngineKind,
         progress: &mut dyn FnMut(protocol::Progress),
     ) -> Result<(Arc<Pack>, Source), String> {
-        let key = protocol::pack_key(s, kind);
+        let key = protocol::pack_key(s);
         let slot = self
             .slots
             .lock()
@@ -78,7 +77,7 @@ impl PackCache {
             }
             source = Source::Settled;
             let start = std::time::Instant::now();
-            let pack = protocol::settle(s, kind, progress).map_err(|e| e.to_string())?;
+            let pack = protocol::settle(s, progress).map_err(|e| e.to_string())?;
             {
                 let mut st = self.settled.lock().unwrap();
                 st.0 += 1;
@@ -156,7 +155,7 @@ pub fn run_from_cache(
 ) -> Result<(protocol::RunRecord, Source), protocol::RunError> {
     let start = std::time::Instant::now();
     let (pack, source) = PackCache::new(Some(dir.to_path_buf()))
-        .get(s, kind, progress)
+        .get(s, progress)
         .map_err(protocol::RunError::Observer)?;
     let mut r = protocol::discharge_observed(s, kind, &pack, progress, observe)?;
     r.steps += pack.settle_steps;

@@ -5,7 +5,7 @@
 //! point twice is an error, so that no point is ever lost or counted twice.
 
 use serde_json::Value;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -26,6 +26,8 @@ pub enum ResultsError {
 pub struct Resume {
     /// Indices of the points already finished.
     pub done: BTreeSet<usize>,
+    /// The pack key and the engine each finished point's line names (lines without them: none).
+    pub packs: BTreeMap<usize, (String, String)>,
     /// A message about a truncated last line that was dropped, if there was one.
     pub repaired: Option<String>,
 }
@@ -71,6 +73,14 @@ pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
                         "line {} belongs to sweep `{id}`, not to this sweep `{sweep_id}`: give another --out directory",
                         n + 1
                     )));
+                }
+                if let Some(v) = parsed.as_ref() {
+                    if let (Some(key), Some(engine)) =
+                        (v["pack"]["key"].as_str(), v["summary"]["engine"].as_str())
+                    {
+                        out.packs
+                            .insert(index as usize, (key.to_string(), engine.to_string()));
+                    }
                 }
                 if !out.done.insert(index as usize) {
                     return Err(bad(format!(

@@ -118,6 +118,35 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
     if let Some(msg) = &resume.repaired {
         eprintln!("warning: {msg}");
     }
+    // A sweep's id leaves out the engine given on the command line and `settle.engine` (an
+    // older sweep of the rapier engine settled there; the default is now the reference engine),
+    // so a resume checks each finished point's engine and pack: one results file, one way of
+    // running its points.
+    for (&index, (pack, engine)) in &resume.packs {
+        let Some(point) = sweep.points.get(index) else {
+            continue;
+        };
+        let now = protocol::pack_key(&point.scenario);
+        let why = if engine != opts.engine.name() {
+            format!(
+                "was run on the {engine} engine, not the {} engine",
+                opts.engine.name()
+            )
+        } else if *pack != now {
+            format!(
+                "was run from the pack `{pack}`, but this sweep's point settles the pack `{now}` \
+                 (a changed `settle.engine`, whose default is the reference engine, or another \
+                 setting the pack depends on)"
+            )
+        } else {
+            continue;
+        };
+        anyhow::bail!(
+            "results file {}: point {index} {why}: give another --out directory, or run the \
+             sweep as it was run",
+            results_path.display()
+        );
+    }
     let mine: Vec<&Point> = sweep
         .points
         .iter()
@@ -264,9 +293,7 @@ pub fn run_point<'a>(
     ctl: &Control,
 ) -> anyhow::Result<(ResultLine<'a>, Vec<crate::sensor::Crossing>)> {
     let s = &point.scenario;
-    let (pack, source) = cache
-        .get(s, engine, &mut |_| {})
-        .map_err(anyhow::Error::msg)?;
+    let (pack, source) = cache.get(s, &mut |_| {}).map_err(anyhow::Error::msg)?;
     let resumed = ctl
         .store
         .and_then(|st| st.load_for(s, engine).ok())
@@ -282,7 +309,7 @@ pub fn run_point<'a>(
         index: point.index,
         point: &point.values,
         pack: PackInfo {
-            key: protocol::pack_key(s, engine),
+            key: protocol::pack_key(s),
             source,
             settle_time: pack.settle_time,
             settle_steps: pack.settle_steps,

@@ -55,8 +55,12 @@ pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
         .par_iter()
         .with_max_len(1)
         .map(|&(v, kind, seed)| {
-            let r = protocol::run(&discharge_scenario(disks, v, seed), kind, &mut |_| {})
-                .expect("the cross-check discharge runs");
+            let r = protocol::run(
+                &discharge_scenario(disks, v, seed).settled_by(kind),
+                kind,
+                &mut |_| {},
+            )
+            .expect("the cross-check discharge runs");
             let m = r.measurement;
             // The binomial error of P over the window's crossings.
             let p_err =

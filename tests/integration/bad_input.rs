@@ -54,6 +54,14 @@ fn belt_spin_must_be_free_or_braked() {
 }
 
 #[test]
+fn settle_engine_must_be_one_of_ours() {
+    refused(
+        &["run", "--set", "settle.engine=lammps"],
+        &["settle.engine", "lammps", "reference", "rapier"],
+    );
+}
+
+#[test]
 fn export_of_a_braked_belt_spin_names_the_key() {
     refused(
         &[

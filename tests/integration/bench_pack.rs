@@ -43,7 +43,7 @@ fn copies_side_by_side_stay_as_settled_as_the_pile() {
 
     let (n, width, copies) = (400, 10.0, 3);
     let tile_scenario = pile(n, width);
-    let tile = protocol::settle(&tile_scenario, EngineKind::Reference, &mut |_| {})
+    let tile = protocol::settle(&tile_scenario, &mut |_| {})
         .unwrap()
         .new_disks();
     let wide = pile(n * copies, width * copies as f64);

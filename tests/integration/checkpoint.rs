@@ -213,6 +213,57 @@ fn a_rapier_run_resumed_mid_discharge_repeats_the_checkpointed_run_bit_for_bit()
 }
 
 #[test]
+fn a_rapier_run_discharges_the_reference_engines_pack_and_resumes_mid_settling_bit_for_bit() {
+    // `settle.engine` defaults to the reference engine: a rapier run is that engine's settling,
+    // then rapier's discharge of the very pack, and its settling checkpoint holds the reference
+    // engine's state (restored into the rapier engine, the resumed settling would differ).
+    let dir = common::scratch("ckpt-rapier-settling");
+    let s = Scenario::load(None, &sets(&[])).unwrap();
+    assert_eq!(s.settle.engine, EngineKind::Reference);
+    assert!(protocol::pack_key(&s).starts_with("reference-"));
+    let pack = protocol::settle(&s, &mut |_| {}).unwrap();
+    let run = protocol::run(&s, EngineKind::Rapier, &mut |_| {}).unwrap();
+    let of_pack = protocol::discharge(&s, EngineKind::Rapier, &pack, &mut |_| {}).unwrap();
+    assert_eq!(run.settle_time, pack.settle_time);
+    assert!(
+        crossings_csv(&run.crossings) == crossings_csv(&of_pack.crossings),
+        "the rapier run is not the discharge of the reference engine's pack"
+    );
+    let own = protocol::settle(&s.clone().settled_by(EngineKind::Rapier), &mut |_| {}).unwrap();
+    assert!(
+        own.disks != pack.disks,
+        "rapier's own settling is another pack"
+    );
+
+    let whole = checkpointed_run(&s, EngineKind::Rapier, &Store::new(dir.join("a")), None);
+    let store = Store::new(dir.join("b"));
+    let flag = AtomicUsize::new(0);
+    let ctl = Control {
+        store: Some(&store),
+        every: Some(1.0),
+        interrupt: Some(&flag),
+    };
+    let stopped = protocol::run_with(
+        &s,
+        EngineKind::Rapier,
+        &mut |p| {
+            if p.settling && p.time >= 6.0 {
+                flag.store(15, Ordering::Relaxed);
+            }
+        },
+        &mut |_, _| Ok(()),
+        &ctl,
+        None,
+    );
+    assert!(matches!(stopped, Err(RunError::Stopped(_))), "{stopped:?}");
+    let c = store.load().unwrap().0;
+    assert_eq!(c.phase, Phase::Settling);
+    assert_eq!(c.engine, EngineKind::Rapier, "the run's engine");
+    let resumed = checkpointed_run(&s, EngineKind::Rapier, &store, Some(&c));
+    assert!(whole == resumed, "the resumed rapier run differs");
+}
+
+#[test]
 fn a_continuous_feed_resumes_with_its_random_state() {
     // The feed puts removed disks back at random spots: a resumed run must draw the same ones.
     let dir = common::scratch("ckpt-feed");
@@ -416,7 +467,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
     };
     // The point's run as a killed sweep left it: its checkpoint mid-discharge.
     let s = &sweep.points[0].scenario;
-    let pack = protocol::settle(s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let pack = protocol::settle(s, &mut |_| {}).unwrap();
     let store = Store::new(dir.join("resumed").join("checkpoints").join("point-0"));
     let flag = AtomicUsize::new(0);
     let ctl = Control {

@@ -231,7 +231,9 @@ fn lammps_discharges_like_both_engines() {
                                 } else {
                                     EngineKind::Rapier
                                 };
-                                protocol::run(&s, kind, &mut |_| {}).unwrap().measurement
+                                protocol::run(&s.settled_by(kind), kind, &mut |_| {})
+                                    .unwrap()
+                                    .measurement
                             }
                         };
                         ((v, e), m)

@@ -17,8 +17,9 @@ const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/mono"
 /// The summary keys that measure the computer, not the physics.
 const CLOCK_KEYS: [&str; 2] = ["wall_seconds", "particle_steps_per_second"];
 
-/// The summary keys that disks of several sizes added.
-const ADDED_KEYS: [&str; 2] = ["psi_6", "size_classes"];
+/// The summary keys added since the fixture: by disks of several sizes (`psi_6`,
+/// `size_classes`), and by `settle.engine` (`settle_engine`).
+const ADDED_KEYS: [&str; 3] = ["psi_6", "size_classes", "settle_engine"];
 
 fn rerun(engine: &str) -> std::path::PathBuf {
     let dir = common::scratch(&format!("mono-fixture-{engine}"));
@@ -28,6 +29,10 @@ fn rerun(engine: &str) -> std::path::PathBuf {
         &config,
         "--engine",
         engine,
+        // The fixture's packs were settled by the engine that discharged them, as every pack
+        // was before `settle.engine` (whose default, the reference engine, settles rapier runs).
+        "--set",
+        &format!("settle.engine={engine}"),
         "--out",
         dir.to_str().unwrap(),
         // The whole run, settling included: a pack read from a cache may have been settled by
@@ -99,9 +104,10 @@ fn same_summary(engine: &str, dir: &Path) {
     for k in got.as_object().unwrap().keys() {
         assert!(
             want.get(k).is_some() || ADDED_KEYS.contains(&k.as_str()),
-            "{engine}: the summary has a key neither the fixture nor sizes explain: {k}"
+            "{engine}: the summary has a key the fixture does not explain: {k}"
         );
     }
+    assert_eq!(got["settle_engine"], engine, "{engine}: the pack's engine");
     // mono is not written into the scenario, so pack keys and sweep ids stay what they were.
     assert!(got["scenario"]["disks"].get("size").is_none());
 }

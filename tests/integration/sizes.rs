@@ -45,11 +45,7 @@ fn a_bidisperse_pack_is_far_less_ordered_than_a_mono_one() {
     let mono = scenario(&base);
     let size = size_set();
     let bi = scenario(&[base[0], base[1], &size]);
-    let psi = |s: &Scenario| {
-        protocol::settle(s, EngineKind::Reference, &mut |_| {})
-            .unwrap()
-            .psi_6()
-    };
+    let psi = |s: &Scenario| protocol::settle(s, &mut |_| {}).unwrap().psi_6();
     let (pm, pb) = (psi(&mono), psi(&bi));
     eprintln!("psi_6: mono {pm:.4}, bidisperse {pb:.4}");
     let mid = 0.5 * (MONO_MEASURED + BIDISPERSE_MEASURED);
@@ -157,7 +153,7 @@ fn the_pack_key_holds_the_distribution_and_mono_keeps_its_old_key() {
     let explicit = scenario(&["disks.size={\"kind\": \"mono\"}"]);
     let size = size_set();
     let bi = scenario(&[&size]);
-    let key = |s: &Scenario| protocol::pack_key(s, EngineKind::Reference);
+    let key = |s: &Scenario| protocol::pack_key(s);
     assert_eq!(key(&mono), key(&explicit));
     assert_ne!(key(&mono), key(&bi));
     let other = scenario(&[
@@ -233,7 +229,7 @@ fn bad_sizes_are_refused_naming_the_key_and_the_range() {
 fn a_distribution_that_does_not_fit_the_frame_is_refused_with_its_sizes() {
     let size = size_set();
     let s = scenario(&["disks.count=400", &size, "frame.height=12"]);
-    let e = protocol::settle(&s, EngineKind::Reference, &mut |_| {}).unwrap_err();
+    let e = protocol::settle(&s, &mut |_| {}).unwrap_err();
     let msg = e.to_string();
     assert!(
         msg.contains("disks.count = 400") && msg.contains("diameters 1 to 1.4 d"),

@@ -182,6 +182,72 @@ fn results_of_another_sweep_are_refused() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("belongs to sweep"));
 }
 
+#[test]
+fn a_resume_on_another_engine_or_settling_is_refused() {
+    // The sweep id names neither the engine given by --engine nor `settle.engine`, so the resume
+    // must check each finished line: a results file holds points run one way.
+    let dir = scratch("sweep-settling");
+    let file = dir.join("s.json");
+    let one_point = TINY.replace("[1, 3]", "[3]").replace("[6, 9]", "[9]");
+    std::fs::write(&file, &one_point).unwrap();
+    assert!(sweep(&dir, &file).status.success());
+    let results = dir.join("out/results.jsonl");
+    let line = std::fs::read_to_string(&results).unwrap();
+    let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    assert!(v["pack"]["key"].as_str().unwrap().starts_with("reference-"));
+
+    let out = bin()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--engine",
+            "rapier",
+            "--out",
+        ])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "resumed on another engine");
+    assert!(
+        err.contains("point 0") && err.contains("reference engine"),
+        "{err}"
+    );
+
+    // A sweep of the rapier engine made when packs were settled by the engine that discharged
+    // them: with `settle.engine = "rapier"` it resumes (its id leaves that key out), without it
+    // the same sweep would settle on the reference engine, the default, and is refused.
+    let rapier = one_point.replace("\"engine\": \"reference\"", "\"engine\": \"rapier\"");
+    let pinned = rapier.replace(
+        "\"measure.batches\": 4",
+        "\"measure.batches\": 4, \"settle.engine\": \"rapier\"",
+    );
+    std::fs::write(&file, &pinned).unwrap();
+    let sw = beltsim::sweep::Sweep::load(&file).unwrap();
+    let key = beltsim::protocol::pack_key(&sw.points[0].scenario);
+    assert!(key.starts_with("rapier-"), "{key}");
+    let mut old = v.clone();
+    old["sweep"] = sw.id.clone().into();
+    old["pack"]["key"] = key.clone().into();
+    old["summary"]["engine"] = "rapier".into();
+    std::fs::write(&results, format!("{old}\n")).unwrap();
+    let out = sweep(&dir, &file);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(&file, &rapier).unwrap();
+    assert_eq!(beltsim::sweep::Sweep::load(&file).unwrap().id, sw.id);
+    let out = sweep(&dir, &file);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "resumed on another settling");
+    assert!(
+        err.contains(&key) && err.contains("reference-") && err.contains("settle.engine"),
+        "{err}"
+    );
+}
+
 // The committed sweep files (paper, model, sizes, ablation, ...) are what `validation/` says was
 // run: each must still load, every point a valid scenario, so a documented command cannot fail
 // on a key renamed since.

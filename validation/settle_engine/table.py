@@ -6,6 +6,8 @@ import os
 import statistics as st
 
 W = "validation/settle_engine/runs"
+SEEDS = sorted({int(d.split("-s")[1].split("-")[0]) for d in os.listdir(W)
+                if d.startswith("own-s") and os.path.exists(os.path.join(W, d, "summary.json"))})
 
 
 def summary(d):
@@ -20,7 +22,7 @@ for v in (1, 6):
     per = {}
     for pack, tag in (("rapier's own", "own"), ("reference's", "from-ref")):
         qs, ps = [], []
-        for s in (1, 2, 3):
+        for s in SEEDS:
             r = summary(f"{tag}-s{s}-v{v}")
             qs.append(r["flow_rate"])
             ps.append(r["p_belt_velocity"])
@@ -33,7 +35,7 @@ for v in (1, 6):
     zp = (pb - pa) / (epa ** 2 + epb ** 2) ** 0.5 if epa + epb > 0 else float("nan")
     means.append(f"| {v} | {qa:.3f} ± {ea:.3f} | {qb:.3f} ± {eb:.3f} | {zq:+.2f} | "
                  f"{pa:.3f} ± {epa:.3f} | {pb:.3f} ± {epb:.3f} | {zp:+.2f} |")
-out = "\n".join(rows) + "\n\nMeans over the three seeds (± the standard error from their spread); z = difference / combined error:\n\n"
+out = "\n".join(rows) + f"\n\nMeans over the {len(SEEDS)} seeds (± the standard error from their spread); z = difference / combined error:\n\n"
 out += "| v | Q own pack | Q reference's pack | z(Q) | P own pack | P reference's pack | z(P) |\n| --- | --- | --- | --- | --- | --- | --- |\n"
 out += "\n".join(means) + "\n"
 with open("validation/settle_engine/table.md", "w") as f:
