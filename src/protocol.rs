@@ -213,10 +213,7 @@ impl Pack {
 /// `settle.engine` existed, so the packs kept by earlier sweeps are still found.
 pub fn pack_key(s: &Scenario) -> String {
     let kind = s.settle.engine;
-    let mut v = crate::scenario::json_with_first_key_names(s);
-    if let Some(settle) = v["settle"].as_object_mut() {
-        settle.remove("engine");
-    }
+    let mut v = crate::scenario::json_for_digests(s);
     v["belt"]["velocity"] = serde_json::Value::Null;
     if s.barrier.is_plain_flat() {
         // The closed flat barrier does not depend on A; other barriers settle differently.

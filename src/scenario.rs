@@ -253,9 +253,12 @@ fn rename_old_keys(root: &mut Value) {
     }
 }
 
-/// The scenario as JSON under the keys' first names: what sweep ids and pack keys digest, so
-/// that results files and packs written before the renaming keep their ids.
-pub fn json_with_first_key_names(s: &Scenario) -> Value {
+/// The scenario as sweep ids and pack keys digest it: under the keys' first names, so that
+/// results files and packs written before a renaming keep their ids, and without
+/// `settle.engine`, which a pack key names by its prefix and a sweep's resume checks line by
+/// line (so a sweep or pack of the rapier engine from before that key keeps its id with
+/// `settle.engine = "rapier"`).
+pub fn json_for_digests(s: &Scenario) -> Value {
     let mut v = serde_json::to_value(s).expect("a scenario serializes");
     for (old, new) in RENAMED_KEYS {
         let (section, old_leaf) = old.split_once('.').expect("dotted");
@@ -263,6 +266,9 @@ pub fn json_with_first_key_names(s: &Scenario) -> Value {
         if let Some(obj) = v.get_mut(section).and_then(Value::as_object_mut) {
             rename_in_place(obj, new_leaf, old_leaf);
         }
+    }
+    if let Some(settle) = v["settle"].as_object_mut() {
+        settle.remove("engine");
     }
     v
 }
@@ -662,7 +668,7 @@ mod tests {
 
     #[test]
     fn ids_digest_the_first_key_names_in_their_first_order() {
-        let v = json_with_first_key_names(&Scenario::default());
+        let v = json_for_digests(&Scenario::default());
         let run: Vec<&str> = v["run"]
             .as_object()
             .unwrap()

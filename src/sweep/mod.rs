@@ -191,19 +191,9 @@ impl Sweep {
                 scenario,
             });
         }
-        // Without `settle.engine`: a sweep of the rapier engine made before that key settled on
-        // rapier, and with `settle.engine = "rapier"` it keeps its id. The settling engine is
-        // checked on resume instead, by the pack key each finished point names.
-        let without_settling_engine = |pt: &Point| {
-            let mut v = crate::scenario::json_with_first_key_names(&pt.scenario);
-            if let Some(settle) = v["settle"].as_object_mut() {
-                settle.remove("engine");
-            }
-            v
-        };
         let canonical = serde_json::json!({
             "engine": file.engine.map(|e| e.name()),
-            "points": points.iter().map(without_settling_engine).collect::<Vec<_>>(),
+            "points": points.iter().map(|pt| crate::scenario::json_for_digests(&pt.scenario)).collect::<Vec<_>>(),
         });
         let id = format!(
             "{}-{}",

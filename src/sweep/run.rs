@@ -108,20 +108,16 @@ fn progress_bar(len: usize, done: usize) -> ProgressBar {
     bar
 }
 
-/// Runs the points of `opts.shard` not yet in its results file.
-pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
-    if opts.jobs == 0 {
-        anyhow::bail!("--jobs = 0: out of range, allowed [1, ...]");
-    }
-    let results_path = opts.out.join(opts.shard.results_name());
-    let resume = results::resume(&results_path, &sweep.id)?;
-    if let Some(msg) = &resume.repaired {
-        eprintln!("warning: {msg}");
-    }
-    // A sweep's id leaves out the engine given on the command line and `settle.engine` (an
-    // older sweep of the rapier engine settled there; the default is now the reference engine),
-    // so a resume checks each finished point's engine and pack: one results file, one way of
-    // running its points.
+/// A sweep's id leaves out the engine given on the command line and `settle.engine` (an older
+/// sweep of the rapier engine settled there; the default is now the reference engine), so a
+/// resume checks each finished point's engine and pack: one results file, one way of running
+/// its points.
+fn refuse_another_way_of_running(
+    resume: &results::Resume,
+    sweep: &Sweep,
+    opts: &RunOptions,
+    results_path: &Path,
+) -> anyhow::Result<()> {
     for (&index, (pack, engine)) in &resume.packs {
         let Some(point) = sweep.points.get(index) else {
             continue;
@@ -147,6 +143,20 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
             results_path.display()
         );
     }
+    Ok(())
+}
+
+/// Runs the points of `opts.shard` not yet in its results file.
+pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
+    if opts.jobs == 0 {
+        anyhow::bail!("--jobs = 0: out of range, allowed [1, ...]");
+    }
+    let results_path = opts.out.join(opts.shard.results_name());
+    let resume = results::resume(&results_path, &sweep.id)?;
+    if let Some(msg) = &resume.repaired {
+        eprintln!("warning: {msg}");
+    }
+    refuse_another_way_of_running(&resume, sweep, opts, &results_path)?;
     let mine: Vec<&Point> = sweep
         .points
         .iter()
