@@ -26,8 +26,9 @@ pub enum ResultsError {
 pub struct Resume {
     /// Indices of the points already finished.
     pub done: BTreeSet<usize>,
-    /// The pack key and the engine each finished point's line names (lines without them: none).
-    pub packs: BTreeMap<usize, (String, String)>,
+    /// How each finished point was run, as its line names it: (pack key, engine) (lines without
+    /// them: none).
+    pub ran_as: BTreeMap<usize, (String, String)>,
     /// A message about a truncated last line that was dropped, if there was one.
     pub repaired: Option<String>,
 }
@@ -78,7 +79,7 @@ pub fn resume(path: &Path, sweep_id: &str) -> Result<Resume, ResultsError> {
                     if let (Some(key), Some(engine)) =
                         (v["pack"]["key"].as_str(), v["summary"]["engine"].as_str())
                     {
-                        out.packs
+                        out.ran_as
                             .insert(index as usize, (key.to_string(), engine.to_string()));
                     }
                 }

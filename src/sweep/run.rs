@@ -118,7 +118,7 @@ fn refuse_another_way_of_running(
     opts: &RunOptions,
     results_path: &Path,
 ) -> anyhow::Result<()> {
-    for (&index, (pack, engine)) in &resume.packs {
+    for (&index, (pack, engine)) in &resume.ran_as {
         let Some(point) = sweep.points.get(index) else {
             continue;
         };
