@@ -5,11 +5,11 @@
 //! bench frame's random placement after 2000 steps of the discharge (settling them would take
 //! many minutes; a settled pack has more candidate pairs, each 16 bytes, see the output).
 
-use beltsim::benchmark;
+use beltsim::bench;
 use beltsim::checkpoint::{scenario_json, Checkpoint, Phase, Store};
 use beltsim::engine::{self, EngineKind};
-use beltsim::placement;
 use beltsim::protocol::engine_params;
+use beltsim::protocol::placement;
 use std::time::Instant;
 
 fn main() {

@@ -5,7 +5,7 @@
 //! One material density: a disk of diameter d_i has the mass m (d_i / d)^2 and the moment of
 //! inertia m_i d_i^2 / 8 ([`crate::physics::units::mass_of`]).
 
-use crate::output::number;
+use crate::files::number;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

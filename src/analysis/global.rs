@@ -19,17 +19,11 @@
 //! smaller); the reference A the aperture with the most frictions (ties: 8, then the smaller).
 
 use super::fits::{self, Estimate, Model};
+use super::paper::{PAPER_A, PAPER_B, PAPER_C, PAPER_CC, PAPER_K, PAPER_P_LOW};
 use super::regimes::{GroupAnalysis, Outcome};
 use super::series::same;
 use nalgebra::DMatrix;
 use serde::Serialize;
-
-pub const PAPER_C: f64 = 0.866;
-pub const PAPER_K: f64 = 3.23;
-pub const PAPER_CC: f64 = 1.3;
-pub const PAPER_P_LOW: f64 = 0.8;
-pub const PAPER_A: f64 = 0.5;
-pub const PAPER_B: f64 = 1.5;
 
 /// One fitted constant beside the paper's.
 #[derive(Clone, Debug, Serialize)]

@@ -13,6 +13,7 @@
 
 pub mod fits;
 pub mod global;
+pub mod paper;
 pub mod regimes;
 pub mod report;
 pub mod results;
@@ -100,7 +101,7 @@ pub fn write_fits(a: &Analysis, dir: &std::path::Path) -> anyhow::Result<std::pa
     let path = dir.join("fits.json");
     let mut json = serde_json::to_string_pretty(a)?;
     json.push('\n');
-    crate::output::write_atomic(&path, json.as_bytes())
+    crate::files::write_atomic(&path, json.as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
 }

@@ -30,7 +30,7 @@ use serde::Serialize;
 
 // The paper's C_c of Eq. 3 places the low-v and plateau criteria when a series did not measure
 // its own v_c.
-use super::global::PAPER_CC;
+use super::paper::PAPER_CC;
 /// Low v: v <= LOW_V_FRACTION v_c.
 pub const LOW_V_FRACTION: f64 = 0.1;
 /// Plateau: v >= max(PLATEAU_VC_FACTOR v_c, PLATEAU_MIN_V).

@@ -1,9 +1,9 @@
 //! Reading sweep results: JSON lines, one finished point per line,
 //! `{"sweep": ..., "index": ..., "point": {...}, "summary": <Summary>}`.
 
+use crate::compute::sensor::FlowMeasurement;
 use crate::engine::Simulator;
 use crate::output::summary::System;
-use crate::sensor::FlowMeasurement;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -18,7 +18,7 @@ pub struct RunResult {
     pub system: System,
 }
 
-/// A results line ([`crate::sweep::run::ResultLine`]) as read back: only its summary matters here.
+/// A results line ([`crate::sweep::results::ResultLine`]) as read back: only its summary matters here.
 #[derive(Clone, Debug, Deserialize)]
 struct Line {
     summary: RunResult,

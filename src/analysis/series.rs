@@ -175,9 +175,9 @@ pub fn group(records: &[Record]) -> (Vec<Series>, Vec<String>) {
 mod tests {
     use super::*;
     use crate::analysis::results::{Record, RunResult};
+    use crate::compute::sensor::FlowMeasurement;
     use crate::engine::Simulator;
     use crate::output::summary::System;
-    use crate::sensor::FlowMeasurement;
 
     fn rec(a: f64, mu: f64, v: f64, q: f64, seed: u64) -> Record {
         Record {

@@ -32,7 +32,7 @@ pub struct Interrupted {
 impl Interrupted {
     /// What to tell the user: where the state is and the command that continues the run.
     pub fn hint(&self, every: Option<f64>, out: Option<&std::path::Path>) -> String {
-        let sig = crate::signals::name(self.signal);
+        let sig = crate::checkpoint::signals::name(self.signal);
         let Some(dir) = &self.checkpoint else {
             return format!("{sig}: stopped; nothing was written (no --checkpoint)");
         };
@@ -60,7 +60,7 @@ pub fn check_every(every: Option<f64>) -> Result<(), String> {
     match every {
         Some(t) if !(t.is_finite() && t > 0.0) => Err(format!(
             "--checkpoint-every = {}: out of range, allowed (0, inf) sqrt(d/g)",
-            crate::output::number(t)
+            crate::files::number(t)
         )),
         _ => Ok(()),
     }

@@ -25,10 +25,10 @@
 //!   of the disks waiting to be put back (a list of f64).
 
 use super::{Checkpoint, Phase};
+use crate::compute::sensor::{Crossing, SpeedClass};
 use crate::engine::state::{PairHistory, WallHistory};
 use crate::engine::{Bodies, EngineKind, EngineState};
 use crate::physics::Vec2;
-use crate::sensor::{Crossing, SpeedClass};
 
 pub const MAGIC: &[u8; 8] = b"BSRCKPT\n";
 pub const VERSION: u32 = 2;

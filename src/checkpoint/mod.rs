@@ -9,12 +9,13 @@
 
 pub mod control;
 pub mod format;
+pub mod signals;
 
 pub use control::{Control, Interrupted, StopError};
 
+use crate::compute::sensor::Crossing;
 use crate::engine::{EngineKind, EngineState};
 use crate::scenario::Scenario;
-use crate::sensor::Crossing;
 use std::path::{Path, PathBuf};
 
 pub const LATEST: &str = "checkpoint.bin";
@@ -42,7 +43,7 @@ pub struct Checkpoint {
     pub settle_time: f64,
     pub settle_steps: u64,
     pub settle_particle_steps: u64,
-    /// psi_6 of the settled pack ([`crate::order`]; 0 while settling).
+    /// psi_6 of the settled pack ([`crate::compute::psi6`]; 0 while settling).
     pub settle_psi_6: f64,
     /// Disk-steps of the current phase so far.
     pub particle_steps: u64,
@@ -129,7 +130,7 @@ impl Store {
         let tmp = self
             .dir
             .join(format!(".{LATEST}.tmp.{}", std::process::id()));
-        if let Err(e) = crate::output::write_synced(&tmp, &bytes) {
+        if let Err(e) = crate::files::write_synced(&tmp, &bytes) {
             let _ = std::fs::remove_file(&tmp);
             return Err(err(e));
         }

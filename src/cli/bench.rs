@@ -1,7 +1,7 @@
 //! `beltsim-rapier bench`: particle-steps per second of an engine on a settled, packed system
-//! (the benchmark is `crate::benchmark`).
+//! (the benchmark is `crate::bench`).
 
-use crate::benchmark::{self, BenchResult};
+use crate::bench::{self, BenchResult};
 use crate::engine::EngineKind;
 
 #[derive(clap::Args, Debug)]
@@ -103,11 +103,11 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         .flatten();
     if args.scaling {
         let say = &mut |r: &BenchResult| print(r, args.json).unwrap_or(());
-        crate::scaling::run(all, cache.as_deref(), args.lammps, &args.out, say)?;
+        crate::bench::scaling::run(all, cache.as_deref(), args.lammps, &args.out, say)?;
         eprintln!("wrote {}/scaling.md and its figure", args.out.display());
         return Ok(());
     }
-    let s = benchmark::scenario(args.disks);
+    let s = bench::scenario(args.disks);
     eprintln!(
         "packing {} disks (frame {} d wide, A = {} d, mu = {}) ...",
         args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
@@ -115,7 +115,7 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     let cache = (!args.no_pack_cache)
         .then(crate::sweep::packs::user_cache)
         .flatten();
-    let pack = benchmark::bench_pack(args.disks, cache.as_deref())?;
+    let pack = bench::bench_pack(args.disks, cache.as_deref())?;
     let mut results = Vec::new();
     for kind in engines(&args.engine) {
         let counts = if kind == EngineKind::Reference {
@@ -127,7 +127,7 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
             let c = args.canonical_pairs;
             let time = |steps, stages| {
-                pool.install(|| benchmark::time_engine_ordered(kind, &s, &pack, steps, stages, c))
+                pool.install(|| bench::time_engine_ordered(kind, &s, &pack, steps, stages, c))
             };
             let mut r = time(args.steps, false)?;
             // The stage split comes from a separate, shorter run, so that the timers do not
@@ -138,11 +138,11 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         }
     }
     if args.lammps {
-        let r = benchmark::time_lammps(&s, &pack, args.steps, args.lammps_procs)?;
+        let r = bench::time_lammps(&s, &pack, args.steps, args.lammps_procs)?;
         print(&r, args.json)?;
         results.push(r);
     }
-    if let Some(line) = benchmark::ratios_text(&results).filter(|_| !args.json) {
+    if let Some(line) = bench::ratios_text(&results).filter(|_| !args.json) {
         println!("{line}");
     }
     Ok(())

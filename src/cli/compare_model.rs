@@ -1,12 +1,12 @@
 //! `beltsim-rapier compare-model RESULTS.jsonl... [--model FILE] --out DIR`: the arch-and-belt
-//! model and the paper's piecewise law against sweep results (`crate::arch_model::compare`):
+//! model and the paper's piecewise law against sweep results (`crate::outflow_model::compare`):
 //! DIR/comparison.md, DIR/comparison.json and a Q(v) and a P(v) figure per (A, mu).
 
 use super::ResultsFiles;
 use crate::analysis;
-use crate::arch_model::compare::{compare, markdown};
-use crate::arch_model::stored::ModelFile;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
+use crate::outflow_model::compare::{compare, markdown};
+use crate::outflow_model::stored::ModelFile;
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ use std::path::PathBuf;
 pub struct CompareModelArgs {
     #[command(flatten)]
     pub files: ResultsFiles,
-    /// Model file; default: the committed validation/model/model.json.
+    /// Model file; default: the committed assets/outflow_model.json.
     #[arg(long)]
     pub model: Option<PathBuf>,
 }
@@ -32,7 +32,7 @@ pub fn execute(args: CompareModelArgs) -> anyhow::Result<()> {
         &dir.join("comparison.json"),
         serde_json::to_string_pretty(&c)?.as_bytes(),
     )?;
-    let figs = crate::figures::model::write_model_figures(&a, &model.constants, &dir)?;
+    let figs = crate::figures::outflow_model::write_model_figures(&a, &model.constants, &dir)?;
     print!("{}", md.split("\n\n").next().unwrap_or_default());
     println!(
         "\nwrote comparison.md, comparison.json and {} figure files in {}",

@@ -34,8 +34,9 @@ pub fn plot(args: PlotFieldsArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-use crate::fields::kernel::KernelKind;
-use crate::fields::{output, plot, FieldSampler, FieldSettings, Fields};
+use crate::compute::fields::kernel::KernelKind;
+use crate::compute::fields::{output, FieldSampler, FieldSettings, Fields};
+use crate::figures::fields as plot;
 use crate::protocol::RunRecord;
 use crate::scenario::Scenario;
 use std::path::PathBuf;
@@ -98,7 +99,7 @@ impl FieldsArgs {
         };
         let settings = self.settings()?;
         let g = s.geometry();
-        let r = crate::fields::probes::Grid::extent(&g);
+        let r = crate::compute::fields::probes::Grid::extent(&g);
         let size = r.max - r.min;
         settings.check((size.x, size.y), s.run.max_time)?;
         output::prepare(dir)?;

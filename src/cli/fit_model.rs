@@ -1,9 +1,9 @@
 //! `beltsim-rapier fit-model RESULTS.jsonl... [--fields DIR ...] --out FILE`: the arch-and-belt
 //! model's constants fitted to sweep results (and the outlet packings of `run --fields`
-//! directories), written as a model file for `predict --model` (`crate::arch_model::fit`).
+//! directories), written as a model file for `predict --model` (`crate::outflow_model::fit`).
 
-use crate::arch_model::fit::{fit, read_flows, read_packing};
-use crate::arch_model::PackingLaw;
+use crate::outflow_model::fit::{fit, read_flows, read_packing};
+use crate::outflow_model::PackingLaw;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -15,7 +15,7 @@ pub struct FitModelArgs {
     #[arg(long = "fields", value_name = "DIR")]
     pub fields: Vec<PathBuf>,
     /// The packing law's form: `specific_volume`, n = n0 / (1 + beta r d/W) (the committed
-    /// model's), or `linear`, n = n0 (1 - beta r d/W) (the first model's; validation/model/REPORT.md).
+    /// model's), or `linear`, n = n0 (1 - beta r d/W) (the first model's; validation/outflow_model/REPORT.md).
     #[arg(long, value_enum, default_value = "specific_volume")]
     pub packing: PackingLaw,
     /// The model file to write.

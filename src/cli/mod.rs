@@ -83,14 +83,14 @@ pub struct ResultsFiles {
 
 impl ResultsFiles {
     pub fn out_dir(&self) -> PathBuf {
-        crate::output::out_dir_or_inputs(&self.out, &self.results)
+        crate::files::out_dir_or_inputs(&self.out, &self.results)
     }
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     if !matches!(cli.command, Command::Serve(_)) {
-        crate::signals::quiet_broken_pipe();
+        crate::checkpoint::signals::quiet_broken_pipe();
     }
     let result = match cli.command {
         Command::Run(args) => run::execute(args),

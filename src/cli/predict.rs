@@ -1,8 +1,8 @@
 //! `beltsim-rapier predict --aperture A --friction MU --velocity V [--velocity V ...] [--json]
-//! [--model FILE]`: Q, P and v_c from the arch-and-belt model (`crate::arch_model`), instantly.
+//! [--model FILE]`: Q, P and v_c from the arch-and-belt model (`crate::outflow_model`), instantly.
 
-use crate::arch_model::predict::{predict, text};
-use crate::arch_model::stored::ModelFile;
+use crate::outflow_model::predict::{predict, text};
+use crate::outflow_model::stored::ModelFile;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -19,7 +19,7 @@ pub struct PredictArgs {
     /// One JSON object: the (A, mu) with v_c, and one object per velocity under `points`.
     #[arg(long)]
     pub json: bool,
-    /// Model file (from `fit-model`); default: the committed validation/model/model.json.
+    /// Model file (from `fit-model`); default: the committed assets/outflow_model.json.
     #[arg(long)]
     pub model: Option<PathBuf>,
 }

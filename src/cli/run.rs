@@ -80,7 +80,7 @@ impl RunArgs {
 /// Tells how to continue and exits with 128 + the signal's number.
 fn exit_interrupted(i: &Interrupted, args: &RunArgs) -> ! {
     eprintln!("{}", i.hint(args.checkpoint_every, args.out.as_deref()));
-    std::process::exit(crate::signals::exit_status(i.signal))
+    std::process::exit(crate::checkpoint::signals::exit_status(i.signal))
 }
 
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
@@ -91,7 +91,7 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     let (from, scenario, engine, warning) =
         crate::checkpoint::run_to_do(store.as_ref(), args.resume.is_some(), given, args.engine)?;
     warning.inspect(|w| eprintln!("warning: {w}"));
-    let interrupt = crate::signals::stop_request()?;
+    let interrupt = crate::checkpoint::signals::stop_request()?;
     let ctl = Control::for_run(store.as_ref(), args.checkpoint_every, &interrupt)
         .map_err(anyhow::Error::msg)?;
     if let Some(dir) = &args.out {

@@ -1,7 +1,7 @@
 //! `beltsim-rapier validate`: every analytic case on both engines and the statistical
 //! cross-check of the same discharge; prints the table, writes it as Markdown.
 
-use crate::validation::engines;
+use crate::validate::engines;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -21,10 +21,10 @@ pub struct ValidateArgs {
 
 pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     if args.lammps {
-        let (table, n, failed) = crate::validation::lammps::section()?;
+        let (table, n, failed) = crate::validate::lammps::section()?;
         print!("{table}");
         if let Some(path) = &args.out {
-            crate::output::write_atomic(path, table.as_bytes())?;
+            crate::files::write_atomic(path, table.as_bytes())?;
         }
         if failed > 0 {
             anyhow::bail!("{failed} of {n} LAMMPS comparison cases failed");
@@ -42,14 +42,12 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
     eprintln!("discharges: N = {disks}, {seeds} seeds per engine, v = 0.5 and 6 sqrt(d g) ...");
     rows.extend(engines::discharge_rows(disks, seeds, &[0.5, 6.0]));
     eprintln!("two outlets: N = {disks}, {seeds} seeds per engine, v = 2 sqrt(d g) ...");
-    rows.extend(crate::validation::geometries::outlet_rows(
-        disks, seeds, 2.0,
-    ));
+    rows.extend(crate::validate::geometries::outlet_rows(disks, seeds, 2.0));
     let mut table = engines::markdown(&rows);
     let mut failed = rows.iter().filter(|r| !r.pass).count();
     let mut total = rows.len();
     if !args.quick {
-        let (t, n, f) = crate::validation::lammps::section()?;
+        let (t, n, f) = crate::validate::lammps::section()?;
         table.push_str(
             "\nLAMMPS against both engines (spring-free belt, the law all three run):\n\n",
         );
@@ -67,7 +65,7 @@ pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
         if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)?;
         }
-        crate::output::write_atomic(&path, doc.as_bytes())?;
+        crate::files::write_atomic(&path, doc.as_bytes())?;
     }
     if failed > 0 {
         anyhow::bail!("{failed} of {total} validation cases failed");

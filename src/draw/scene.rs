@@ -3,9 +3,9 @@
 //! `render` draws the initial placement with it; run snapshots colour the disks by speed.
 
 use super::font::register_fonts;
+use crate::files::write_atomic;
 use crate::geometry::builders::Plan;
 use crate::geometry::Wall;
-use crate::output::write_atomic;
 use crate::physics::Vec2;
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -336,8 +336,12 @@ pub fn title(s: &Scenario) -> String {
 /// The scene `render` draws: the scenario's initial placement for its seed.
 pub fn initial_placement<'a>(scenario: &Scenario, plan: &'a Plan) -> anyhow::Result<Scene<'a>> {
     let g = &plan.geometry;
-    let disks =
-        crate::placement::place(&scenario.diameters(), g.placement, &g.closed, scenario.seed)?;
+    let disks = crate::protocol::placement::place(
+        &scenario.diameters(),
+        g.placement,
+        &g.closed,
+        scenario.seed,
+    )?;
     Ok(Scene {
         plan,
         disks: disks.iter().map(|d| (d.pos, d.radius, DISK)).collect(),

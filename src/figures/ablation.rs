@@ -2,7 +2,7 @@
 //! variant (each one sweep's results), with the paper's Beverloo law and each variant's fit.
 
 use super::chart::{Fig, Line, Pt, Ser, COLORS, GREY};
-use crate::analysis::global::{PAPER_C, PAPER_K};
+use crate::analysis::paper::{PAPER_C, PAPER_K};
 use crate::analysis::Analysis;
 use plotters::prelude::SeriesLabelPosition;
 

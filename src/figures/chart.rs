@@ -2,7 +2,7 @@
 //! arrows, log or linear axes; drawn to PNG and SVG of one size. Knows nothing of the paper.
 
 use crate::draw::font::register_fonts;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 use anyhow::Context;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;

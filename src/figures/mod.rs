@@ -2,5 +2,6 @@
 
 pub mod ablation;
 pub mod chart;
-pub mod model;
+pub mod fields;
+pub mod outflow_model;
 pub mod paper;

@@ -6,7 +6,7 @@
 //! aperture (the A with the most frictions, preferring 8); see [`crate::analysis::global`].
 
 use super::chart::{tick, write_figure, Arrow, Fig, Line, Pt, Ser, COLORS, GREY};
-use crate::analysis::global::{PAPER_C, PAPER_CC, PAPER_K, PAPER_P_LOW};
+use crate::analysis::paper::{PAPER_C, PAPER_CC, PAPER_K, PAPER_P_LOW};
 use crate::analysis::regimes::GroupAnalysis;
 use crate::analysis::series::same;
 use crate::analysis::Analysis;

@@ -2,28 +2,17 @@
 //! non-convex polygon, an obstacle that overlaps a wall, an outlet narrower than the smallest disk, and a
 //! geometry with no way out. Each error names the config key and the primitive.
 
-use super::builders::{arc_sweep, Plan};
-use super::config::{ApertureBetween, Barrier, BarrierKind, Edge, Primitive};
+use super::builders::parts::arc_sweep;
+use super::builders::Plan;
+use super::config::{Barrier, BarrierKind, Edge, Primitive};
+use super::error::err;
+pub use super::error::GeometryError;
 use super::{cross, Segment, Wall};
-use crate::output::number;
+use crate::files::number;
 use crate::physics::{units, Vec2};
-
-/// What is wrong, and where in the config.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GeometryError {
-    pub key: String,
-    pub reason: String,
-}
 
 /// The farthest a geometry point may lie from the origin [d] (the widest frame is 1e6 d).
 const MAX_COORDINATE: f64 = 1e7;
-
-fn err<T>(key: impl Into<String>, reason: impl Into<String>) -> Result<T, GeometryError> {
-    Err(GeometryError {
-        key: key.into(),
-        reason: reason.into(),
-    })
-}
 
 /// True if the closed segments pq and rs share a point.
 pub fn segments_intersect(p: Vec2, q: Vec2, r: Vec2, s: Vec2) -> bool {
@@ -208,93 +197,6 @@ fn check_primitive(key: &str, p: &Primitive) -> Result<(), GeometryError> {
     Ok(())
 }
 
-/// The builder's parameters, for the chosen kind only.
-fn check_builder(b: &Barrier, width: f64) -> Result<(), GeometryError> {
-    let range = |key: &str, x: f64, lo: f64, hi: f64, what: &str| -> Result<(), GeometryError> {
-        if x.is_finite() && x > lo && x < hi {
-            Ok(())
-        } else {
-            err(
-                key,
-                format!("= {}: out of range, allowed {what}", number(x)),
-            )
-        }
-    };
-    match b.kind {
-        BarrierKind::Funnel => range(
-            "barrier.half_angle",
-            b.half_angle,
-            0.0,
-            90.0 + 1e-9,
-            "(0, 90] degrees from the belt direction (90: flat)",
-        ),
-        BarrierKind::Slanted => range(
-            "barrier.angle",
-            b.angle,
-            -60.0,
-            60.0,
-            "(-60, 60) degrees from the x axis",
-        ),
-        BarrierKind::Double => {
-            range("barrier.gap", b.gap, 0.0, width, "(0, frame.width) d")?;
-            if 2.0 * b.aperture + b.gap >= width {
-                return err("barrier.gap", format!("= {}: two apertures of barrier.aperture = {} d and the gap need 2 A + gap < frame.width = {} d", number(b.gap), number(b.aperture), number(width)));
-            }
-            Ok(())
-        }
-        BarrierKind::Obstacle => {
-            range(
-                "barrier.obstacle_diameter",
-                b.obstacle_diameter,
-                0.0,
-                width,
-                "(0, frame.width) d",
-            )?;
-            range(
-                "barrier.obstacle_distance",
-                b.obstacle_distance,
-                0.0,
-                1e6,
-                "(0, 1e6) d",
-            )
-        }
-        BarrierKind::Custom => {
-            if b.outlets.as_ref().is_none_or(|e| e.is_empty()) {
-                return err("barrier.outlets", "no way out: barrier.kind = custom needs at least one outlet in barrier.outlets ([{\"name\", \"from\", \"to\"}])");
-            }
-            Ok(())
-        }
-        BarrierKind::Flat => {
-            if b.thickness == 0.0 {
-                return Ok(());
-            }
-            range(
-                "barrier.thickness",
-                b.thickness,
-                0.0,
-                MAX_THICKNESS.min(width - b.aperture),
-                "0 (a line) or (0, min(20, frame.width - barrier.aperture)) d",
-            )
-        }
-        BarrierKind::Disks => {
-            range(
-                "barrier.disk_diameter",
-                b.disk_diameter,
-                0.0,
-                0.5 * (width - b.aperture),
-                "(0, (frame.width - barrier.aperture)/2) d",
-            )?;
-            if b.aperture_between == ApertureBetween::Centres && b.aperture <= b.disk_diameter {
-                return err("barrier.aperture", format!("= {}: measured between the edge disks' centres it leaves no opening (barrier.disk_diameter = {} d)", number(b.aperture), number(b.disk_diameter)));
-            }
-            Ok(())
-        }
-    }
-}
-
-/// A barrier thicker than this is a channel, not a barrier [d].
-const MAX_THICKNESS: f64 = 20.0;
-
 /// Keys that only one builder reads, refused for the others rather than silently ignored.
 fn check_builder_keys(b: &Barrier) -> Result<(), GeometryError> {
     if b.thickness != 0.0 && b.kind != BarrierKind::Flat {
@@ -319,7 +221,7 @@ fn check_builder_keys(b: &Barrier) -> Result<(), GeometryError> {
 /// Everything checkable before the geometry is built.
 pub fn check_barrier(b: &Barrier, width: f64) -> Result<(), GeometryError> {
     check_builder_keys(b)?;
-    check_builder(b, width)?;
+    super::builders::builder(b.kind).check(b, width)?;
     for (i, p) in b.extra.iter().enumerate() {
         check_primitive(&format!("barrier.extra[{i}]"), p)?;
     }

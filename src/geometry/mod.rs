@@ -2,10 +2,10 @@
 //!
 //! Engines only ever see a list of [`Wall`]s; nothing downstream knows what shape a barrier has.
 
-pub mod barrier_edges;
 pub mod builders;
 pub mod check;
 pub mod config;
+pub mod error;
 pub mod flat;
 
 use crate::physics::Vec2;

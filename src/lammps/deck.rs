@@ -12,8 +12,8 @@
 use super::LammpsError;
 use crate::geometry::{Geometry, Wall};
 use crate::physics::{units, DampingMass, NormalDamping, TangentialModel, Vec2};
-use crate::placement;
 use crate::protocol;
+use crate::protocol::placement;
 use crate::scenario::{FeedMode, Scenario};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -788,7 +788,7 @@ fn finish(
 ) -> Result<Export, LammpsError> {
     let write = |name: &str, text: &str| -> Result<PathBuf, LammpsError> {
         let p = dir.join(name);
-        crate::output::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
+        crate::files::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
             path: p.clone(),
             reason: e.to_string(),
         })?;
@@ -879,7 +879,7 @@ print           \"HEAD_ON ${{v1}} ${{v2}}\"
     );
     for (name, text) in [(DATA, data), (INPUT, input)] {
         let p = dir.join(name);
-        crate::output::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
+        crate::files::write_atomic(&p, text.as_bytes()).map_err(|e| LammpsError::Io {
             path: p.clone(),
             reason: e.to_string(),
         })?;

@@ -7,14 +7,14 @@
 //! frames), and the velocity that decides "reached v" is read within K dt of the crossing
 //! (see [`super::deck::dump_every`] for K). Then the crossings are cut at the protocol's stops
 //! (`run.max_crossings`; the step at which fewer than `measure.min_pile` disks remain; `run.max_time`)
-//! and measured by [`crate::sensor::measure`], the same window rules as our runs.
+//! and measured by [`crate::compute::sensor::measure`], the same window rules as our runs.
 
 use super::{deck, LammpsError};
+use crate::compute::sensor::{self, Crossing, SpeedClass};
 use crate::output::summary::Summary;
 use crate::physics::Vec2;
 use crate::protocol::{RunRecord, StopReason};
 use crate::scenario::Scenario;
-use crate::sensor::{self, Crossing, SpeedClass};
 use serde::Serialize;
 use std::collections::HashMap;
 use std::io::BufRead;
@@ -371,7 +371,7 @@ fn settled_psi_6(dir: &Path) -> Result<Option<f64>, LammpsError> {
         pos = rows.iter().map(|r| r.p).collect();
         radius = rows.iter().map(|r| 0.5 * r.diameter).collect();
     })?;
-    Ok(Some(crate::order::psi_6(&pos, &radius).0))
+    Ok(Some(crate::compute::psi6::psi_6(&pos, &radius).0))
 }
 
 /// The run directory and the dump of `path` (the directory itself, its dump, or its log).
@@ -445,7 +445,8 @@ impl Imported {
 
     /// Writes crossings.csv, flow.csv and summary.json (last) into `dir`, atomically.
     pub fn write(&self, dir: &Path) -> Result<(), LammpsError> {
-        use crate::output::{summary, write_atomic};
+        use crate::files::write_atomic;
+        use crate::output::summary;
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         let put = |name: &str, bytes: &[u8]| {
             let p = dir.join(name);

@@ -1,6 +1,6 @@
 //! LAMMPS as a third engine, outside this program: `export lammps` writes an input deck and a
 //! data file for a scenario, LAMMPS runs it, and `import lammps` turns its band dump and log back
-//! into our crossings and summary, measured by [`crate::sensor::measure`] like our runs.
+//! into our crossings and summary, measured by [`crate::compute::sensor::measure`] like our runs.
 //!
 //! What the deck can express: the `flat`, `double` and `obstacle` builders and the frame (walls
 //! that are axis-aligned segments or circles), the discharge mode, the LAMMPS tangential

@@ -1,10 +1,10 @@
 //! The summary of one run (what `--json` prints and `summary.json` holds) and its CSV records.
 
+use crate::compute::sensor::Crossing;
+use crate::compute::sensor::{ClassFlow, FlowMeasurement, OutletFlow};
 use crate::engine::Simulator;
 use crate::protocol::{RunRecord, StopReason};
 use crate::scenario::Scenario;
-use crate::sensor::Crossing;
-use crate::sensor::{ClassFlow, FlowMeasurement, OutletFlow};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -50,7 +50,7 @@ pub struct Summary {
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub size_classes: BTreeMap<String, ClassFlow>,
     /// The crystalline order of the settled pack, the mean |psi_6| (1: triangular lattice; see
-    /// `crate::order`), when known.
+    /// `crate::compute::psi6`), when known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub psi_6: Option<f64>,
     pub stop: StopReason,
@@ -82,8 +82,9 @@ impl Summary {
                 )
             })
             .collect();
-        let size_classes =
-            crate::sensor::measure_classes(&r.crossings, &s.measure, |d| s.disks.size.class_of(d));
+        let size_classes = crate::compute::sensor::measure_classes(&r.crossings, &s.measure, |d| {
+            s.disks.size.class_of(d)
+        });
         Summary {
             engine: r.engine,
             flow: m.clone(),
@@ -250,7 +251,7 @@ pub fn parse_crossings_csv(text: &str) -> Result<Vec<Crossing>, String> {
                 y: num(at(y, "y")?, n, "y")?,
                 vx: num(at(vx, "vx")?, n, "vx")?,
                 vy: num(at(vy, "vy")?, n, "vy")?,
-                class: crate::sensor::SpeedClass::from_name(cls).ok_or_else(|| {
+                class: crate::compute::sensor::SpeedClass::from_name(cls).ok_or_else(|| {
                     format!(
                         "line {}: `class` = `{cls}`: expected slower, at or faster",
                         n + 2
@@ -279,7 +280,7 @@ pub fn write_run(
     crossings: &[Crossing],
     summary: &Summary,
 ) -> anyhow::Result<()> {
-    use super::write_atomic;
+    use crate::files::write_atomic;
     write_atomic(
         &dir.join("crossings.csv"),
         crossings_csv(crossings).as_bytes(),

@@ -2,12 +2,12 @@
 //! sensor): thinned frames of the disks coloured by speed relative to the belt, the crossings since
 //! the last frame delivered, and the running Q ± error and P over the steady window so far.
 
+use crate::compute::sensor;
 use crate::engine::Bodies;
 use crate::geometry::Wall;
 use crate::physics::Vec2;
 use crate::protocol::Moment;
 use crate::scenario::Scenario;
-use crate::sensor;
 use serde::Serialize;
 use std::time::{Duration, Instant};
 

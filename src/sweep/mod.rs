@@ -198,7 +198,7 @@ impl Sweep {
         let id = format!(
             "{}-{}",
             file.name.clone().unwrap_or_else(|| "sweep".into()),
-            crate::output::digest(&canonical.to_string())
+            crate::files::digest(&canonical.to_string())
         );
         Ok(Sweep {
             name: file.name.unwrap_or_else(|| {

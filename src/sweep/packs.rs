@@ -3,7 +3,7 @@
 //! in memory for the workers, and written to `DIR/packs/` so that a resumed sweep reuses it too.
 
 use crate::engine::EngineKind;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 use crate::protocol::{self, Pack};
 use crate::scenario::Scenario;
 use std::collections::HashMap;

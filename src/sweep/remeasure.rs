@@ -17,14 +17,14 @@
 //! crosses), and it stops at the first step where C(n) >= `run.max_crossings`, the pile is below
 //! `measure.min_pile`, or n dt >= `run.max_time`, checked in that order.
 
-use super::run::{crossings_path, PackInfo, ResultLine};
+use super::results::{crossings_path, Origin, PackInfo, ResultLine};
 use super::{Point, Sweep};
+use crate::compute::sensor::{self, Crossing};
 use crate::engine::Simulator;
 use crate::output::summary::{parse_crossings_csv, Summary};
 use crate::protocol::{RunRecord, StopReason};
 use crate::scenario::{FeedMode, Scenario};
-use crate::sensor::{self, Crossing};
-use serde::Serialize;
+
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
 
@@ -38,16 +38,6 @@ pub const MEASUREMENT_KEYS: [&str; 7] = [
     "run.max_time",
     "run.max_crossings",
 ];
-
-/// Where a remeasured line's run is: the recorded sweep and its point.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Origin {
-    /// The recorded sweep's id.
-    pub sweep: String,
-    pub index: usize,
-    /// Its results directory, as given.
-    pub dir: String,
-}
 
 /// One recorded run: its results line's parts and its crossings.
 struct Recorded {
@@ -381,7 +371,7 @@ pub fn remeasure(variant: &Sweep, from: &Path, out: &Path) -> anyhow::Result<Rem
         text.push('\n');
     }
     std::fs::create_dir_all(out)?;
-    crate::output::write_atomic(&results, text.as_bytes())?;
+    crate::files::write_atomic(&results, text.as_bytes())?;
     Ok(Remeasured {
         results,
         points: lines.len(),

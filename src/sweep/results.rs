@@ -4,11 +4,53 @@
 //! truncated away and its point re-run; anything else unreadable, a line of another sweep or a
 //! point twice is an error, so that no point is ever lost or counted twice.
 
-use serde_json::Value;
+use super::packs::Source;
+use crate::output::summary::Summary;
+use serde::Serialize;
+use serde_json::{Map, Value};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// Where a point's settled pack came from.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct PackInfo {
+    pub key: String,
+    pub source: Source,
+    /// [sqrt(d/g)]
+    pub settle_time: f64,
+    pub settle_steps: u64,
+}
+
+/// One line of a results file: the point and its run's summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct ResultLine<'a> {
+    pub sweep: &'a str,
+    pub index: usize,
+    pub point: &'a Map<String, Value>,
+    pub pack: PackInfo,
+    pub summary: Summary,
+    /// Set when the line was not run but measured again on another sweep's stored crossings
+    /// (`remeasure`): its clock fields are then zero.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remeasured_from: Option<Origin>,
+}
+
+/// Where a remeasured line's run is: the recorded sweep and its point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Origin {
+    /// The recorded sweep's id.
+    pub sweep: String,
+    pub index: usize,
+    /// Its results directory, as given.
+    pub dir: String,
+}
+
+/// The stored crossings of point `index` of the sweep whose results directory is `out`.
+pub fn crossings_path(out: &Path, index: usize) -> PathBuf {
+    out.join("crossings").join(format!("point-{index}.csv"))
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum ResultsError {

@@ -2,7 +2,7 @@
 //! to the results file as one line, points already there skipped (resume).
 
 use super::packs::{PackCache, Source};
-use super::results::{self, Appender};
+use super::results::{self, crossings_path, Appender, PackInfo, ResultLine};
 use super::{Point, Shard, Sweep};
 use crate::checkpoint::{Control, Phase, Store};
 use crate::engine::EngineKind;
@@ -11,34 +11,10 @@ use crate::protocol::{self, Start};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
-use serde_json::{Map, Value};
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
-
-/// Where a point's settled pack came from.
-#[derive(Clone, Debug, Serialize, serde::Deserialize)]
-pub struct PackInfo {
-    pub key: String,
-    pub source: Source,
-    /// [sqrt(d/g)]
-    pub settle_time: f64,
-    pub settle_steps: u64,
-}
-
-/// One line of a results file: the point and its run's summary.
-#[derive(Clone, Debug, Serialize)]
-pub struct ResultLine<'a> {
-    pub sweep: &'a str,
-    pub index: usize,
-    pub point: &'a Map<String, Value>,
-    pub pack: PackInfo,
-    pub summary: Summary,
-    /// Set when the line was not run but measured again on another sweep's stored crossings
-    /// (`remeasure`): its clock fields are then zero.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub remeasured_from: Option<crate::sweep::remeasure::Origin>,
-}
 
 /// How a sweep is run.
 #[derive(Clone, Debug)]
@@ -56,11 +32,6 @@ pub struct RunOptions {
     /// Also write each point's crossings to `out/crossings/point-INDEX.csv` (what `remeasure`
     /// reads), before its results line.
     pub keep_crossings: bool,
-}
-
-/// The stored crossings of point `index` of the sweep whose results directory is `out`.
-pub fn crossings_path(out: &Path, index: usize) -> PathBuf {
-    out.join("crossings").join(format!("point-{index}.csv"))
 }
 
 impl RunOptions {
@@ -201,7 +172,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
                         let path = crossings_path(&opts.out, point.index);
                         std::fs::create_dir_all(path.parent().unwrap())?;
                         let csv = crate::output::summary::crossings_csv(&crossings);
-                        crate::output::write_atomic(&path, csv.as_bytes())?;
+                        crate::files::write_atomic(&path, csv.as_bytes())?;
                     }
                     if line.pack.source == Source::Reused {
                         tally.reused.fetch_add(1, Ordering::SeqCst);
@@ -270,7 +241,7 @@ fn write_failures(results_path: &Path, failures: &[Failure]) -> anyhow::Result<(
         text.push_str(&serde_json::to_string(f)?);
         text.push('\n');
     }
-    crate::output::write_atomic(&path, text.as_bytes())?;
+    crate::files::write_atomic(&path, text.as_bytes())?;
     Ok(())
 }
 
@@ -301,7 +272,7 @@ pub fn run_point<'a>(
     engine: EngineKind,
     cache: &PackCache,
     ctl: &Control,
-) -> anyhow::Result<(ResultLine<'a>, Vec<crate::sensor::Crossing>)> {
+) -> anyhow::Result<(ResultLine<'a>, Vec<crate::compute::sensor::Crossing>)> {
     let s = &point.scenario;
     let (pack, source) = cache.get(s, &mut |_| {}).map_err(anyhow::Error::msg)?;
     let resumed = ctl

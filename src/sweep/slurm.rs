@@ -47,6 +47,6 @@ pub fn write_script(
         extra = pass_on.iter().map(|a| format!(" {a}")).collect::<String>(),
     );
     let path = out.join("sweep.slurm");
-    crate::output::write_atomic(&path, script.as_bytes())?;
+    crate::files::write_atomic(&path, script.as_bytes())?;
     Ok((path, tasks))
 }

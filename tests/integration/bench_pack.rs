@@ -1,7 +1,7 @@
 //! The bench's large packs are copies of a settled pile side by side: they must be as settled as
 //! the pile itself, or the bench times a pack collapsing (fewer contacts, another workload).
 
-use beltsim::benchmark::{side_by_side, tiling};
+use beltsim::bench::{side_by_side, tiling};
 use beltsim::engine::{self, EngineKind, NewDisk};
 use beltsim::protocol::{self, engine_params};
 use beltsim::scenario::Scenario;

@@ -509,7 +509,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
     // The kept crossings of the resumed point are the whole record, those from before the
     // interruption (held in its checkpoint) included.
     let kept = |out: &str| {
-        let p = beltsim::sweep::run::crossings_path(&dir.join(out), 0);
+        let p = beltsim::sweep::results::crossings_path(&dir.join(out), 0);
         std::fs::read_to_string(p).unwrap()
     };
     // A header and at least run.max_crossings = 80 rows (the stop comes after the 80th).

@@ -1,5 +1,5 @@
 //! Both engines against the physics: the analytic results of docs/model.md (the cases and
-//! tolerances `validate` uses, from `beltsim::validation::cases`), persistence of the shear history, no missed contacts, determinism and
+//! tolerances `validate` uses, from `beltsim::validate::cases`), persistence of the shear history, no missed contacts, determinism and
 //! blow-up detection. Every test runs on every engine.
 
 use crate::common;
@@ -9,8 +9,8 @@ use beltsim::geometry::{Segment, Wall};
 use beltsim::physics::{units, ContactLaw, Vec2};
 use beltsim::protocol::engine_params;
 use beltsim::scenario::Scenario;
-use beltsim::validation::engines::ENGINES;
-use beltsim::validation::{analytic, cases};
+use beltsim::validate::engines::ENGINES;
+use beltsim::validate::{analytic, cases};
 
 fn law() -> ContactLaw {
     engine_params(&Scenario::default(), 0.0).contact
@@ -273,7 +273,8 @@ fn two_identical_runs_are_identical_on(kind: EngineKind) {
     let s = Scenario::default();
     let g = s.geometry();
     let run = || {
-        let disks = beltsim::placement::place(&[1.0; 150], g.placement, &g.closed, 3).unwrap();
+        let disks =
+            beltsim::protocol::placement::place(&[1.0; 150], g.placement, &g.closed, 3).unwrap();
         let mut e = engine::build(kind, engine_params(&s, 3.0), &g.closed, &disks);
         for _ in 0..5000 {
             e.step().unwrap();

@@ -2,11 +2,11 @@
 //! area fraction, a rigid translation's velocity, the kernel's normalisation, mass conservation
 //! through the outlet, and the momentum balance of a static pack on a sliding belt.
 
+use beltsim::compute::fields::kernel::{Kernel, KernelKind};
+use beltsim::compute::fields::probes::{Grid, Line, Probes};
+use beltsim::compute::fields::sums::{BeltFrame, Sums, CYY};
+use beltsim::compute::fields::{table, FieldSampler, FieldSettings, Fields};
 use beltsim::engine::{self, EngineKind};
-use beltsim::fields::kernel::{Kernel, KernelKind};
-use beltsim::fields::probes::{Grid, Line, Probes};
-use beltsim::fields::sums::{BeltFrame, Sums, CYY};
-use beltsim::fields::{table, FieldSampler, FieldSettings, Fields};
 use beltsim::geometry::Rect;
 use beltsim::physics::Vec2;
 use beltsim::protocol;

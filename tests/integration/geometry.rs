@@ -8,7 +8,7 @@ use beltsim::geometry::{flat, Arc, Circle, Polygon, Wall};
 use beltsim::physics::{units, Vec2};
 use beltsim::protocol::{self, engine_params};
 use beltsim::scenario::Scenario;
-use beltsim::validation::engines::ENGINES;
+use beltsim::validate::engines::ENGINES;
 use std::f64::consts::PI;
 
 fn scenario(sets: &[&str]) -> Result<Scenario, String> {
@@ -156,7 +156,7 @@ fn free_form_primitives_are_accepted_and_named() {
         .iter()
         .any(|o| o.label.contains("polyline \"deflector\"")));
     // Disks are not placed inside the solids.
-    let disks = beltsim::placement::place(
+    let disks = beltsim::protocol::placement::place(
         &s.diameters(),
         plan.geometry.placement,
         &plan.geometry.closed,
@@ -360,7 +360,7 @@ fn funnel_and_obstacle_discharge_on_both_engines() {
 
 #[test]
 fn the_outlet_cross_check_gives_a_row_per_outlet_on_both_engines() {
-    let rows = beltsim::validation::geometries::outlet_rows(150, 1, 2.0);
+    let rows = beltsim::validate::geometries::outlet_rows(150, 1, 2.0);
     assert_eq!(rows.len(), 2);
     for r in &rows {
         assert_eq!(r.measured.len(), 2);
@@ -422,7 +422,7 @@ fn every_example_discharges_on_both_engines() {
 /// wall contact, the disk-built barrier holds a disk where its geometry says, bad keys refused.
 mod barrier_edges {
     use super::*;
-    use beltsim::validation::analytic::{head_on_at, head_on_disk_wall};
+    use beltsim::validate::analytic::{head_on_at, head_on_disk_wall};
 
     const DT: f64 = 1e-5;
 

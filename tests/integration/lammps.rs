@@ -12,7 +12,7 @@ use beltsim::lammps::{self, deck};
 use beltsim::physics::units;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use beltsim::validation::lammps as vl;
+use beltsim::validate::lammps as vl;
 
 fn scenario(sets: &[&str]) -> Scenario {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -208,42 +208,46 @@ fn lammps_discharges_like_both_engines() {
         .iter()
         .flat_map(|&e| [6.0, 1.0].map(|v| (v, e)))
         .collect();
-    let results: Vec<((f64, &str), beltsim::sensor::FlowMeasurement)> = std::thread::scope(|sc| {
-        // Two at a time (CI has two cores).
-        let mut out = Vec::new();
-        for pair in jobs.chunks(2) {
-            let handles: Vec<_> = pair
-                .iter()
-                .map(|&(v, e)| {
-                    let work = &work;
-                    sc.spawn(move || {
-                        let s = vl::scenario(disks, v, 1);
-                        let m = match e {
-                            "lammps" => {
-                                let imp = vl::run_lammps(&s, &work.join(format!("v{v}")), 1)
-                                    .unwrap_or_else(|err| panic!("LAMMPS at v = {v}: {err}"));
-                                assert_eq!(imp.dump.unbracketed, 0, "crossings the dump missed");
-                                imp.record.measurement
-                            }
-                            _ => {
-                                let kind = if e == "reference" {
-                                    EngineKind::Reference
-                                } else {
-                                    EngineKind::Rapier
-                                };
-                                protocol::run(&s.settled_by(kind), kind, &mut |_| {})
-                                    .unwrap()
-                                    .measurement
-                            }
-                        };
-                        ((v, e), m)
+    let results: Vec<((f64, &str), beltsim::compute::sensor::FlowMeasurement)> =
+        std::thread::scope(|sc| {
+            // Two at a time (CI has two cores).
+            let mut out = Vec::new();
+            for pair in jobs.chunks(2) {
+                let handles: Vec<_> = pair
+                    .iter()
+                    .map(|&(v, e)| {
+                        let work = &work;
+                        sc.spawn(move || {
+                            let s = vl::scenario(disks, v, 1);
+                            let m = match e {
+                                "lammps" => {
+                                    let imp = vl::run_lammps(&s, &work.join(format!("v{v}")), 1)
+                                        .unwrap_or_else(|err| panic!("LAMMPS at v = {v}: {err}"));
+                                    assert_eq!(
+                                        imp.dump.unbracketed, 0,
+                                        "crossings the dump missed"
+                                    );
+                                    imp.record.measurement
+                                }
+                                _ => {
+                                    let kind = if e == "reference" {
+                                        EngineKind::Reference
+                                    } else {
+                                        EngineKind::Rapier
+                                    };
+                                    protocol::run(&s.settled_by(kind), kind, &mut |_| {})
+                                        .unwrap()
+                                        .measurement
+                                }
+                            };
+                            ((v, e), m)
+                        })
                     })
-                })
-                .collect();
-            out.extend(handles.into_iter().map(|h| h.join().unwrap()));
-        }
-        out
-    });
+                    .collect();
+                out.extend(handles.into_iter().map(|h| h.join().unwrap()));
+            }
+            out
+        });
     let get = |v: f64, e: &str| {
         let m = &results.iter().find(|r| r.0 == (v, e)).unwrap().1;
         vl::q_and_p(m)
@@ -315,7 +319,7 @@ fn lammps_and_reference_after(
         }
     })
     .unwrap();
-    let mut ours = beltsim::benchmark::engine_on_pack(EngineKind::Reference, s, pack);
+    let mut ours = beltsim::bench::engine_on_pack(EngineKind::Reference, s, pack);
     for _ in 0..steps {
         ours.step().unwrap();
     }
@@ -347,7 +351,7 @@ fn lammps_and_the_reference_engine_step_the_same_trajectory() {
     if !lammps_or_skip() {
         return;
     }
-    let mono = beltsim::benchmark::scenario(300);
+    let mono = beltsim::bench::scenario(300);
     let mut bidisperse = mono.clone();
     bidisperse.disks.size = serde_json::from_str(BIDISPERSE).unwrap();
     for (name, s) in [("mono", mono), ("bidisperse", bidisperse)] {
@@ -357,7 +361,7 @@ fn lammps_and_the_reference_engine_step_the_same_trajectory() {
 
 fn same_trajectory(name: &str, mut s: Scenario) {
     s.belt.shear_spring = false;
-    let mut pack = beltsim::benchmark::settled_pack(&s).unwrap();
+    let mut pack = beltsim::bench::settled_pack(&s).unwrap();
     for d in &mut pack {
         d.vel = beltsim::physics::Vec2::zeros();
         d.omega = 0.0;
@@ -404,7 +408,7 @@ fn lammps_and_both_engines_give_the_same_unequal_head_on_restitution() {
     if !lammps_or_skip() {
         return;
     }
-    use beltsim::validation::{analytic, cases};
+    use beltsim::validate::{analytic, cases};
     let law = protocol::engine_params(&Scenario::default(), 0.0).contact;
     for (dt, _, _) in cases::HEAD_ON_STEPS {
         for phase in [0.5, 0.3] {
@@ -412,7 +416,7 @@ fn lammps_and_both_engines_give_the_same_unequal_head_on_restitution() {
             let gap = 0.04 + 2.0 * phase * dt;
             let dir = temp_dir(&format!("head-on-{dt:e}-{phase}"));
             let lmp = vl::head_on_disks(&law, cases::UNEQUAL_RADII, gap, dt, &dir).unwrap();
-            for kind in beltsim::validation::engines::ENGINES {
+            for kind in beltsim::validate::engines::ENGINES {
                 let mut p = analytic::beltless_params(dt);
                 p.contact = law;
                 let ours =

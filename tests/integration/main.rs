@@ -4,7 +4,6 @@
 //! `cargo test --release --test integration NAME::`.
 
 mod analyze_plot;
-mod arch_model;
 mod bad_input;
 mod bench_pack;
 mod checkpoint;
@@ -18,6 +17,7 @@ mod fields;
 mod geometry;
 mod lammps;
 mod mono_fixture;
+mod outflow_model;
 mod paper_pipeline;
 mod remeasure;
 mod render;

@@ -5,8 +5,8 @@
 
 use beltsim::engine::{self, EngineKind};
 use beltsim::protocol::engine_params;
+use beltsim::protocol::{memory as resources, placement};
 use beltsim::scenario::Scenario;
-use beltsim::{placement, resources};
 use proptest::prelude::*;
 use std::time::{Duration, Instant};
 

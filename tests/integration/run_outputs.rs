@@ -96,7 +96,7 @@ fn continuous_feed_keeps_the_pile_full() {
     // The only disks missing from the pile are those past the counting line and not yet at the
     // removal line (run.removal_distance below it), about Q x removal_distance / exit speed of
     // them; the exit speed is at least half the plateau's centre speed sqrt(mu g lambda W) ~ 2.4
-    // (validation/model), so at most Q x 5 / 1.2 ~ 4 Q. A feed that fell behind loses more at
+    // (validation/outflow_model), so at most Q x 5 / 1.2 ~ 4 Q. A feed that fell behind loses more at
     // every crossing (before it was fixed: 978 -> 677 disks at N = 1000 over 150 sqrt(d/g)).
     let q = r.measurement.flow_rate;
     let in_flight = 4.0 * q;

@@ -6,7 +6,7 @@ use crate::common;
 use beltsim::engine::EngineKind;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
-use beltsim::validation::cases;
+use beltsim::validate::cases;
 
 use common::assert_cases;
 

@@ -54,11 +54,11 @@ pub const SMALL_RUN: [&str; 10] = [
 ];
 
 /// Asserts every case of a group on every engine (the cases and their tolerances are
-/// `beltsim::validation::cases`, the same `validate` tabulates).
+/// `beltsim::validate::cases`, the same `validate` tabulates).
 pub fn assert_cases(
-    group: impl Fn(beltsim::engine::EngineKind) -> Vec<beltsim::validation::cases::Checked>,
+    group: impl Fn(beltsim::engine::EngineKind) -> Vec<beltsim::validate::cases::Checked>,
 ) {
-    for kind in beltsim::validation::engines::ENGINES {
+    for kind in beltsim::validate::engines::ENGINES {
         for c in group(kind) {
             eprintln!("{}: {}", kind.name(), c.describe());
             assert!(c.pass(), "{}: {}", kind.name(), c.describe());

@@ -3,9 +3,9 @@
 //! window, flux check and fits): a directory without `fields.json` holds no finished fields.
 
 use super::Fields;
-use crate::output::write_atomic;
+use crate::compute::sensor::FlowMeasurement;
+use crate::files::write_atomic;
 use crate::scenario::Scenario;
-use crate::sensor::FlowMeasurement;
 use anyhow::Context;
 use serde_json::json;
 use std::fmt::Write as _;

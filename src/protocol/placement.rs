@@ -155,8 +155,8 @@ pub fn place(
     } else {
         format!(
             " (diameters {} to {} d)",
-            crate::output::number(*sorted.last().unwrap()),
-            crate::output::number(largest)
+            crate::files::number(*sorted.last().unwrap()),
+            crate::files::number(largest)
         )
     };
     let fail = |placed, attempts| PlacementError {

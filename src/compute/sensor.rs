@@ -345,7 +345,7 @@ pub struct ClassFlow {
 /// steady window.
 pub fn measure_classes(
     crossings: &[Crossing],
-    m: &crate::scenario::Measure,
+    m: &Measure,
     class_of: impl Fn(f64) -> Option<&'static str>,
 ) -> std::collections::BTreeMap<String, ClassFlow> {
     let (transient, batches) = (m.transient_crossings as usize, m.batches as usize);
@@ -381,10 +381,7 @@ pub fn measure_classes(
 }
 
 /// [`measure`] with the window and the P criterion of a scenario's `measure` section.
-pub fn measure_with(
-    crossings: &[Crossing],
-    m: &crate::scenario::Measure,
-) -> Result<FlowMeasurement, WindowError> {
+pub fn measure_with(crossings: &[Crossing], m: &Measure) -> Result<FlowMeasurement, WindowError> {
     let mut flow = measure(
         crossings,
         m.transient_crossings as usize,
@@ -395,6 +392,28 @@ pub fn measure_with(
         flow.p_belt_velocity = flow.p_at;
     }
     Ok(flow)
+}
+
+/// The scenario's `measure` section: how the crossings become Q and P.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measure {
+    /// Crossings before the steady window opens (the start-up transient).
+    pub transient_crossings: u32,
+    /// The steady window closes when fewer disks than this remain in the frame.
+    pub min_pile: u32,
+    /// Number of equal-time batches for the error of Q (batch means).
+    pub batches: u32,
+    /// A disk has reached the belt velocity when its speed along the belt is >= (1 - eps) v.
+    pub belt_velocity_tolerance: f64,
+    /// `at_least` (>= (1 - eps) v, the default) or `within` (|u - v| <= eps v). Absent from
+    /// written configs while the default, so that existing scenarios keep their keys.
+    #[serde(default, skip_serializing_if = "is_default_criterion")]
+    pub p_criterion: PCriterion,
+}
+
+fn is_default_criterion(c: &PCriterion) -> bool {
+    *c == PCriterion::AtLeast
 }
 
 #[cfg(test)]
@@ -461,7 +480,7 @@ mod tests {
                 x.class = SpeedClass::Faster;
             }
         }
-        let section = |criterion: &str| -> crate::scenario::Measure {
+        let section = |criterion: &str| -> Measure {
             serde_json::from_value(serde_json::json!({
                 "transient_crossings": 50, "min_pile": 600, "batches": 10,
                 "belt_velocity_tolerance": 0.01, "p_criterion": criterion

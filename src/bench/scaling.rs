@@ -2,14 +2,15 @@
 //! on one thread and on all, as one table (Markdown and JSON) and one figure in two panels
 //! (two files: the rate, the memory).
 
-use crate::benchmark::{self, BenchResult};
+use super::BenchResult;
+use crate::bench;
 use crate::engine::EngineKind;
 use crate::figures::chart::{self, Fig, Pt, Ser};
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 use std::path::Path;
 
 /// The system sizes of the table [disks]; above 2000 each is built from copies of the
-/// 2000-disk pack ([`benchmark::bench_pack`]).
+/// 2000-disk pack ([`bench::bench_pack`]).
 pub const SIZES: [u32; 5] = [500, 2000, 20_000, 100_000, 1_000_000];
 
 /// Rapier is timed up to this N: at ~3e6 particle-steps/s and ~4 kB per disk, 10^6 disks would
@@ -34,8 +35,8 @@ pub fn measure(
 ) -> anyhow::Result<Vec<BenchResult>> {
     let mut rows = Vec::new();
     for n in SIZES {
-        let (s, steps) = (benchmark::scenario(n), steps_for(n));
-        let pack = benchmark::bench_pack(n, cache)?;
+        let (s, steps) = (bench::scenario(n), steps_for(n));
+        let pack = bench::bench_pack(n, cache)?;
         let mut runs: Vec<(EngineKind, usize)> = vec![(EngineKind::Reference, 1)];
         if all > 1 {
             runs.push((EngineKind::Reference, all));
@@ -45,12 +46,12 @@ pub fn measure(
         }
         for (kind, t) in runs {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-            let r = pool.install(|| benchmark::time_engine(kind, &s, &pack, steps, false))?;
+            let r = pool.install(|| bench::time_engine(kind, &s, &pack, steps, false))?;
             say(&r);
             rows.push(r);
         }
         if lammps {
-            let r = benchmark::time_lammps(&s, &pack, steps, 1)?;
+            let r = bench::time_lammps(&s, &pack, steps, 1)?;
             say(&r);
             rows.push(r);
         }
@@ -175,7 +176,7 @@ pub fn header(all: usize, load_before: &str, load_after: &str) -> String {
     format!(
         "# bench --scaling\n\nThe bench system (A = 8 d, mu = 0.5, v = 1 sqrt(d g), aperture open) \
          at each N; above 2000 disks an odd number of copies of a settled pack side by side, every \
-         other one mirrored (`benchmark::tiling`: 20 000 = 5 x 4000, 10^5 = 25 x 4000, 10^6 = \
+         other one mirrored (`bench::tiling`: 20 000 = 5 x 4000, 10^5 = 25 x 4000, 10^6 = \
          125 x 8000). Made by \
          `beltsim-rapier bench --scaling --lammps` ({build} build) on {all} cores; load average (1, 5, 15 min) \
          {load_before} at the start and {load_after} at the end: other work shared the cores, so \
@@ -183,7 +184,7 @@ pub fn header(all: usize, load_before: &str, load_after: &str) -> String {
          growth of the resident set over the engine's build and steps (ours; noisy below 10^4 \
          disks), LAMMPS's own per-process allocation.\n\n![particle-steps per second against N](scaling_rate.png)\n\
          ![memory per disk against N](scaling_memory.png)",
-        build = crate::benchmark::build_kind(),
+        build = crate::bench::build_kind(),
     )
 }
 

@@ -1,4 +1,4 @@
-//! The model file (`validation/model/model.json`, written by `fit-model`): the three constants
+//! The model file (`assets/outflow_model.json`, written by `fit-model`): the three constants
 //! with their errors, what they were fitted on, and the range the model covers. The committed
 //! file is compiled in, so `predict` works from any directory; `--model FILE` reads another.
 
@@ -9,14 +9,14 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The committed model, as compiled in.
-pub const COMMITTED: &str = include_str!("../../validation/model/model.json");
-pub const COMMITTED_PATH: &str = "validation/model/model.json";
+pub const COMMITTED: &str = include_str!("../../assets/outflow_model.json");
+pub const COMMITTED_PATH: &str = "assets/outflow_model.json";
 
 /// Below this aperture the model is refused: the arches jam the outlet (2-D silos clog within
 /// a few diameters) and the lane and packing terms lose their meaning (1 - beta d/W -> 0).
 pub const MIN_APERTURE: f64 = 4.0;
 /// Below this aperture the model is flagged: the smallest validated one is 5 d (A = 5 d within
-/// 6.2 %, A = 5.5 d, run blind, within 9.4 %; validation/model/REPORT.md). 2-D outlets this
+/// 6.2 %, A = 5.5 d, run blind, within 9.4 %; validation/outflow_model/REPORT.md). 2-D outlets this
 /// small also clog with a finite probability, which a model of the flowing state leaves out.
 pub const MIN_VALIDATED_APERTURE: f64 = 5.0;
 /// A friction more than this factor outside the fitted range is flagged as an extrapolation.
@@ -158,7 +158,7 @@ impl ModelFile {
     pub fn write(&self, path: &Path) -> anyhow::Result<()> {
         let mut text = serde_json::to_string_pretty(self)?;
         text.push('\n');
-        crate::output::write_atomic(path, text.as_bytes())
+        crate::files::write_atomic(path, text.as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))
     }
 }

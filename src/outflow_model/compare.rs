@@ -9,7 +9,8 @@
 //! model's v_c lies within one grid spacing (the width of the measured v_c's bracket) of it.
 
 use super::stored::ModelFile;
-use crate::analysis::global::{GlobalFits, PAPER_C, PAPER_K};
+use crate::analysis::global::GlobalFits;
+use crate::analysis::paper::{PAPER_C, PAPER_K};
 use crate::analysis::Analysis;
 use serde::Serialize;
 

@@ -2,9 +2,9 @@
 //! and outlets over them, the outlet profiles of v_y / v and phi with Janda's fits, and the
 //! detachment curves; for several directories, the profiles and curves of all of them together.
 
-use super::output::{DETACHMENT_CSV, FIELDS_CSV, FIELDS_JSON, PROFILES_CSV};
+use crate::compute::fields::output::{DETACHMENT_CSV, FIELDS_CSV, FIELDS_JSON, PROFILES_CSV};
 use crate::figures::chart;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 use crate::scenario::Scenario;
 use anyhow::Context;
 use plotters::coord::Shift;
@@ -243,7 +243,8 @@ pub fn maps(l: &Loaded) -> anyhow::Result<Vec<PathBuf>> {
         "v = {v} √(d g), A = {} d, mu = {}",
         l.scenario.barrier.aperture, l.scenario.belt.friction
     );
-    let phi_of = move |r: &[Option<f64>]| r[phi].filter(|&p| p > super::table::MIN_PHI);
+    let phi_of =
+        move |r: &[Option<f64>]| r[phi].filter(|&p| p > crate::compute::fields::table::MIN_PHI);
     let rel_of = move |r: &[Option<f64>]| Some(r[vrx]?.hypot(r[vry]?) / v);
     let specs = [
         (

@@ -94,7 +94,7 @@ pub fn predict(
     }
     if aperture < MIN_VALIDATED_APERTURE {
         warnings.push(format!(
-            "aperture = {aperture} d is below the smallest validated aperture, {MIN_VALIDATED_APERTURE} d (validation/model/REPORT.md): the edge lanes carry more than the model gives them, and the outlet may clog"
+            "aperture = {aperture} d is below the smallest validated aperture, {MIN_VALIDATED_APERTURE} d (validation/outflow_model/REPORT.md): the edge lanes carry more than the model gives them, and the outlet may clog"
         ));
     }
     let points = velocities

@@ -1,5 +1,5 @@
 //! The arch-and-belt model of the outflow: Q(v) and P(v) at every belt velocity, without a
-//! simulation (validation/model/REPORT.md derives it and checks it against the simulations).
+//! simulation (validation/outflow_model/REPORT.md derives it and checks it against the simulations).
 //!
 //! Across the outlet, the centres of the disks that leave lie within the lane width W = A - d
 //! (a centre passes no closer than d/2 to an edge). A disk in lane x leaves the slowly moving pile
@@ -25,7 +25,7 @@
 //! The packing law has a second form with the same first order and the same constants
 //! ([`PackingLaw::Linear`], n = n0 (1 - beta r d/W), the packing linear in I: the first
 //! committed model); they differ where beta d/W is large, at small outlets, and the blind runs
-//! chose the specific-volume form (validation/model/REPORT.md, "The packing law").
+//! chose the specific-volume form (validation/outflow_model/REPORT.md, "The packing law").
 //!
 //! - [`stored`]: the model file (constants, what they were fitted on, the range), the committed
 //!   one compiled in;

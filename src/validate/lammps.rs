@@ -2,11 +2,11 @@
 //! the one law all three can run) exported to a deck, run by the system's `lmp`, imported, and
 //! compared with the reference and rapier engines within the statistical errors.
 
+use crate::compute::sensor::FlowMeasurement;
 use crate::engine::EngineKind;
 use crate::lammps::{self, LammpsError};
 use crate::protocol;
 use crate::scenario::Scenario;
-use crate::sensor::FlowMeasurement;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -181,7 +181,7 @@ pub fn section() -> anyhow::Result<(String, usize, usize)> {
 }
 
 /// The restitution LAMMPS gives for the head-on collision of
-/// [`crate::validation::analytic::head_on_disks_from`] (radii [d], start gap [d], `law`, `dt`),
+/// [`crate::validate::analytic::head_on_disks_from`] (radii [d], start gap [d], `law`, `dt`),
 /// run in `dir`: the same contact integrated by an established code, for the cases where the
 /// discrete restitution at a finite step lies outside the analytic value's tolerance.
 pub fn head_on_disks(

@@ -17,9 +17,9 @@
 
 use super::kernel::Kernel;
 use super::probes::Probes;
+use crate::compute::sensor::SpeedClass;
 use crate::engine::ContactRecord;
 use crate::physics::Vec2;
-use crate::sensor::SpeedClass;
 
 /// The index of each sum at a probe.
 pub const N: usize = 0;

@@ -10,7 +10,6 @@ pub mod detachment;
 pub mod janda;
 pub mod kernel;
 pub mod output;
-pub mod plot;
 pub mod probes;
 pub mod profiles;
 pub mod sampler;

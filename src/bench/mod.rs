@@ -1,6 +1,8 @@
 //! The benchmark behind `beltsim-rapier bench`: a settled, packed paper system (A = 8, mu = 0.5)
 //! with the aperture open and the belt at v = 1, stepped S times on one engine.
 
+pub mod scaling;
+
 use crate::engine::{self, Engine, EngineKind, NewDisk, Simulator, StageSeconds};
 use crate::protocol::{self, engine_params, RunError};
 use crate::scenario::Scenario;

@@ -1,13 +1,16 @@
 //! One run of the paper's protocol, for any engine: place, settle against the closed barrier,
 //! open the aperture, step and record until a stop condition, measure.
 
+pub mod memory;
+pub mod placement;
+
 use crate::checkpoint::{scenario_json, Checkpoint, Control, Phase, StopError};
+use crate::compute::sensor::{self, Crossing, FlowMeasurement, Sensor, WindowError};
 use crate::engine::{self, Engine, EngineKind, EngineParams, NewDisk, SimError, Simulator};
 use crate::geometry::Geometry;
 use crate::physics::Vec2;
-use crate::placement::{self, PlacementError};
 use crate::scenario::{FeedMode, Scenario};
-use crate::sensor::{self, Crossing, FlowMeasurement, Sensor, WindowError};
+use placement::PlacementError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -46,7 +49,7 @@ pub enum RunError {
     #[error(transparent)]
     Stopped(#[from] StopError),
     #[error(transparent)]
-    Memory(#[from] crate::resources::MemoryError),
+    Memory(#[from] crate::protocol::memory::MemoryError),
     #[error("the checkpoint does not fit this scenario: {0}")]
     State(#[from] crate::engine::StateError),
 }
@@ -111,7 +114,7 @@ pub struct RunRecord {
     pub particle_steps: u64,
     pub wall_seconds: f64,
     /// The hexatic order psi_6 of the settled pack the discharge started from
-    /// ([`crate::order::psi_6`]), when it is known.
+    /// ([`crate::compute::psi6::psi_6`]), when it is known.
     pub psi_6: Option<f64>,
 }
 
@@ -185,11 +188,11 @@ fn is_unit_diameter(d: &f64) -> bool {
 }
 
 impl Pack {
-    /// The pack's crystalline order, the mean |psi_6| ([`crate::order::psi_6`]).
+    /// The pack's crystalline order, the mean |psi_6| ([`crate::compute::psi6::psi_6`]).
     pub fn psi_6(&self) -> f64 {
         let pos: Vec<Vec2> = self.disks.iter().map(|d| Vec2::new(d.x, d.y)).collect();
         let radius: Vec<f64> = self.disks.iter().map(|d| 0.5 * d.diameter).collect();
-        crate::order::psi_6(&pos, &radius).0
+        crate::compute::psi6::psi_6(&pos, &radius).0
     }
 
     pub fn new_disks(&self) -> Vec<NewDisk> {
@@ -222,7 +225,7 @@ pub fn pack_key(s: &Scenario) -> String {
     v["run"] = serde_json::Value::Null;
     v["measure"] = serde_json::Value::Null;
     v["engine"] = serde_json::Value::String(kind.name().into());
-    let h = crate::output::digest(&v.to_string());
+    let h = crate::files::digest(&v.to_string());
     format!("{}-n{}-s{}-{h}", kind.name(), s.disks.count, s.seed)
 }
 
@@ -280,9 +283,9 @@ pub fn settle_with(
         ),
         None => {
             // The run's engine must fit as well as the settling one: it takes the pack next.
-            crate::resources::check_memory(s, run_engine)?;
+            crate::protocol::memory::check_memory(s, run_engine)?;
             if kind != run_engine {
-                crate::resources::check_memory(s, kind)?;
+                crate::protocol::memory::check_memory(s, kind)?;
             }
             let disks = placement::place(&s.diameters(), g.placement, &g.closed, s.seed)?;
             (engine::build(kind, params, &g.closed, &disks), 0)

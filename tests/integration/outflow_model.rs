@@ -7,7 +7,7 @@ use common::{run_bin as run, scratch};
 use serde_json::Value;
 
 /// A model file's constants (n0, lambda, beta) and its packing factor n/n0 as a function of
-/// x = beta r d/W, written here from the laws' definitions (docs: validation/model/REPORT.md).
+/// x = beta r d/W, written here from the laws' definitions (docs: validation/outflow_model/REPORT.md).
 fn constants(path: &str) -> (f64, f64, f64, fn(f64) -> f64) {
     let text = std::fs::read_to_string(path).unwrap();
     let m: Value = serde_json::from_str(&text).unwrap();
@@ -23,7 +23,7 @@ fn constants(path: &str) -> (f64, f64, f64, fn(f64) -> f64) {
 
 /// The committed model, as `predict` compiles it in.
 fn committed() -> (f64, f64, f64, fn(f64) -> f64) {
-    constants("validation/model/model.json")
+    constants("assets/outflow_model.json")
 }
 
 fn predict_json(args: &[&str]) -> Value {
@@ -93,7 +93,7 @@ fn predict_reproduces_the_low_v_line_and_the_plateau_of_the_model() {
 
 #[test]
 fn predict_with_the_linear_law_has_its_own_plateau_and_the_same_low_v_line() {
-    let path = "validation/model/model_linear.json";
+    let path = "validation/outflow_model/model_linear.json";
     let (n0, lambda, beta, _) = constants(path);
     let (a, mu) = (12.0, 0.4);
     let w = a - 1.0;
@@ -237,7 +237,7 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
     }
     let dir = scratch("predict-bad-model");
     let bad = dir.join("model.json");
-    let text = std::fs::read_to_string("validation/model/model.json").unwrap();
+    let text = std::fs::read_to_string("assets/outflow_model.json").unwrap();
     let mut m: Value = serde_json::from_str(&text).unwrap();
     m["constants"]["dilatancy"] = serde_json::json!(-1.0);
     std::fs::write(&bad, m.to_string()).unwrap();

@@ -4,8 +4,8 @@
 use super::chart::{write_figure, Arrow, Fig, Line, Pt, Ser, COLORS, GREY};
 use crate::analysis::regimes::GroupAnalysis;
 use crate::analysis::Analysis;
-use crate::arch_model::compare::Piecewise;
-use crate::arch_model::Constants;
+use crate::outflow_model::compare::Piecewise;
+use crate::outflow_model::Constants;
 use plotters::prelude::SeriesLabelPosition;
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! given, of the packing at the outlet's centre phi(v) = phi0 / (1 + beta r d/W) (or the linear
 //! law's phi0 (1 - beta r d/W)) to their Janda fits
 //! (weights 1/err^2; phi0 is a nuisance parameter). The packings pin beta down: Q of one (A, mu)
-//! alone determines n0 and lambda well but beta only weakly (validation/model/REPORT.md).
+//! alone determines n0 and lambda well but beta only weakly (validation/outflow_model/REPORT.md).
 
 use super::stored::{model_name, FitQuality, FittedOn, ModelFile, Units};
 use super::{lane_width, Constants, PackingLaw};

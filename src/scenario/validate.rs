@@ -1,0 +1,181 @@
+//! Range checks of a scenario, section by section: every error names the key, the value and
+//! what is allowed.
+
+use super::{ConfigError, Scenario};
+use crate::files::number;
+use crate::physics::units;
+
+fn out_of_range(key: &str, value: impl ToString, allowed: &str) -> ConfigError {
+    ConfigError::OutOfRange {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Checks `lo < value < hi` (or <= where `inclusive`), finite.
+fn check(key: &str, value: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(), ConfigError> {
+    let ok = value.is_finite()
+        && if inclusive {
+            value >= lo && value <= hi
+        } else {
+            value > lo && value < hi
+        };
+    if ok {
+        Ok(())
+    } else {
+        let (l, r) = if inclusive { ('[', ']') } else { ('(', ')') };
+        let (lo, hi) = (number(lo), number(hi));
+        Err(out_of_range(
+            key,
+            number(value),
+            &format!("{l}{lo}, {hi}{r}"),
+        ))
+    }
+}
+
+impl Scenario {
+    /// Range-checks every value; each error names the key, the value and the allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.disks.count == 0 {
+            return Err(out_of_range("disks.count", 0, "[1, 4294967295]"));
+        }
+        self.disks
+            .size
+            .validate()
+            .map_err(|e| out_of_range(&e.key, number(e.value), &e.allowed))?;
+        let (d_min, d_max) = self.disks.size.bounds();
+        check("belt.velocity", self.belt.velocity, 0.0, 1e3, false)?;
+        check("belt.friction", self.belt.friction, 0.0, 100.0, false)?;
+        check("frame.width", self.frame.width, d_max, 1e6, false)?;
+        let w = self.frame.width;
+        if !(self.barrier.aperture.is_finite()
+            && self.barrier.aperture >= d_min
+            && self.barrier.aperture < w)
+        {
+            return Err(out_of_range(
+                "barrier.aperture",
+                number(self.barrier.aperture),
+                &format!(
+                    "[{} (the smallest disk's diameter), frame.width = {}) d",
+                    number(d_min),
+                    number(w)
+                ),
+            ));
+        }
+        if let Some(h) = self.frame.height {
+            check("frame.height", h, d_max, 1e7, false)?;
+        }
+        check(
+            "frame.placement_fraction",
+            self.frame.placement_fraction,
+            0.0,
+            0.5,
+            false,
+        )?;
+        check("contact.kn", self.contact.kn, 0.0, 1e12, false)?;
+        check("contact.gamma_n", self.contact.gamma_n, 0.0, 1e9, true)?;
+        check("contact.kt", self.contact.kt, 0.0, 1e12, false)?;
+        check("contact.gamma_t", self.contact.gamma_t, 0.0, 1e9, true)?;
+        check("contact.friction", self.contact.friction, 0.0, 100.0, true)?;
+        check("time.dt", self.time.dt, 0.0, 1.0, false)?;
+        // The shortest contact is between the two smallest disks.
+        let m_min = units::mass_of(d_min);
+        let shortest = self
+            .contact_law()
+            .contact_time_scale(crate::physics::contact::effective_mass(m_min, m_min));
+        let steps_per_contact = shortest / self.time.dt;
+        if steps_per_contact < 20.0 && !self.time.force_dt {
+            let pair = if self.disks.size.is_mono() {
+                "disk–disk".to_string()
+            } else {
+                format!(
+                    "disk–disk contact of the smallest disks ({} d)",
+                    number(d_min)
+                )
+            };
+            return Err(out_of_range(
+                "time.dt",
+                number(self.time.dt),
+                &format!(
+                    "at most {:.3e} sqrt(d/g): a {pair} contact lasts {shortest:.3e} and must span >= 20 steps \
+                     (this dt gives {steps_per_contact:.1}); set time.force_dt=true to run anyway",
+                    shortest / 20.0,
+                ),
+            ));
+        }
+        check("settle.velocity", self.settle.velocity, 0.0, 1e3, false)?;
+        check(
+            "settle.kinetic_energy",
+            self.settle.kinetic_energy,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check("settle.max_time", self.settle.max_time, 0.0, 1e9, false)?;
+        check("run.max_time", self.run.max_time, 0.0, 1e9, false)?;
+        if let Some(c) = self.run.clog_time {
+            check("run.clog_time", c, 0.0, 1e9, false)?;
+        }
+        if self.run.max_crossings == Some(0) {
+            return Err(out_of_range(
+                "run.max_crossings",
+                0,
+                "[1, 4294967295] or null (no limit)",
+            ));
+        }
+        check(
+            "run.removal_distance",
+            self.run.removal_distance,
+            units::RADIUS,
+            1e6,
+            true,
+        )?;
+        check(
+            "run.max_overlap",
+            self.run.max_overlap,
+            0.0,
+            0.5 * d_min,
+            false,
+        )?;
+        if self.measure.batches < 2 {
+            return Err(out_of_range(
+                "measure.batches",
+                self.measure.batches,
+                "[2, 4294967295]",
+            ));
+        }
+        check(
+            "measure.belt_velocity_tolerance",
+            self.measure.belt_velocity_tolerance,
+            0.0,
+            1.0,
+            false,
+        )?;
+        check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)?;
+        self.validate_geometry()
+    }
+    /// Checks the barrier section and the geometry it builds.
+    fn validate_geometry(&self) -> Result<(), ConfigError> {
+        use crate::geometry::check;
+        let to_config = |e: check::GeometryError| ConfigError::Invalid {
+            key: e.key,
+            reason: e.reason,
+        };
+        check::check_barrier(&self.barrier, self.frame.width).map_err(to_config)?;
+        let floor = crate::geometry::builders::floor(&self.barrier, self.frame.width);
+        let h = self.frame_height();
+        let (d_min, d_max) = self.disks.size.bounds();
+        if h < floor + d_max {
+            return Err(out_of_range(
+                "frame.height",
+                number(h),
+                &format!(
+                    "above {:.3} d: the barrier reaches {floor:.3} d, and the disks need room above it",
+                    floor + d_max
+                ),
+            ));
+        }
+        check::check_plan(&self.geometry_plan(), d_min).map_err(to_config)
+    }
+}
