@@ -16,10 +16,10 @@ fn main() {
     let dir = std::env::temp_dir().join(format!("beltsim-ckpt-cost-{}", std::process::id()));
     for arg in std::env::args().skip(1) {
         let n: u32 = arg.parse().expect("N: a number of disks");
-        let s = benchmark::scenario(n);
+        let s = bench::scenario(n);
         let g = s.geometry();
         let disks = if n <= 2000 {
-            benchmark::settled_pack(&s).expect("the pack settles")
+            bench::settled_pack(&s).expect("the pack settles")
         } else {
             placement::place(&s.diameters(), g.placement, &g.closed, s.seed).expect("placed")
         };

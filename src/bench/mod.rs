@@ -25,7 +25,8 @@ pub fn scenario(disks: u32) -> Scenario {
 /// A settled pack (on `settle.engine`: the bench's scenario keeps the default, the reference
 /// engine, the faster one), as disks at rest.
 pub fn settled_pack(s: &Scenario) -> Result<Vec<NewDisk>, RunError> {
-    Ok(protocol::settle(s, &mut |_| {})?.new_disks())
+    let ctl = crate::checkpoint::Control::default();
+    Ok(protocol::settle(s, s.settle.engine, &mut |_| {}, &ctl, None)?.new_disks())
 }
 
 /// The disks of the smallest bench pack that widens ([`scenario`]): a larger one is built from
@@ -79,10 +80,9 @@ pub fn side_by_side(tile: &[NewDisk], width: f64, copies: u32) -> Vec<NewDisk> {
 /// would take hours.
 pub fn bench_pack(disks: u32, cache: Option<&std::path::Path>) -> Result<Vec<NewDisk>, RunError> {
     let (tile_disks, copies) = tiling(disks);
-    let packs = crate::sweep::packs::PackCache::new(cache.map(|c| c.to_path_buf()));
-    let (pack, _) = packs
-        .get(&scenario(tile_disks), &mut |_| {})
-        .map_err(RunError::Observer)?;
+    let packs = protocol::PackCache::new(cache.map(|c| c.to_path_buf()));
+    let tile = scenario(tile_disks);
+    let (pack, _) = packs.get(&tile, tile.settle.engine, &mut |_| {}, None)?;
     let width = scenario(tile_disks).frame.width;
     Ok(side_by_side(&pack.new_disks(), width, copies))
 }

@@ -99,7 +99,7 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         args.threads.clone()
     };
     let cache = (!args.no_pack_cache)
-        .then(crate::sweep::packs::user_cache)
+        .then(crate::protocol::pack_cache::user_cache)
         .flatten();
     if args.scaling {
         let say = &mut |r: &BenchResult| print(r, args.json).unwrap_or(());
@@ -113,7 +113,7 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
     );
     let cache = (!args.no_pack_cache)
-        .then(crate::sweep::packs::user_cache)
+        .then(crate::protocol::pack_cache::user_cache)
         .flatten();
     let pack = bench::bench_pack(args.disks, cache.as_deref())?;
     let mut results = Vec::new();

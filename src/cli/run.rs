@@ -4,9 +4,10 @@ use crate::checkpoint::{Control, Interrupted, StopError, Store};
 use crate::draw::snapshots::{write_frames_under, Snapshots};
 use crate::engine::EngineKind;
 use crate::output::{summary, xyz::Dump};
+use crate::protocol::pack_cache::{self as packs, PackCache};
 use crate::protocol::{self, RunError};
+use crate::protocol::{PackSource, RunOptions};
 use crate::scenario::Scenario;
-use crate::sweep::packs;
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -116,11 +117,28 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     let mut progress = |p| super::progress::report(&bar, p);
     args.threads.apply()?;
     let (s, from) = (&scenario, from.as_ref());
-    let record = match args.pack_dir() {
-        None => protocol::run_with(s, engine, &mut progress, &mut observe, &ctl, from),
-        Some(dir) => packs::run_from_cache(&dir, s, engine, &mut progress, &mut observe)
-            .map(|(r, source)| (bar.suspend(|| eprintln!("{}", source.said(&dir))), r).1),
+    let cache = args
+        .pack_dir()
+        .map(|dir| (PackCache::new(Some(dir.clone())), dir));
+    let pack = match (from, &cache) {
+        (Some(c), _) => PackSource::Checkpoint(c),
+        (None, Some((cache, _))) => PackSource::Cache(cache),
+        (None, None) => PackSource::Settle,
     };
+    let opts = RunOptions {
+        progress: Some(&mut progress),
+        observer: Some(&mut observe),
+        control: Some(&ctl),
+        pack,
+    };
+    let record = protocol::run(s, engine, opts);
+    if let (Ok(_), Some((cache, dir))) = (&record, &cache) {
+        let source = match cache.settled().0 {
+            0 => packs::Source::Reused,
+            _ => packs::Source::Settled,
+        };
+        bar.suspend(|| eprintln!("{}", source.said(dir)));
+    }
     bar.finish_and_clear();
     let record = match record {
         Err(RunError::Stopped(StopError::Interrupted(i))) => exit_interrupted(&i, &args),

@@ -10,7 +10,7 @@
 
 pub mod api;
 pub mod live;
-pub mod packs;
+
 pub mod page;
 pub mod runs;
 
@@ -44,11 +44,15 @@ impl Default for Limits {
     }
 }
 
+/// Packs the playground keeps in memory between runs, at most (a pack of 3000 disks is about
+/// 150 kB): trying another belt velocity starts from the same pack at once.
+const KEPT_PACKS: usize = 16;
+
 /// What every handler shares.
 pub struct AppState {
     pub limits: Limits,
     pub runs: runs::Runs,
-    pub packs: packs::Packs,
+    pub packs: crate::protocol::PackCache,
 }
 
 /// The routes of the playground.
@@ -56,7 +60,7 @@ pub fn router(limits: Limits) -> Router {
     let state = Arc::new(AppState {
         limits,
         runs: runs::Runs::default(),
-        packs: packs::Packs::default(),
+        packs: crate::protocol::PackCache::bounded(KEPT_PACKS),
     });
     Router::new()
         .route("/", get(page::index))

@@ -9,10 +9,10 @@
 
 use super::api::{body_text, check_disks, scenario_of, ApiError};
 use super::live::{Feed, Start};
-use super::packs::Packs;
 use super::AppState;
-use crate::checkpoint::{Control, StopError};
+use crate::checkpoint::StopError;
 use crate::engine::EngineKind;
+use crate::protocol::PackCache;
 use crate::protocol::{self, Progress, RunError};
 use crate::scenario::Scenario;
 use axum::body::Bytes;
@@ -205,7 +205,7 @@ const STOP_REQUESTED: usize = 1;
 fn simulate(
     s: &Scenario,
     engine: EngineKind,
-    packs: &Packs,
+    packs: &PackCache,
     tx: &mpsc::Sender<Event>,
     stop: &AtomicUsize,
 ) -> Option<Event> {
@@ -223,26 +223,16 @@ fn simulate(
     };
     // The settling polls the same flag a signal would set, so DELETE or a client gone stops
     // it too (at its next check, every 0.1 sqrt(d/g)), not only the discharge.
-    let settling = Control {
-        interrupt: Some(stop),
-        ..Control::default()
-    };
-    let key = protocol::pack_key(s);
-    let pack = match packs.get(&key) {
-        Some(pack) => {
-            let status = json!({ "phase": "pack reused", "t": pack.settle_time });
-            let _ = tx.try_send(event("status", &status));
-            Ok(pack)
-        }
-        None => protocol::settle_with(s, engine, &mut progress, &settling, None).map(|pack| {
-            let pack = Arc::new(pack);
-            packs.keep(key, pack.clone());
-            pack
-        }),
-    };
+    if let Some(pack) = packs.kept(s) {
+        let status = json!({ "phase": "pack reused", "t": pack.settle_time });
+        let _ = tx.try_send(event("status", &status));
+    }
+    let pack = packs
+        .get(s, engine, &mut progress, Some(stop))
+        .map(|(pack, _)| pack);
     let mut feed = Feed::new(s);
     let record = pack.and_then(|pack| {
-        protocol::discharge_observed(s, engine, &pack, &mut progress, &mut |m, e| {
+        let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
             if stop.load(Ordering::Relaxed) != 0 {
                 return Err("stopped by the client (DELETE)".into());
             }
@@ -255,7 +245,14 @@ fn simulate(
                 Err(TrySendError::Closed(_)) => return Err("the client disconnected".into()),
             }
             Ok(())
-        })
+        };
+        let opts = protocol::RunOptions {
+            progress: Some(&mut progress),
+            observer: Some(&mut observe),
+            control: None,
+            pack: protocol::PackSource::Pack(&pack, None),
+        };
+        protocol::run(s, engine, opts)
     });
     Some(match record {
         Ok(r) => event("summary", &crate::output::summary::Summary::new(s, &r)),

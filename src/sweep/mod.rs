@@ -11,7 +11,6 @@
 //! be a list of such objects: the points of each product, one after the other (a different
 //! velocity list for each aperture, say, when the velocities follow each group's v_c).
 
-pub mod packs;
 pub mod remeasure;
 pub mod results;
 pub mod run;

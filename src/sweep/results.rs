@@ -4,8 +4,8 @@
 //! truncated away and its point re-run; anything else unreadable, a line of another sweep or a
 //! point twice is an error, so that no point is ever lost or counted twice.
 
-use super::packs::Source;
 use crate::output::summary::Summary;
+use crate::protocol::pack_cache::Source;
 use serde::Serialize;
 use serde_json::{Map, Value};
 use std::collections::{BTreeMap, BTreeSet};

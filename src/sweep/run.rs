@@ -1,13 +1,14 @@
 //! Running a sweep: the points of one shard on a pool of threads, each finished point appended
 //! to the results file as one line, points already there skipped (resume).
 
-use super::packs::{PackCache, Source};
 use super::results::{self, crossings_path, Appender, PackInfo, ResultLine};
 use super::{Point, Shard, Sweep};
 use crate::checkpoint::{Control, Phase, Store};
 use crate::engine::EngineKind;
 use crate::output::summary::Summary;
-use crate::protocol::{self, Start};
+use crate::protocol::pack_cache::PackCache;
+use crate::protocol::pack_cache::Source;
+use crate::protocol::{self, PackSource};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -274,17 +275,18 @@ pub fn run_point<'a>(
     ctl: &Control,
 ) -> anyhow::Result<(ResultLine<'a>, Vec<crate::compute::sensor::Crossing>)> {
     let s = &point.scenario;
-    let (pack, source) = cache.get(s, &mut |_| {}).map_err(anyhow::Error::msg)?;
+    let (pack, source) = cache.get(s, engine, &mut |_| {}, ctl.interrupt)?;
     let resumed = ctl
         .store
         .and_then(|st| st.load_for(s, engine).ok())
         .filter(|(c, _)| c.phase == Phase::Discharging)
         .map(|(c, _)| c);
-    let start = match &resumed {
-        Some(c) => Start::Resume(c),
-        None => Start::Pack(&pack),
+    let opts = protocol::RunOptions {
+        control: Some(ctl),
+        pack: PackSource::Pack(&pack, resumed.as_ref()),
+        ..Default::default()
     };
-    let record = protocol::discharge_from(s, engine, start, &mut |_| {}, &mut |_, _| Ok(()), ctl)?;
+    let record = protocol::run(s, engine, opts)?;
     let line = ResultLine {
         sweep: &sweep.id,
         index: point.index,

@@ -58,7 +58,7 @@ pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
             let r = protocol::run(
                 &discharge_scenario(disks, v, seed).settled_by(kind),
                 kind,
-                &mut |_| {},
+                Default::default(),
             )
             .expect("the cross-check discharge runs");
             let m = r.measurement;

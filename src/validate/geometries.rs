@@ -36,7 +36,8 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
         .with_max_len(1)
         .map(|&(kind, seed)| {
             let s = double_scenario(disks, v, seed).settled_by(kind);
-            let r = protocol::run(&s, kind, &mut |_| {}).expect("the double-outlet discharge runs");
+            let r = protocol::run(&s, kind, Default::default())
+                .expect("the double-outlet discharge runs");
             (kind, r.measurement.per_outlet)
         })
         .collect();

@@ -79,7 +79,7 @@ pub fn rows(
                     } else {
                         EngineKind::Rapier
                     };
-                    protocol::run(&s.settled_by(kind), kind, &mut |_| {})
+                    protocol::run(&s.settled_by(kind), kind, Default::default())
                         .map_err(|err| {
                             LammpsError::Import(format!("{} engine: {err}", kind.name()))
                         })?

@@ -3,7 +3,7 @@
 
 use beltsim::bench::{side_by_side, tiling};
 use beltsim::engine::{self, EngineKind, NewDisk};
-use beltsim::protocol::{self, engine_params};
+use beltsim::protocol::engine_params;
 use beltsim::scenario::Scenario;
 
 fn pile(disks: u32, width: f64) -> Scenario {
@@ -43,9 +43,7 @@ fn copies_side_by_side_stay_as_settled_as_the_pile() {
 
     let (n, width, copies) = (400, 10.0, 3);
     let tile_scenario = pile(n, width);
-    let tile = protocol::settle(&tile_scenario, &mut |_| {})
-        .unwrap()
-        .new_disks();
+    let tile = crate::common::settle(&tile_scenario).unwrap().new_disks();
     let wide = pile(n * copies, width * copies as f64);
     let pack = side_by_side(&tile, width, copies);
     assert_eq!(pack.len(), (n * copies) as usize);

@@ -7,7 +7,7 @@ use crate::common;
 use beltsim::checkpoint::{format, Checkpoint, Control, Phase, Store, LATEST, PREVIOUS};
 use beltsim::engine::EngineKind;
 use beltsim::output::summary::crossings_csv;
-use beltsim::protocol::{self, RunError};
+use beltsim::protocol::{self, PackSource, RunError, RunOptions};
 use beltsim::scenario::Scenario;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
@@ -162,19 +162,18 @@ fn interrupted_at(s: &Scenario, kind: EngineKind, store: &Store, t_stop: f64) ->
         every: Some(1.0),
         interrupt: Some(&flag),
     };
-    let r = protocol::run_with(
-        s,
-        kind,
-        &mut |_| {},
-        &mut |m, _| {
-            if m.t >= t_stop {
-                flag.store(15, Ordering::Relaxed);
-            }
-            Ok(())
-        },
-        &ctl,
-        None,
-    );
+    let mut observe = |m: &protocol::Moment, _: &mut dyn beltsim::engine::Engine| {
+        if m.t >= t_stop {
+            flag.store(15, Ordering::Relaxed);
+        }
+        Ok(())
+    };
+    let opts = RunOptions {
+        observer: Some(&mut observe),
+        control: Some(&ctl),
+        ..Default::default()
+    };
+    let r = protocol::run(s, kind, opts);
     assert!(
         matches!(r, Err(RunError::Stopped(_))),
         "the run was not stopped: {r:?}"
@@ -193,7 +192,12 @@ fn checkpointed_run(
         every: Some(1.0),
         interrupt: None,
     };
-    let r = protocol::run_with(s, kind, &mut |_| {}, &mut |_, _| Ok(()), &ctl, from).unwrap();
+    let opts = RunOptions {
+        control: Some(&ctl),
+        pack: from.map_or(PackSource::Settle, PackSource::Checkpoint),
+        ..Default::default()
+    };
+    let r = protocol::run(s, kind, opts).unwrap();
     crossings_csv(&r.crossings)
 }
 
@@ -221,15 +225,19 @@ fn a_rapier_run_discharges_the_reference_engines_pack_and_resumes_mid_settling_b
     let s = Scenario::load(None, &sets(&[])).unwrap();
     assert_eq!(s.settle.engine, EngineKind::Reference);
     assert!(protocol::pack_key(&s).starts_with("reference-"));
-    let pack = protocol::settle(&s, &mut |_| {}).unwrap();
-    let run = protocol::run(&s, EngineKind::Rapier, &mut |_| {}).unwrap();
-    let of_pack = protocol::discharge(&s, EngineKind::Rapier, &pack, &mut |_| {}).unwrap();
+    let pack = crate::common::settle(&s).unwrap();
+    let run = protocol::run(&s, EngineKind::Rapier, Default::default()).unwrap();
+    let of_pack = RunOptions {
+        pack: PackSource::Pack(&pack, None),
+        ..Default::default()
+    };
+    let of_pack = protocol::run(&s, EngineKind::Rapier, of_pack).unwrap();
     assert_eq!(run.settle_time, pack.settle_time);
     assert!(
         crossings_csv(&run.crossings) == crossings_csv(&of_pack.crossings),
         "the rapier run is not the discharge of the reference engine's pack"
     );
-    let own = protocol::settle(&s.clone().settled_by(EngineKind::Rapier), &mut |_| {}).unwrap();
+    let own = crate::common::settle(&s.clone().settled_by(EngineKind::Rapier)).unwrap();
     assert!(
         own.disks != pack.disks,
         "rapier's own settling is another pack"
@@ -243,18 +251,17 @@ fn a_rapier_run_discharges_the_reference_engines_pack_and_resumes_mid_settling_b
         every: Some(1.0),
         interrupt: Some(&flag),
     };
-    let stopped = protocol::run_with(
-        &s,
-        EngineKind::Rapier,
-        &mut |p| {
-            if p.settling && p.time >= 6.0 {
-                flag.store(15, Ordering::Relaxed);
-            }
-        },
-        &mut |_, _| Ok(()),
-        &ctl,
-        None,
-    );
+    let mut progress = |p: protocol::Progress| {
+        if p.settling && p.time >= 6.0 {
+            flag.store(15, Ordering::Relaxed);
+        }
+    };
+    let opts = RunOptions {
+        progress: Some(&mut progress),
+        control: Some(&ctl),
+        ..Default::default()
+    };
+    let stopped = protocol::run(&s, EngineKind::Rapier, opts);
     assert!(matches!(stopped, Err(RunError::Stopped(_))), "{stopped:?}");
     let c = store.load().unwrap().0;
     assert_eq!(c.phase, Phase::Settling);
@@ -276,7 +283,7 @@ fn a_continuous_feed_resumes_with_its_random_state() {
         ]),
     )
     .unwrap();
-    let plain = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let plain = protocol::run(&s, EngineKind::Reference, Default::default()).unwrap();
     let store = Store::new(dir.join("b"));
     let c = interrupted_at(&s, EngineKind::Reference, &store, 18.0);
     assert!(
@@ -467,7 +474,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
     };
     // The point's run as a killed sweep left it: its checkpoint mid-discharge.
     let s = &sweep.points[0].scenario;
-    let pack = protocol::settle(s, &mut |_| {}).unwrap();
+    let pack = crate::common::settle(s).unwrap();
     let store = Store::new(dir.join("resumed").join("checkpoints").join("point-0"));
     let flag = AtomicUsize::new(0);
     let ctl = Control {
@@ -475,20 +482,19 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         every: Some(1.0),
         interrupt: Some(&flag),
     };
-    let start = protocol::Start::Pack(&pack);
-    let r = protocol::discharge_from(
-        s,
-        EngineKind::Reference,
-        start,
-        &mut |_| {},
-        &mut |m, _| {
-            if m.t >= 5.0 {
-                flag.store(9, Ordering::Relaxed);
-            }
-            Ok(())
-        },
-        &ctl,
-    );
+    let mut observe = |m: &protocol::Moment, _: &mut dyn beltsim::engine::Engine| {
+        if m.t >= 5.0 {
+            flag.store(9, Ordering::Relaxed);
+        }
+        Ok(())
+    };
+    let point_run = protocol::RunOptions {
+        observer: Some(&mut observe),
+        control: Some(&ctl),
+        pack: PackSource::Pack(&pack, None),
+        ..Default::default()
+    };
+    let r = protocol::run(s, EngineKind::Reference, point_run);
     assert!(matches!(r, Err(RunError::Stopped(_))));
     let left = store.load().unwrap().0;
     assert!(left.phase == Phase::Discharging && !left.crossings.is_empty());

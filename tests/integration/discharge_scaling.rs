@@ -37,7 +37,7 @@ fn q(sets: &[&str], seeds: u64) -> (f64, f64) {
                     let mut all = sets.to_vec();
                     let seed_set = format!("seed={seed}");
                     all.push(&seed_set);
-                    let m = protocol::run(&small(&all), EngineKind::Reference, &mut |_| {})
+                    let m = protocol::run(&small(&all), EngineKind::Reference, Default::default())
                         .unwrap()
                         .measurement;
                     (m.flow_rate, m.flow_rate_err)
@@ -112,12 +112,12 @@ fn same_seed_gives_identical_crossings() {
         .map(String::from),
     )
     .unwrap();
-    let a = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
-    let b = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let a = protocol::run(&s, EngineKind::Reference, Default::default()).unwrap();
+    let b = protocol::run(&s, EngineKind::Reference, Default::default()).unwrap();
     assert_eq!(a.crossings.len(), 40);
     assert_eq!(a.crossings, b.crossings);
     let other = Scenario { seed: 2, ..s };
-    let c = protocol::run(&other, EngineKind::Reference, &mut |_| {}).unwrap();
+    let c = protocol::run(&other, EngineKind::Reference, Default::default()).unwrap();
     assert_ne!(
         a.crossings, c.crossings,
         "a different seed must give a different discharge"

@@ -5,7 +5,6 @@ use crate::common;
 
 use beltsim::engine::EngineKind;
 use beltsim::output::xyz;
-use beltsim::protocol;
 use beltsim::scenario::Scenario;
 
 const SMALL: [&str; 6] = [
@@ -25,7 +24,7 @@ fn a_dump_parses_back_into_the_positions_written() {
     let mut text = Vec::new();
     let mut written = Vec::new();
     let mut step = 0u64;
-    protocol::run_observed(&s, EngineKind::Reference, &mut |_| {}, &mut |m, e| {
+    crate::common::run_observed(&s, EngineKind::Reference, &mut |m, e| {
         let (t, b) = (m.t, e.bodies());
         if step.is_multiple_of(500) {
             xyz::write_frame(&mut text, t, b, g.placement).map_err(|e| e.to_string())?;

@@ -238,7 +238,7 @@ fn the_flux_across_the_outlet_is_the_sensors_flow_rate() {
         ..FieldSettings::default()
     };
     let mut sampler = FieldSampler::new(settings, &s, &g);
-    let r = protocol::run_observed(&s, EngineKind::Reference, &mut |_| {}, &mut |m, e| {
+    let r = crate::common::run_observed(&s, EngineKind::Reference, &mut |m, e| {
         sampler.observe(m, e);
         Ok(())
     })
@@ -261,7 +261,7 @@ fn the_flux_across_the_outlet_is_the_sensors_flow_rate() {
 fn the_contact_stress_across_the_barrier_carries_the_barriers_force() {
     let s = small(&["disks.count=150", "frame.width=12"]);
     let g = s.geometry();
-    let pack = protocol::settle(&s, &mut |_| {}).unwrap();
+    let pack = crate::common::settle(&s).unwrap();
     let params = protocol::engine_params(&s, s.settle.velocity);
     let mut e = engine::build(EngineKind::Reference, params, &g.closed, &pack.new_disks());
     // A narrow kernel, so the line at y = d/4 sees only the wall contacts' branches.

@@ -348,7 +348,7 @@ fn funnel_and_obstacle_discharge_on_both_engines() {
         sets.extend(kind_sets);
         let s = scenario(&sets).unwrap();
         for kind in [EngineKind::Reference, EngineKind::Rapier] {
-            let r = protocol::run(&s, kind, &mut |_| {})
+            let r = protocol::run(&s, kind, Default::default())
                 .unwrap_or_else(|e| panic!("{kind_sets:?} on {}: {e}", kind.name()));
             assert!(r.crossings.len() >= 60, "{kind_sets:?} on {}", kind.name());
             assert!(r.measurement.flow_rate > 0.0);
@@ -402,7 +402,7 @@ fn every_example_discharges_on_both_engines() {
             .map(|e| e.name.clone())
             .collect();
         for kind in ENGINES {
-            let r = protocol::run(&s, kind, &mut |_| {})
+            let r = protocol::run(&s, kind, Default::default())
                 .unwrap_or_else(|e| panic!("{} on {}: {e}", config.display(), kind.name()));
             let summary = beltsim::output::summary::Summary::new(&s, &r);
             let total: usize = summary
@@ -568,7 +568,7 @@ mod barrier_edges {
                 &[EngineKind::Reference]
             };
             for &kind in kinds {
-                let r = protocol::run(&s, kind, &mut |_| {})
+                let r = protocol::run(&s, kind, Default::default())
                     .unwrap_or_else(|e| panic!("{sets:?} on {}: {e}", kind.name()));
                 assert!(r.measurement.flow_rate > 0.0, "{sets:?}");
             }

@@ -235,7 +235,7 @@ fn lammps_discharges_like_both_engines() {
                                     } else {
                                         EngineKind::Rapier
                                     };
-                                    protocol::run(&s.settled_by(kind), kind, &mut |_| {})
+                                    protocol::run(&s.settled_by(kind), kind, Default::default())
                                         .unwrap()
                                         .measurement
                                 }

@@ -90,7 +90,7 @@ fn continuous_feed_keeps_the_pile_full() {
     ]
     .to_vec();
     let s = Scenario::from_json_str("{}", "test", &sets).unwrap();
-    let r = protocol::run(&s, EngineKind::Reference, &mut |_| {}).unwrap();
+    let r = protocol::run(&s, EngineKind::Reference, Default::default()).unwrap();
     // More disks left than were ever in the frame: they must have been put back.
     assert_eq!(r.crossings.len(), crossings as usize);
     // The only disks missing from the pile are those past the counting line and not yet at the

@@ -45,7 +45,7 @@ fn a_bidisperse_pack_is_far_less_ordered_than_a_mono_one() {
     let mono = scenario(&base);
     let size = size_set();
     let bi = scenario(&[base[0], base[1], &size]);
-    let psi = |s: &Scenario| protocol::settle(s, &mut |_| {}).unwrap().psi_6();
+    let psi = |s: &Scenario| crate::common::settle(s).unwrap().psi_6();
     let (pm, pb) = (psi(&mono), psi(&bi));
     eprintln!("psi_6: mono {pm:.4}, bidisperse {pb:.4}");
     let mid = 0.5 * (MONO_MEASURED + BIDISPERSE_MEASURED);
@@ -69,10 +69,9 @@ fn the_continuous_feed_puts_each_disk_back_with_its_size() {
     let n = s.disks.count;
     let (mut removed, mut inserted) = (Vec::new(), Vec::new());
     let mut last: std::collections::HashMap<u32, f64> = Default::default();
-    protocol::run_observed(
+    crate::common::run_observed(
         &s,
         EngineKind::Reference,
-        &mut |_| {},
         &mut |_, e: &mut dyn beltsim::engine::Engine| {
             let b = e.bodies();
             let now: std::collections::HashMap<u32, f64> =
@@ -229,7 +228,7 @@ fn bad_sizes_are_refused_naming_the_key_and_the_range() {
 fn a_distribution_that_does_not_fit_the_frame_is_refused_with_its_sizes() {
     let size = size_set();
     let s = scenario(&["disks.count=400", &size, "frame.height=12"]);
-    let e = protocol::settle(&s, &mut |_| {}).unwrap_err();
+    let e = crate::common::settle(&s).unwrap_err();
     let msg = e.to_string();
     assert!(
         msg.contains("disks.count = 400") && msg.contains("diameters 1 to 1.4 d"),

@@ -74,3 +74,24 @@ pub fn scratch(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).expect("a scratch directory can be created");
     d
 }
+
+/// The pack of `s`, settled on its `settle.engine` with nothing watching.
+pub fn settle(
+    s: &beltsim::scenario::Scenario,
+) -> Result<beltsim::protocol::Pack, beltsim::protocol::RunError> {
+    let ctl = beltsim::checkpoint::Control::default();
+    beltsim::protocol::settle(s, s.settle.engine, &mut |_| {}, &ctl, None)
+}
+
+/// One whole run of `s` on `kind`, with `observe` called after every step of the discharge.
+pub fn run_observed(
+    s: &beltsim::scenario::Scenario,
+    kind: beltsim::engine::EngineKind,
+    observe: &mut beltsim::protocol::Observer,
+) -> Result<beltsim::protocol::RunRecord, beltsim::protocol::RunError> {
+    let opts = beltsim::protocol::RunOptions {
+        observer: Some(observe),
+        ..Default::default()
+    };
+    beltsim::protocol::run(s, kind, opts)
+}
