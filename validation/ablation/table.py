@@ -9,9 +9,10 @@ import glob, json, math, os, subprocess
 
 ROOT = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.join(ROOT, "..", "..", "target", "release", "beltsim-rapier")
-# baseline_today: the baseline measured on window_whole's record (today's code, the same
-# trajectories a run gives); baseline: its runs, 22 of them by the code before the cell sort.
-VARIANTS = ["baseline_today", "baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
+# baseline_remeasured: the baseline measured on window_whole's record (the code since the cell
+# sort, 78dcc7b: the same trajectories a run gives); baseline: its runs, 22 of them by the code
+# before the cell sort.
+VARIANTS = ["baseline_remeasured", "baseline", "thick_square", "thick_round", "disks_surfaces", "disks_centres", "wide_frame",
             "window_whole", "window_crossings", "window_time", "p_within", "p_within_5", "p_within_10", "dt_small",
             "damping_per_unit_mass", "bidisperse_1_2", "bidisperse_1_4", "belt_spin",
             "bidisperse_1_4_disks_centres"]
@@ -93,7 +94,7 @@ names = {"C": "C", "k": "k [d]", "c_low": "low-v slope c", "k_low": "k_low [d]",
 print("| variant | points | " + " | ".join(names[k] for k in keys) + " |")
 print("| --- | --- | " + " | ".join("---" for _ in keys) + " |")
 print("| paper | – | " + " | ".join(f"{PAPER[k]:.3g}" for k in keys) + " |")
-BASE = "baseline_today" if rows.get("baseline_today", (0, None))[1] else "baseline"
+BASE = "baseline_remeasured" if rows.get("baseline_remeasured", (0, None))[1] else "baseline"
 base = rows.get(BASE, (0, None, None))[1]
 for v, (n, c, err) in rows.items():
     if c is None:

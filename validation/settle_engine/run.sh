@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Does a pack settled on the reference engine discharge on the rapier engine like rapier's own?
-# (The question behind `settle.engine`, whose default is the reference engine, issue #11 item 4.)
+# (The question behind `settle.engine`, whose default is the reference engine: settling that
+# does not dominate a run.)
 # The embedded default system (N = 1000, A = 8 d, mu = 0.5), seeds 1-8 (SEEDS to choose), v = 1
 # and 6 sqrt(d g): the rapier engine from its own settled pack (--set settle.engine=rapier) and
 # from the reference engine's pack of the same seed (the default). Resumable: a run whose
 # summary.json exists is not run again. Run from the repository root; results go to
 # validation/settle_engine/runs/ (packs, crossings.csv and flow.csv are not committed).
 #
-# Seeds 1-3 were first run (session 19) by copying the reference engine's pack under the rapier
+# Seeds 1-3 were first run (2026-12-18, cd228cc) by copying the reference engine's pack under the rapier
 # pack's name, before `settle.engine` existed; the key gives the same pack and the same run to
 # the bit (checked for seed 1 at v = 1: crossings.csv identical).
 set -euo pipefail

@@ -1,28 +1,31 @@
 #!/usr/bin/env python3
-"""What P depends on, and how far a lane-threshold form of P can reach (validation/model/REPORT.md,
-"Where the model fails"). Written after the data were seen: an exploration, not in `predict`.
+"""What P depends on, and how far a lane-threshold form of P can reach
+(validation/outflow_model/REPORT.md, "Where the model fails"). Written after the data were seen:
+an exploration, not in `predict`.
 
 1. The profile of P across the outlet, from the crossings of the ablation's baseline runs
-   (validation/ablation/window_whole/crossings, the baseline_today steady windows; A = 6 ... 13 d,
-   mu = 0.1 ... 1): P in bands of s = 2x/W, W = A - d, at v/U0 = 0.35 and 0.70 (U0 from model.json).
+   (validation/ablation/window_whole/crossings, the baseline_remeasured steady windows;
+   A = 6 ... 13 d, mu = 0.1 ... 1): P in bands of s = 2x/W, W = A - d, at v/U0 = 0.35 and 0.70
+   (U0 from assets/outflow_model.json).
 2. Three forms of P built on the model's lanes (U(x) = U0 sqrt(1 - s^2); the flux weights of
    the Q model): (a) a ceiling c times the lanes' P with a Gaussian relative spread sigma of U;
    (b) c times the fraction of the flux in lanes with U >= kappa v (a disk keeps the belt speed
-   only with a margin); (c) both. Each fitted on A = 8 d, mu = 0.5 (as model.json), then every
-   point seen (validation/model/paper, new) and the blind points (new2); and (c) fitted minimax
-   on every point seen: the best this family can do at all.
+   only with a margin); (c) both. Each fitted on A = 8 d, mu = 0.5 (as assets/outflow_model.json),
+   then every point seen (validation/outflow_model/paper, blind_linear_packing) and the blind
+   points (blind_specific_volume); and (c) fitted minimax on every point seen: the best this
+   family can do at all.
 
-    python3 validation/model/p_collapse.py
+    python3 validation/outflow_model/p_collapse.py
 """
 import csv, functools, json, math, os
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-R = os.path.join(ROOT, "validation", "model")
+R = os.path.join(ROOT, "validation", "outflow_model")
 AB = os.path.join(ROOT, "validation", "ablation")
-lam = json.load(open(os.path.join(R, "model.json")))["constants"]["arch_height_ratio"]
+lam = json.load(open(os.path.join(ROOT, "assets", "outflow_model.json")))["constants"]["arch_height_ratio"]
 seen = (json.load(open(os.path.join(R, "paper", "comparison.json")))["rows"]
-        + json.load(open(os.path.join(R, "new", "comparison.json")))["rows"])
-blind = json.load(open(os.path.join(R, "new2", "comparison.json")))["rows"]
+        + json.load(open(os.path.join(R, "blind_linear_packing", "comparison.json")))["rows"])
+blind = json.load(open(os.path.join(R, "blind_specific_volume", "comparison.json")))["rows"]
 seen = [x for x in seen if x["v"] <= 10]
 blind = [x for x in blind if x["v"] <= 10]
 group = [x for x in seen if x["aperture"] == 8 and x["friction"] == 0.5]
@@ -39,7 +42,7 @@ print()
 print("| A [d] | mu | v [sqrt(d g)] | v/U0 | s in [0, 0.2) | [0.2, 0.4) | [0.4, 0.6) | [0.6, 0.8) | [0.8, 1.2) |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 base = {}
-for line in open(os.path.join(AB, "baseline_today", "results.jsonl")):
+for line in open(os.path.join(AB, "baseline_remeasured", "results.jsonl")):
     d = json.loads(line)
     base[d["index"]] = d
 for i in [1, 7, 13, 19, 25, 31, 2, 8, 14, 20, 26, 32]:

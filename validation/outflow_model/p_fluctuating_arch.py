@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""P with a fluctuating arch (validation/model/REPORT.md, "Where the model fails"): an
-exploration after every point of validation/paper and the first new pairs had been seen, not
+"""P with a fluctuating arch (validation/outflow_model/REPORT.md, "Where the model fails"):
+an exploration after every point of validation/paper and the first new pairs had been seen, not
 part of `predict`. Two changes to the P of the model, each on the scale of one disk diameter d
 (no fitted constant; other scales are shown for what they do):
   - the height a disk leaves the arch from fluctuates, H(x) + sigma_H xi (xi Gaussian): the arch
@@ -10,22 +10,23 @@ part of `predict`. Two changes to the P of the model, each on the scale of one d
     reached it h_v = H' - (0.99 v)^2/(2 mu g) above the exit line, it counts with probability
     1 - exp(-h_v/ell) (a disk that just reached v is knocked off it by its slower neighbours).
 Q is left as the model has it (a disk at 0.98 v carries 0.98 of the flow). lambda from the
-committed model.json. Judged on the points seen (validation/paper and new/, v <= 10) and,
-separately, on the blind pairs of new2/ (their P not looked at when the form was chosen).
+committed assets/outflow_model.json. Judged on the points seen (validation/paper and
+blind_linear_packing/, v <= 10) and, separately, on the blind pairs of blind_specific_volume/
+(their P not looked at when the form was chosen).
 
-    python3 validation/model/p_fluctuating_arch.py
+    python3 validation/outflow_model/p_fluctuating_arch.py
 """
 import glob, json, math, os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 seen = (json.load(open(os.path.join(HERE, "paper", "comparison.json")))["rows"]
-        + json.load(open(os.path.join(HERE, "new", "comparison.json")))["rows"])
+        + json.load(open(os.path.join(HERE, "blind_linear_packing", "comparison.json")))["rows"])
 blind = []
-for f in sorted(glob.glob(os.path.join(HERE, "new2", "*", "results.jsonl"))):
+for f in sorted(glob.glob(os.path.join(HERE, "blind_specific_volume", "*", "results.jsonl"))):
     for line in open(f):
         s = json.loads(line)["summary"]
         blind.append(dict(aperture=s["aperture"], friction=s["belt_friction"], v=s["belt_velocity"], p=s["p_belt_velocity"]))
-lam = json.load(open(os.path.join(HERE, "model.json")))["constants"]["arch_height_ratio"]
+lam = json.load(open(os.path.join(HERE, "..", "..", "assets", "outflow_model.json")))["constants"]["arch_height_ratio"]
 NODES = [-4 + 8 * (k + 0.5) / 41 for k in range(41)]
 WEIGHTS = [math.exp(-z * z / 2) for z in NODES]
 
@@ -79,7 +80,7 @@ def judge(rows, ell, sigma_h, law=None):
     return f"{worst[0]:.3f} ({worst[1]}) | {sum(errs) / len(errs):.3f} | {sum(e > 0.1 for e in errs)} of {len(errs)}"
 
 
-print("| ell [d] | sigma_H [d] | seen: largest abs(P_model - P_sim) (where: P_sim, P_model) | mean | above 0.1 | blind (new2): largest | mean | above 0.1 |")
+print("| ell [d] | sigma_H [d] | seen: largest abs(P_model - P_sim) (where: P_sim, P_model) | mean | above 0.1 | blind (blind_specific_volume): largest | mean | above 0.1 |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for ell, sigma_h in [(0, 0), (0, 1), (0.5, 0), (1, 0), (0.5, 1), (1, 1), (1, 1.5), (2, 1)]:
     print(f"| {ell} | {sigma_h} | {judge(seen, ell, sigma_h)} | {judge(blind, ell, sigma_h)} |", flush=True)

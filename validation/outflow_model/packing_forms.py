@@ -4,16 +4,16 @@ mu = 0.5 group and the five outlet packings of validation/fields, jointly), then
 point of validation/paper and the new pairs (v <= 10): n = n0 (1 - x) (the committed model),
 n = n0 / (1 + x) (the area per disk linear in the inertial number), n = n0 exp(-x), with
 x = beta r d / W. Also the plateau packings they predict at A = 6 and 20 d (measured 0.572 and
-0.768, validation/model/fields). REPORT.md, "The packing law: chosen by a blind test".
+0.768, validation/outflow_model/fields). REPORT.md, "The packing law: chosen by a blind test".
 
-    python3 validation/model/packing_forms.py
+    python3 validation/outflow_model/packing_forms.py
 """
 import json, math, os, sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from prototype import nelder_mead
 R = HERE
-rows = json.load(open(f'{R}/paper/comparison.json'))['rows'] + json.load(open(f'{R}/new/comparison.json'))['rows']
+rows = json.load(open(f'{R}/paper/comparison.json'))['rows'] + json.load(open(f'{R}/blind_linear_packing/comparison.json'))['rows']
 fields=[]
 for v in ["0.3","1","2","3","6"]:
     j=json.load(open(os.path.join(HERE, "..", "fields", f"v{v}", "fields.json"))); o=j["outlets"][0]

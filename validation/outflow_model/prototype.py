@@ -1,16 +1,16 @@
 #!/usr/bin/env python3
-"""The first implementation of the arch-and-belt model (validation/model/REPORT.md), in plain
-Python (no packages), written before the Rust one (src/model/) to make the pre-run predictions
-of the new points: it fits the three constants on the A = 8 d, mu = 0.5 group of
+"""The first implementation of the arch-and-belt model (validation/outflow_model/REPORT.md), in
+plain Python (no packages), written before the Rust one (src/outflow_model/) to make the pre-run
+predictions of the new points: it fits the three constants on the A = 8 d, mu = 0.5 group of
 validation/paper/ (Q) and on the outlet densities of validation/fields/ (same group), then
 prints the predictions for the new (A, mu) pairs as JSON.
 
-    python3 validation/model/prototype.py > validation/model/prediction.json
+    python3 validation/outflow_model/prototype.py > validation/outflow_model/prediction.json
 
 `--packing specific_volume` is the committed model's packing law (REPORT.md, "The packing law: chosen by a blind test"):
 the area per disk, not the packing, grows linearly with the inertial number,
 n = n0 / (1 + beta r d/W) (the same law to first order); it prints the predictions for the
-second set of new pairs (prediction_v2.json), made before they were run.
+second set of new pairs (prediction_specific_volume.json), made before they were run.
 
 Reduced units: d = m = g = 1; A in d, v in sqrt(d g), Q in disks per sqrt(d/g).
 """

@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
-"""The revision's blind test: prediction_v2.json (committed before the runs) against the runs of
-configs/model/new2_*.json (validation/model/new2/*/results.jsonl), point by point, and the
+"""The revision's blind test: prediction_specific_volume.json (committed before the runs) against the runs
+of configs/outflow_model/blind_{a12_mu04,a15_mu03,a55_mu07}.json
+(validation/outflow_model/blind_specific_volume/*/results.jsonl), point by point, and the
 largest and mean errors of Q; also the committed (linear) model's Q at the same points.
 
-    python3 validation/model/blind_v2.py
+    python3 validation/outflow_model/blind_specific_volume.py
 """
 import glob, json, math, os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-pred = json.load(open(os.path.join(HERE, "prediction_v2.json")))
+pred = json.load(open(os.path.join(HERE, "prediction_specific_volume.json")))
 lin = json.load(open(os.path.join(HERE, "model_linear.json")))["constants"]
 P = {(p["aperture"], p["friction"], q["belt_velocity"]): q for p in pred["predictions"] for q in p["points"]}
 
@@ -24,7 +25,7 @@ def linear_q(a, mu, v):
 print("| A [d] | mu | v [sqrt(d g)] | Q predicted | Q simulated [disks/sqrt(d/g)] | error [%] | committed linear model's error [%] | P predicted | P simulated |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 errs, lin_errs = {}, {}
-for f in sorted(glob.glob(os.path.join(HERE, "new2", "*", "results.jsonl"))):
+for f in sorted(glob.glob(os.path.join(HERE, "blind_specific_volume", "*", "results.jsonl"))):
     for line in open(f):
         s = json.loads(line)["summary"]
         k = (s["aperture"], s["belt_friction"], s["belt_velocity"])

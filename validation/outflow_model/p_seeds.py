@@ -1,8 +1,8 @@
 """P and Q of the seed-repeated transition points against the sweeps' seed 1 and the model.
 
-Reads validation/model/p_seeds/*/results.jsonl (seeds 2-5), the sweeps' seed-1 points
+Reads validation/outflow_model/p_seeds/*/results.jsonl (seeds 2-5), the sweeps' seed-1 points
 (validation/paper/aperture/results.jsonl) and the model's values at those points
-(validation/model/paper/comparison.json); prints a markdown table. Reduced units: v in
+(validation/outflow_model/paper/comparison.json); prints a markdown table. Reduced units: v in
 sqrt(d g), Q in disks per sqrt(d/g).
 """
 import glob
@@ -10,7 +10,7 @@ import json
 import statistics as st
 
 rows = {}
-for f in sorted(glob.glob("validation/model/p_seeds/*/results.jsonl")):
+for f in sorted(glob.glob("validation/outflow_model/p_seeds/*/results.jsonl")):
     for line in open(f):
         s = json.loads(line)["summary"]
         key = (s["aperture"], s["belt_friction"], s["belt_velocity"])
@@ -22,7 +22,7 @@ for line in open("validation/paper/aperture/results.jsonl"):
         rows[key].append((s["seed"], s["flow_rate"], s["p_belt_velocity"]))
 model = {
     (r["aperture"], r["friction"], r["v"]): r
-    for r in json.load(open("validation/model/paper/comparison.json"))["rows"]
+    for r in json.load(open("validation/outflow_model/paper/comparison.json"))["rows"]
 }
 print("| A [d] | mu | v [sqrt(d g)] | P, seeds 1-5 | P mean (sd) | P model | model - mean | Q mean (sd) [disks/sqrt(d/g)] | Q model | error of Q [%] |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")

@@ -9,13 +9,13 @@ the arch from is H(x) + sigma_H xi, xi a standard normal (the arch is made of di
 defined to about one of them: sigma_H = d gives the measured 10-90 % spread of the exit speed at
 one lane at A = 8 d), averaged over xi for the riding flux and the whole flux.
 
-Reads validation/model/model.json and the comparison rows of paper/, new/ and new2/ (their
-measured P); prints the largest and mean |P_form - P_sim| and the points above 0.1 (v <= 10).
+Reads assets/outflow_model.json and the comparison rows of validation/outflow_model/paper/,
+blind_linear_packing/ and blind_specific_volume/ (their measured P); prints the largest and mean |P_form - P_sim| and the points above 0.1 (v <= 10).
 """
 import json
 import math
 
-lam = json.load(open("validation/model/model.json"))["constants"]["arch_height_ratio"]
+lam = json.load(open("assets/outflow_model.json"))["constants"]["arch_height_ratio"]
 
 
 def p_form(a, mu, v, delta):
@@ -27,7 +27,7 @@ def p_form(a, mu, v, delta):
     return 2.0 * v * s_ride / (v * s_star + u0 * math.asin(r))
 
 
-sets = {n: json.load(open(f"validation/model/{n}/comparison.json"))["rows"] for n in ("paper", "new", "new2")}
+sets = {n: json.load(open(f"validation/outflow_model/{n}/comparison.json"))["rows"] for n in ("paper", "blind_linear_packing", "blind_specific_volume")}
 
 
 def table(params, form):

@@ -1,20 +1,20 @@
 #!/usr/bin/env python3
-"""Would a spread of the exit speeds fix the model's P? (validation/model/REPORT.md, "Where the
-model fails".) Each lane's free exit speed U(x) = U0 sqrt(1 - (2x/W)^2) is given a Gaussian
+"""Would a spread of the exit speeds fix the model's P? (validation/outflow_model/REPORT.md,
+"Where the model fails".) Each lane's free exit speed U(x) = U0 sqrt(1 - (2x/W)^2) is given a Gaussian
 relative spread sigma (a fourth constant; 0.097 is the measured 10-90 % spread of the crossing
 speeds at one lane, A = 8 d, mu = 0.5, v = 6, validation/fields/v6/crossings.csv); a disk counts
 in P when U (1 + sigma xi) >= 0.99 v, and rides at min(v, U (1 + sigma xi)). lambda as in
-model.json; every point of validation/paper and the new pairs (v <= 10). Then the crossings
+model_linear.json; every point of validation/paper and the new pairs (v <= 10). Then the crossings
 per lane at A = 8 d, v = 1, 2, 3 (validation/fields/vV/crossings.csv): what the lanes do.
 
-    python3 validation/model/p_spread.py
+    python3 validation/outflow_model/p_spread.py
 """
 import csv, json, math, os
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-R = os.path.join(ROOT, "validation", "model")
+R = os.path.join(ROOT, "validation", "outflow_model")
 rows = (json.load(open(os.path.join(R, "paper", "comparison.json")))["rows"]
-        + json.load(open(os.path.join(R, "new", "comparison.json")))["rows"])
+        + json.load(open(os.path.join(R, "blind_linear_packing", "comparison.json")))["rows"])
 lam = json.load(open(os.path.join(R, "model_linear.json")))["constants"]["arch_height_ratio"]
 
 
