@@ -106,6 +106,24 @@ impl FieldsArgs {
         Ok(Some(FieldSampler::new(settings, s, &g)))
     }
 
+    /// The settings and directory of a sweep's fields, when asked for (checked on its first
+    /// point; each point writes into DIR/point-INDEX/).
+    pub fn for_sweep(
+        &self,
+        sweep: &crate::sweep::Sweep,
+    ) -> anyhow::Result<Option<(FieldSettings, PathBuf)>> {
+        let (Some(dir), Some(first)) = (&self.fields, sweep.points.first()) else {
+            return Ok(None);
+        };
+        let s = &first.scenario;
+        let settings = self.settings()?;
+        let r = crate::compute::fields::probes::Grid::extent(&s.geometry());
+        let size = r.max - r.min;
+        settings.check((size.x, size.y), s.run.max_time)?;
+        std::fs::create_dir_all(dir)?;
+        Ok(Some((settings, dir.clone())))
+    }
+
     /// Writes the fields of a finished run.
     pub fn finish(
         &self,

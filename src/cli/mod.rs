@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod bench;
 pub mod compare_model;
+pub mod config;
 pub mod export;
 pub mod fields;
 pub mod fit_model;
@@ -60,14 +61,17 @@ pub enum Command {
     Export(export::ExportArgs),
     /// Read another simulator's run back as our crossings and summary: `import lammps`.
     Import(import::ImportArgs),
-    /// Q, P and v_c from the arch-and-belt model of the outflow, without a simulation.
+    /// Q, P and v_c from the outflow model of the outflow, without a simulation.
     Predict(predict::PredictArgs),
-    /// Fit the arch-and-belt model's constants to sweep results (and outlet packings).
+    /// Fit the outflow model's constants to sweep results (and outlet packings).
     FitModel(fit_model::FitModelArgs),
-    /// The arch-and-belt model and the paper's piecewise law against sweep results.
+    /// The outflow model and the paper's piecewise law against sweep results.
     CompareModel(compare_model::CompareModelArgs),
     /// The geometry playground: a local web page to edit a barrier, see it and watch it discharge.
     Serve(serve::ServeArgs),
+    /// Print the embedded default config, or with --keys the table of every key (meaning, unit,
+    /// default).
+    Config(config::ConfigArgs),
 }
 
 /// The inputs of `analyze` and `plot`.
@@ -108,6 +112,7 @@ pub fn main() -> ExitCode {
         Command::Predict(args) => predict::execute(args),
         Command::FitModel(args) => fit_model::execute(args),
         Command::CompareModel(args) => compare_model::execute(args),
+        Command::Config(args) => config::execute(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

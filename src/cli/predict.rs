@@ -1,5 +1,5 @@
 //! `beltsim-rapier predict --aperture A --friction MU --velocity V [--velocity V ...] [--json]
-//! [--model FILE]`: Q, P and v_c from the arch-and-belt model (`crate::outflow_model`), instantly.
+//! [--model FILE]`: Q, P and v_c from the outflow model (`crate::outflow_model`), instantly.
 
 use crate::outflow_model::predict::{predict, text};
 use crate::outflow_model::stored::ModelFile;

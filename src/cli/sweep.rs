@@ -24,7 +24,9 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub engine: Option<EngineKind>,
     /// Do not run: write DIR/sweep.slurm, a Slurm job array of --array tasks that runs the shards.
-    #[arg(long)]
+    /// (The array's tasks do not take --fields: coarse-grain a cluster's points with
+    /// `run --fields` on their scenarios.)
+    #[arg(long, conflicts_with = "fields")]
     pub emit_slurm: bool,
     /// Checkpoint each running point every T of simulated time [sqrt(d/g)] (in
     /// DIR/checkpoints/): a point interrupted mid-run continues from there on the next run.
@@ -37,6 +39,9 @@ pub struct SweepArgs {
     /// Number of array tasks (shards) for --emit-slurm.
     #[arg(long, default_value_t = 8)]
     pub array: usize,
+    /// With --fields DIR: each point's fields go to DIR/point-INDEX/.
+    #[command(flatten)]
+    pub fields: super::fields::FieldsArgs,
 }
 
 pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
@@ -70,6 +75,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         out,
         checkpoint_every: args.checkpoint_every,
         keep_crossings: args.keep_crossings,
+        fields: args.fields.for_sweep(&sweep)?,
     };
     crate::checkpoint::control::check_every(args.checkpoint_every).map_err(anyhow::Error::msg)?;
     let done = run::run(&sweep, &opts)?;

@@ -1,4 +1,4 @@
-//! The arch-and-belt model against the simulations, one (A, mu) per figure: Q(v) (log-log) with
+//! The outflow model against the simulations, one (A, mu) per figure: Q(v) (log-log) with
 //! the paper's piecewise law min(A_eff v, Beverloo) beside it, and P(v).
 
 use super::chart::{write_figure, Arrow, Fig, Line, Pt, Ser, COLORS, GREY};

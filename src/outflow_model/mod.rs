@@ -1,5 +1,6 @@
-//! The arch-and-belt model of the outflow: Q(v) and P(v) at every belt velocity, without a
-//! simulation (validation/outflow_model/REPORT.md derives it and checks it against the simulations).
+//! The outflow model (arches spanning the outlet, disks riding the belt): Q(v) and P(v) at
+//! every belt velocity, without a simulation (validation/outflow_model/REPORT.md derives it and
+//! checks it against the simulations).
 //!
 //! Across the outlet, the centres of the disks that leave lie within the lane width W = A - d
 //! (a centre passes no closer than d/2 to an edge). A disk in lane x leaves the slowly moving pile

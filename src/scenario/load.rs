@@ -100,7 +100,7 @@ fn set_dotted(root: &mut Value, arg: &str) -> Result<(), ConfigError> {
         if !obj.contains_key(*part) {
             return Err(ConfigError::Invalid {
                 key: key.into(),
-                reason: "unknown key (see README.md for the list of keys)".into(),
+                reason: "unknown key (`beltsim-rapier config --keys` lists them)".into(),
             });
         }
         if i + 1 == parts.len() {

@@ -37,6 +37,16 @@ fn check(key: &str, value: f64, lo: f64, hi: f64, inclusive: bool) -> Result<(),
 impl Scenario {
     /// Range-checks every value; each error names the key, the value and the allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_disks_and_frame()?;
+        self.validate_contact()?;
+        self.validate_time_step()?;
+        self.validate_settle_and_run()?;
+        self.validate_measure()?;
+        self.validate_geometry()
+    }
+
+    /// `disks`, `belt`, `barrier.aperture` and `frame`.
+    fn validate_disks_and_frame(&self) -> Result<(), ConfigError> {
         if self.disks.count == 0 {
             return Err(out_of_range("disks.count", 0, "[1, 4294967295]"));
         }
@@ -72,12 +82,21 @@ impl Scenario {
             0.0,
             0.5,
             false,
-        )?;
+        )
+    }
+
+    /// The contact law's constants.
+    fn validate_contact(&self) -> Result<(), ConfigError> {
         check("contact.kn", self.contact.kn, 0.0, 1e12, false)?;
         check("contact.gamma_n", self.contact.gamma_n, 0.0, 1e9, true)?;
         check("contact.kt", self.contact.kt, 0.0, 1e12, false)?;
         check("contact.gamma_t", self.contact.gamma_t, 0.0, 1e9, true)?;
-        check("contact.friction", self.contact.friction, 0.0, 100.0, true)?;
+        check("contact.friction", self.contact.friction, 0.0, 100.0, true)
+    }
+
+    /// `time.dt`: it must resolve the shortest contact (unless `time.force_dt`).
+    fn validate_time_step(&self) -> Result<(), ConfigError> {
+        let d_min = self.disks.size.bounds().0;
         check("time.dt", self.time.dt, 0.0, 1.0, false)?;
         // The shortest contact is between the two smallest disks.
         let m_min = units::mass_of(d_min);
@@ -104,6 +123,12 @@ impl Scenario {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// `settle` and `run`.
+    fn validate_settle_and_run(&self) -> Result<(), ConfigError> {
+        let d_min = self.disks.size.bounds().0;
         check("settle.velocity", self.settle.velocity, 0.0, 1e3, false)?;
         check(
             "settle.kinetic_energy",
@@ -137,7 +162,11 @@ impl Scenario {
             0.0,
             0.5 * d_min,
             false,
-        )?;
+        )
+    }
+
+    /// `measure` and `neighbor`.
+    fn validate_measure(&self) -> Result<(), ConfigError> {
         if self.measure.batches < 2 {
             return Err(out_of_range(
                 "measure.batches",
@@ -152,8 +181,7 @@ impl Scenario {
             1.0,
             false,
         )?;
-        check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)?;
-        self.validate_geometry()
+        check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)
     }
     /// Checks the barrier section and the geometry it builds.
     fn validate_geometry(&self) -> Result<(), ConfigError> {

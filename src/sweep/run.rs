@@ -4,6 +4,7 @@
 use super::results::{self, crossings_path, Appender, PackInfo, ResultLine};
 use super::{Point, Shard, Sweep};
 use crate::checkpoint::{Control, Phase, Store};
+use crate::compute::fields::{self, FieldSampler, FieldSettings, Fields};
 use crate::engine::EngineKind;
 use crate::output::summary::Summary;
 use crate::protocol::pack_cache::PackCache;
@@ -33,6 +34,8 @@ pub struct RunOptions {
     /// Also write each point's crossings to `out/crossings/point-INDEX.csv` (what `remeasure`
     /// reads), before its results line.
     pub keep_crossings: bool,
+    /// Coarse-grain each point's discharge, as `run --fields` does, into `DIR/point-INDEX/`.
+    pub fields: Option<(FieldSettings, PathBuf)>,
 }
 
 impl RunOptions {
@@ -168,7 +171,7 @@ pub fn run(sweep: &Sweep, opts: &RunOptions) -> anyhow::Result<Done> {
                 interrupt: None,
             };
             let recorded =
-                run_point(sweep, point, opts.engine, &cache, &ctl).and_then(|(line, crossings)| {
+                run_point(sweep, point, opts, &cache, &ctl).and_then(|(line, crossings)| {
                     if opts.keep_crossings {
                         let path = crossings_path(&opts.out, point.index);
                         std::fs::create_dir_all(path.parent().unwrap())?;
@@ -265,28 +268,47 @@ fn report_packs(cache: &PackCache, tally: &Tally) {
 }
 
 /// Runs one point: its pack from the cache, then the discharge (continued from the point's
-/// checkpoint under `ctl` when one of this scenario and engine is there); returns the results
-/// line and the run's crossings.
+/// checkpoint under `ctl` when one of this scenario and engine is there), watched by the fields'
+/// sampler when `opts.fields` asks; returns the results line and the run's crossings.
 pub fn run_point<'a>(
     sweep: &'a Sweep,
     point: &'a Point,
-    engine: EngineKind,
+    opts: &RunOptions,
     cache: &PackCache,
     ctl: &Control,
 ) -> anyhow::Result<(ResultLine<'a>, Vec<crate::compute::sensor::Crossing>)> {
-    let s = &point.scenario;
+    let (s, engine) = (&point.scenario, opts.engine);
     let (pack, source) = cache.get(s, engine, &mut |_| {}, ctl.interrupt)?;
     let resumed = ctl
         .store
         .and_then(|st| st.load_for(s, engine).ok())
         .filter(|(c, _)| c.phase == Phase::Discharging)
         .map(|(c, _)| c);
-    let opts = protocol::RunOptions {
+    let g = s.geometry();
+    let mut sampler = opts
+        .fields
+        .as_ref()
+        .map(|(settings, _)| FieldSampler::new(settings.clone(), s, &g));
+    let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
+        if let Some(f) = sampler.as_mut() {
+            f.observe(m, e);
+        }
+        Ok(())
+    };
+    let run = protocol::RunOptions {
+        observer: Some(&mut observe),
         control: Some(ctl),
         pack: PackSource::Pack(&pack, resumed.as_ref()),
         ..Default::default()
     };
-    let record = protocol::run(s, engine, opts)?;
+    let record = protocol::run(s, engine, run)?;
+    if let (Some(sampler), Some((_, dir))) = (sampler, &opts.fields) {
+        let dir = dir.join(format!("point-{}", point.index));
+        fields::output::prepare(&dir)?;
+        let batches = s.measure.batches as usize;
+        let f = Fields::from_sampler(sampler, &g, batches, record.discharge_time)?;
+        fields::output::write(&dir, &f, s, record.engine.name(), &record.measurement)?;
+    }
     let line = ResultLine {
         sweep: &sweep.id,
         index: point.index,

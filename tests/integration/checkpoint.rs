@@ -471,6 +471,7 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         out: dir.join(out),
         checkpoint_every: every,
         keep_crossings: true,
+        fields: None,
     };
     // The point's run as a killed sweep left it: its checkpoint mid-discharge.
     let s = &sweep.points[0].scenario;

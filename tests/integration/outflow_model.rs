@@ -1,4 +1,4 @@
-//! `predict`, `fit-model` and their range checks (the arch-and-belt model, src/arch_model/).
+//! `predict`, `fit-model` and their range checks (the outflow model, src/outflow_model/).
 //! No simulation: every test takes well under a second.
 
 use crate::common;

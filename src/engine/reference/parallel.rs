@@ -542,6 +542,34 @@ impl Range<'_> {
     }
 }
 
+/// Phase 1's wall contacts of range `k` (the wall list is in disk order too), their forces kept
+/// per entry for phase 2.
+///
+/// # Safety
+/// As [`broadcast_step`]: only thread `k` touches range `k`'s entries of the wall lists.
+unsafe fn range_walls(sh: &StepShared, k: usize, dt: f64) -> OverlapWatch {
+    let (cuts, law, bodies) = (sh.cuts, &sh.p.contact, &*sh.bodies);
+    let wall_pairs = std::slice::from_raw_parts_mut(
+        sh.wall_pairs.add(cuts.walls[k]),
+        cuts.walls[k + 1] - cuts.walls[k],
+    );
+    let wall_forces = std::slice::from_raw_parts_mut(
+        sh.wall_forces.add(cuts.walls[k]),
+        cuts.walls[k + 1] - cuts.walls[k],
+    );
+    let mut wall_watch = OverlapWatch::default();
+    for (pair, wf) in wall_pairs.iter_mut().zip(wall_forces.iter_mut()) {
+        *wf = match forces::wall_pair(law, dt, bodies, sh.walls, pair) {
+            Some((f, overlap, _)) => {
+                wall_watch.see(overlap, pair.i, pair.wall, true);
+                f
+            }
+            None => PairForce::default(),
+        };
+    }
+    wall_watch
+}
+
 /// One thread's part of a threaded step: (its pair watch, its wall watch, whether its disks
 /// are finite).
 ///
@@ -602,25 +630,7 @@ unsafe fn broadcast_step(
     };
     forces::pair_sums_unlogged(law, dt, &states, clean, sums, &mut w);
     range.pairs_filing(law, dt, &states, tail, force, torque, filed, &mut w);
-    // This range's wall contacts (the wall list is in disk order too), forces kept per entry.
-    let wall_pairs = std::slice::from_raw_parts_mut(
-        sh.wall_pairs.add(cuts.walls[k]),
-        cuts.walls[k + 1] - cuts.walls[k],
-    );
-    let wall_forces = std::slice::from_raw_parts_mut(
-        sh.wall_forces.add(cuts.walls[k]),
-        cuts.walls[k + 1] - cuts.walls[k],
-    );
-    let mut wall_watch = OverlapWatch::default();
-    for (pair, wf) in wall_pairs.iter_mut().zip(wall_forces.iter_mut()) {
-        *wf = match forces::wall_pair(law, dt, bodies, sh.walls, pair) {
-            Some((f, overlap, _)) => {
-                wall_watch.see(overlap, pair.i, pair.wall, true);
-                f
-            }
-            None => PairForce::default(),
-        };
-    }
+    let wall_watch = range_walls(sh, k, dt);
     sh.barrier.wait();
     // Phase 2: this range's deferred disks complete their sums from every thread's filings,
     // range by range (list order); then this range's disks gather their forces and are kicked.
@@ -637,7 +647,8 @@ unsafe fn broadcast_step(
     // The range's wall contacts in the wall list's order (it is in disk order), then the belt
     // in a loop of its own, as in the serial pass: inside one per-disk loop with the walls, the
     // belt's divisions and square root did not overlap from disk to disk (that phase took 0.26-
-    // 0.28 of the pair phase's CPU time, this one 0.21-0.25; docs/threads.md, session 18).
+    // 0.28 of the pair phase's CPU time, this one 0.21-0.25; docs/threads.md, 2026-12-17, the Zen 3
+    // machine).
     let wall_forces = std::slice::from_raw_parts(sh.wall_forces, sh.wall_pair_count);
     let wall_pairs = std::slice::from_raw_parts(sh.wall_pairs, sh.wall_pair_count);
     for e in cuts.walls[k]..cuts.walls[k + 1] {
