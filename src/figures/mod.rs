@@ -5,3 +5,4 @@ pub mod chart;
 pub mod fields;
 pub mod outflow_model;
 pub mod paper;
+pub mod scaling;
