@@ -50,6 +50,7 @@ fn main() {
             feed_word_pos: 0,
             next_id: n,
             waiting: Vec::new(),
+            checkpoint_every: None,
         };
         let store = Store::new(&dir);
         let mut times = Vec::new();

@@ -65,3 +65,26 @@ pub fn number(x: f64) -> String {
         format!("{x}")
     }
 }
+
+/// Creates `dir` if need be and checks that a file can be written there, so that a run asked
+/// to write its results into `dir` finds out before it simulates, not after. `what` names the
+/// option for the message (`--out`).
+pub fn check_writable_dir(what: &str, dir: &Path) -> Result<(), String> {
+    let say = |doing: &str, e: std::io::Error| format!("{what} {}: {doing}: {e}", dir.display());
+    std::fs::create_dir_all(dir).map_err(|e| say("cannot create the directory", e))?;
+    let probe = dir.join(format!(".beltsim-write-test.{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| say("cannot write into it", e))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Checks that `file` can be written (its directory exists or can be made, and is writable),
+/// without leaving anything behind.
+pub fn check_writable_file(what: &str, file: &Path) -> Result<(), String> {
+    let dir = file
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    check_writable_dir(what, dir)
+        .map_err(|e| e.replacen(&dir.display().to_string(), &file.display().to_string(), 1))
+}

@@ -55,11 +55,17 @@ pub enum StopError {
     Checkpoint(#[from] CheckpointError),
 }
 
-/// Checks a `--checkpoint-every` value: a positive, finite simulated time.
+/// The shortest checkpoint interval [sqrt(d/g)]: the protocol's check interval. Each
+/// checkpoint is written whole and synced to the disk, so an interval of a few steps would make
+/// the run a disk benchmark (at 1e-9 every step was an fsync).
+pub const MIN_INTERVAL: f64 = 0.1;
+
+/// Checks a `--checkpoint-every` value: a finite simulated time of at least [`MIN_INTERVAL`].
 pub fn check_every(every: Option<f64>) -> Result<(), String> {
     match every {
-        Some(t) if !(t.is_finite() && t > 0.0) => Err(format!(
-            "--checkpoint-every = {}: out of range, allowed (0, inf) sqrt(d/g)",
+        Some(t) if !(t.is_finite() && t >= MIN_INTERVAL) => Err(format!(
+            "--checkpoint-every = {}: out of range, allowed [{MIN_INTERVAL}, inf) sqrt(d/g) (each \
+             checkpoint is synced to the disk)",
             crate::files::number(t)
         )),
         _ => Ok(()),

@@ -1,11 +1,12 @@
-//! The checkpoint file, version 2 (version 1 had no sizes). All numbers little-endian; f64 as their IEEE bits, so every
+//! The checkpoint file, version 3 (version 2 had no checkpoint interval and is still read,
+//! version 1 had no sizes). All numbers little-endian; f64 as their IEEE bits, so every
 //! value round-trips exactly.
 //!
 //! Header (24 bytes):
 //! | offset | size | content                                   |
 //! |--------|------|-------------------------------------------|
 //! | 0      | 8    | magic `BSRCKPT\n`                         |
-//! | 8      | 4    | format version (u32, this is 2)           |
+//! | 8      | 4    | format version (u32, this is 3)           |
 //! | 12     | 4    | CRC-32 (zlib polynomial) of the body      |
 //! | 16     | 8    | body length in bytes (u64)                |
 //!
@@ -22,7 +23,9 @@
 //! - sensor: the ids crossed (u32), the crossings (t, id u32, outlet u32, x, y, vx, vy, speed
 //!   class u8 (0 slower, 1 at, 2 faster), pile u32, diameter f64);
 //! - continuous feed: the random generator's word position (u128), the next id (u32), the radii
-//!   of the disks waiting to be put back (a list of f64).
+//!   of the disks waiting to be put back (a list of f64);
+//! - the run's checkpoint interval [sqrt(d/g)] (f64; NaN: none), so that a resumed run goes on
+//!   checkpointing as the run did (absent in version 2).
 
 use super::{Checkpoint, Phase};
 use crate::compute::sensor::{Crossing, SpeedClass};
@@ -31,7 +34,9 @@ use crate::engine::{Bodies, EngineKind, EngineState};
 use crate::physics::Vec2;
 
 pub const MAGIC: &[u8; 8] = b"BSRCKPT\n";
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
+/// The oldest version this build reads (it lacks the checkpoint interval).
+pub const OLDEST_READ: u32 = 2;
 pub const HEADER_LEN: usize = 24;
 
 /// Why a file is not a readable checkpoint.
@@ -39,7 +44,9 @@ pub const HEADER_LEN: usize = 24;
 pub enum FormatError {
     #[error("not a checkpoint (no `BSRCKPT` magic at the start)")]
     Magic,
-    #[error("checkpoint format version {found}, this build reads version {VERSION}")]
+    #[error(
+        "checkpoint format version {found}, this build reads versions {OLDEST_READ} to {VERSION}"
+    )]
     Version { found: u32 },
     #[error("truncated: the header announces {announced} bytes of body, the file has {found}")]
     Truncated { announced: u64, found: u64 },
@@ -188,6 +195,7 @@ fn body(c: &Checkpoint) -> Vec<u8> {
     w.u64((c.feed_word_pos >> 64) as u64);
     w.u32(c.next_id);
     w.list(&c.waiting, |w, x| w.f64(*x));
+    w.f64(c.checkpoint_every.unwrap_or(f64::NAN));
     w.0
 }
 
@@ -207,7 +215,33 @@ fn enum_code<T>(code: u8, what: &str, of: impl Fn(u8) -> Option<T>) -> Result<T,
     of(code).ok_or_else(|| FormatError::Body(format!("{what} code {code} is unknown")))
 }
 
-fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
+/// The sensor's crossings, 57 bytes each.
+fn read_crossings(r: &mut Reader) -> Result<Vec<Crossing>, FormatError> {
+    r.list(57, |r| {
+        let (t, id, outlet) = (r.f64()?, r.u32()?, r.u32()? as usize);
+        let (x, y, vx, vy) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
+        let class = enum_code(r.u8()?, "speed class", |c| match c {
+            0 => Some(SpeedClass::Slower),
+            1 => Some(SpeedClass::At),
+            2 => Some(SpeedClass::Faster),
+            _ => None,
+        })?;
+        Ok(Crossing {
+            t,
+            id,
+            outlet,
+            x,
+            y,
+            vx,
+            vy,
+            class,
+            pile: r.u32()?,
+            diameter: r.f64()?,
+        })
+    })
+}
+
+fn read_body(r: &mut Reader, version: u32) -> Result<Checkpoint, FormatError> {
     let json = r.list(1, |r| r.u8())?;
     let scenario_json = String::from_utf8(json)
         .map_err(|_| FormatError::Body("the scenario is not UTF-8".into()))?;
@@ -253,30 +287,13 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
     })?;
     let list_anchor = r.list(16, |r| r.vec2())?;
     let crossed = r.list(4, |r| r.u32())?;
-    let crossings = r.list(57, |r| {
-        let (t, id, outlet) = (r.f64()?, r.u32()?, r.u32()? as usize);
-        let (x, y, vx, vy) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
-        let class = enum_code(r.u8()?, "speed class", |c| match c {
-            0 => Some(SpeedClass::Slower),
-            1 => Some(SpeedClass::At),
-            2 => Some(SpeedClass::Faster),
-            _ => None,
-        })?;
-        Ok(Crossing {
-            t,
-            id,
-            outlet,
-            x,
-            y,
-            vx,
-            vy,
-            class,
-            pile: r.u32()?,
-            diameter: r.f64()?,
-        })
-    })?;
+    let crossings = read_crossings(r)?;
     let feed_word_pos = r.u64()? as u128 | (r.u64()? as u128) << 64;
     let (next_id, waiting) = (r.u32()?, r.list(8, |r| r.f64())?);
+    let checkpoint_every = match version {
+        2 => None,
+        _ => Some(r.f64()?).filter(|t| t.is_finite() && *t > 0.0),
+    };
     if r.at != r.bytes.len() {
         return Err(FormatError::Body(format!(
             "{} bytes after the last field",
@@ -305,6 +322,7 @@ fn read_body(r: &mut Reader) -> Result<Checkpoint, FormatError> {
         feed_word_pos,
         next_id,
         waiting,
+        checkpoint_every,
     })
 }
 
@@ -322,7 +340,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, FormatError> {
     }
     let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
     let found = word(8);
-    if found != VERSION {
+    if !(OLDEST_READ..=VERSION).contains(&found) {
         return Err(FormatError::Version { found });
     }
     let expected = word(12);
@@ -341,5 +359,5 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, FormatError> {
             found: crc,
         });
     }
-    read_body(&mut Reader { bytes: body, at: 0 })
+    read_body(&mut Reader { bytes: body, at: 0 }, found)
 }

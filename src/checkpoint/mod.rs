@@ -57,6 +57,9 @@ pub struct Checkpoint {
     pub feed_word_pos: u128,
     pub next_id: u32,
     pub waiting: Vec<f64>,
+    /// The run's checkpoint interval [sqrt(d/g)] (None: only at the end of settling and on a
+    /// signal), so that `run --resume` goes on checkpointing as the run did.
+    pub checkpoint_every: Option<f64>,
 }
 
 impl Checkpoint {
@@ -67,7 +70,13 @@ impl Checkpoint {
 
     /// The scenario the checkpoint was taken from.
     pub fn scenario(&self) -> Result<Scenario, CheckpointError> {
-        Scenario::from_json_str(&self.scenario_json, "the checkpoint's scenario", &[])
+        self.scenario_with(&[])
+    }
+
+    /// The checkpoint's scenario with `--set`s applied over it (so that a resume refused for a
+    /// changed key names that key, not a key of the embedded default).
+    pub fn scenario_with(&self, sets: &[String]) -> Result<Scenario, CheckpointError> {
+        Scenario::from_json_str(&self.scenario_json, "the checkpoint's scenario", sets)
             .map_err(|e| CheckpointError::Scenario(e.to_string()))
     }
 }
@@ -202,18 +211,20 @@ impl Store {
         Ok((c, warning))
     }
 
-    /// The run to resume: the checkpoint, its scenario (or `given`, which must be the same) and
-    /// its engine (or `engine`, which must be the same), and a warning if the latest checkpoint
-    /// was damaged.
+    /// The run to resume: the checkpoint, its scenario (or `given`, which must be the same;
+    /// without one, the checkpoint's with `sets` applied, which must change nothing) and its
+    /// engine (or `engine`, which must be the same), and a warning if the latest checkpoint was
+    /// damaged.
     pub fn resume(
         &self,
         given: Option<Scenario>,
+        sets: &[String],
         engine: Option<EngineKind>,
     ) -> Result<(Checkpoint, Scenario, EngineKind, Option<String>), CheckpointError> {
         let (c, warning) = self.load()?;
         let scenario = match given {
             Some(s) => s,
-            None => c.scenario()?,
+            None => c.scenario_with(sets)?,
         };
         let kind = engine.unwrap_or(c.engine);
         let (c, second) = self.load_for(&scenario, kind)?;
@@ -240,20 +251,18 @@ impl Store {
 pub fn run_to_do(
     store: Option<&Store>,
     resume: bool,
-    given: Option<Scenario>,
+    config: Option<&Path>,
+    sets: &[String],
     engine: Option<EngineKind>,
-) -> Result<(Option<Checkpoint>, Scenario, EngineKind, Option<String>), CheckpointError> {
+) -> Result<(Option<Checkpoint>, Scenario, EngineKind, Option<String>), anyhow::Error> {
+    let load = || Scenario::load(config, sets);
     match store.filter(|_| resume) {
         Some(st) => {
-            let (c, s, kind, warning) = st.resume(given, engine)?;
+            let given = config.map(|_| load()).transpose()?;
+            let (c, s, kind, warning) = st.resume(given, sets, engine)?;
             Ok((Some(c), s, kind, warning))
         }
-        None => Ok((
-            None,
-            given.unwrap_or_default(),
-            engine.unwrap_or(EngineKind::Rapier),
-            None,
-        )),
+        None => Ok((None, load()?, engine.unwrap_or(EngineKind::Rapier), None)),
     }
 }
 

@@ -89,8 +89,9 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     if args.lammps && args.lammps_procs == 0 {
         anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
     }
-    if let Some(t) = args.threads.iter().find(|&&t| t == 0) {
-        anyhow::bail!("--threads = {t}: out of range, allowed [1, ...]");
+    for &t in &args.threads {
+        crate::engine::reference::threads::check_count("--threads", t)
+            .map_err(anyhow::Error::msg)?;
     }
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = if args.threads.is_empty() {

@@ -7,7 +7,6 @@ use crate::output::{summary, xyz::Dump};
 use crate::protocol::pack_cache::{self as packs, PackCache};
 use crate::protocol::{self, RunError};
 use crate::protocol::{PackSource, RunOptions};
-use crate::scenario::Scenario;
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -57,6 +56,10 @@ pub struct RunArgs {
     /// Settle afresh, neither reading nor keeping the pack in a cache.
     #[arg(long, conflicts_with = "packs")]
     pub no_pack_cache: bool,
+    /// Run even if the run may take longer than a week (the estimate: every step of every disk
+    /// to run.max_time at the bench's rate; refused without this flag).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub threads: super::threads::ThreadsArgs,
     #[command(flatten)]
@@ -79,25 +82,39 @@ impl RunArgs {
 }
 
 /// Tells how to continue and exits with 128 + the signal's number.
-fn exit_interrupted(i: &Interrupted, args: &RunArgs) -> ! {
-    eprintln!("{}", i.hint(args.checkpoint_every, args.out.as_deref()));
+fn exit_interrupted(i: &Interrupted, every: Option<f64>, args: &RunArgs) -> ! {
+    eprintln!("{}", i.hint(every, args.out.as_deref()));
     std::process::exit(crate::checkpoint::signals::exit_status(i.signal))
 }
 
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
-    let given = (args.config.is_some() || !args.sets.is_empty())
-        .then(|| Scenario::load(args.config.as_deref(), &args.sets))
-        .transpose()?;
     let store = args.checkpoint_dir().map(Store::new);
+    let (config, resume) = (args.config.as_deref(), args.resume.is_some());
     let (from, scenario, engine, warning) =
-        crate::checkpoint::run_to_do(store.as_ref(), args.resume.is_some(), given, args.engine)?;
+        crate::checkpoint::run_to_do(store.as_ref(), resume, config, &args.sets, args.engine)?;
     warning.inspect(|w| eprintln!("warning: {w}"));
     let interrupt = crate::checkpoint::signals::stop_request()?;
-    let ctl = Control::for_run(store.as_ref(), args.checkpoint_every, &interrupt)
+    // A resumed run goes on checkpointing at the interval its checkpoint recorded.
+    let checkpoint_every = args
+        .checkpoint_every
+        .or(from.as_ref().and_then(|c| c.checkpoint_every));
+    let ctl = Control::for_run(store.as_ref(), checkpoint_every, &interrupt)
         .map_err(anyhow::Error::msg)?;
+    if from.is_none() && !args.force {
+        crate::protocol::duration::check_duration(&scenario, engine)?;
+    }
+    // Every output is checked before the simulation: a read-only --out found at the end loses
+    // the run.
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create --out directory {}", dir.display()))?;
+        crate::files::check_writable_dir("--out", dir).map_err(anyhow::Error::msg)?;
+    }
+    if args.frames.is_some() {
+        let frames = args
+            .out
+            .as_deref()
+            .unwrap_or(std::path::Path::new("."))
+            .join("frames");
+        crate::files::check_writable_dir("--frames into", &frames).map_err(anyhow::Error::msg)?;
     }
     let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
@@ -141,7 +158,9 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     let record = match record {
-        Err(RunError::Stopped(StopError::Interrupted(i))) => exit_interrupted(&i, &args),
+        Err(RunError::Stopped(StopError::Interrupted(i))) => {
+            exit_interrupted(&i, checkpoint_every, &args)
+        }
         r => r?,
     };
     args.fields.finish(sampler, &scenario, &record)?;

@@ -1,6 +1,7 @@
 //! `beltsim-rapier sweep`: a grid of runs in parallel, resumable, shardable across a cluster
 //! (the runner is `crate::sweep::run`, the Slurm script `crate::sweep::slurm`).
 
+use crate::engine::reference::threads::check_count;
 use crate::engine::EngineKind;
 use crate::sweep::run::{self, RunOptions};
 use crate::sweep::{slurm, Shard, Sweep};
@@ -39,6 +40,9 @@ pub struct SweepArgs {
     /// Number of array tasks (shards) for --emit-slurm.
     #[arg(long, default_value_t = 8)]
     pub array: usize,
+    /// Run even if a point may take longer than a week (see `run --force`).
+    #[arg(long)]
+    pub force: bool,
     /// With --fields DIR: each point's fields go to DIR/point-INDEX/.
     #[command(flatten)]
     pub fields: super::fields::FieldsArgs,
@@ -53,7 +57,7 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
     if args.emit_slurm {
         let mut pass_on = Vec::new();
         if let Some(t) = args.checkpoint_every {
-            pass_on.push(format!("--checkpoint-every {t}"));
+            pass_on.extend(["--checkpoint-every".to_string(), t.to_string()]);
         }
         if args.keep_crossings {
             pass_on.push("--keep-crossings".into());
@@ -63,11 +67,16 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         println!("wrote {p} ({tasks} array tasks); submit with: sbatch {p}");
         return Ok(());
     }
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    if !args.force {
+        for p in &sweep.points {
+            crate::protocol::duration::check_duration(&p.scenario, engine)
+                .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", p.index, p.label()))?;
+        }
+    }
+    let jobs = match args.jobs {
+        Some(j) => check_count("--jobs", j).map_err(anyhow::Error::msg)?,
+        None => crate::engine::reference::threads::cores(),
+    };
     let opts = RunOptions {
         engine,
         shard: args.shard.unwrap_or(Shard::ALL),

@@ -20,6 +20,11 @@ pub struct ValidateArgs {
 }
 
 pub fn execute(args: ValidateArgs) -> anyhow::Result<()> {
+    // The table is written at the end of minutes of runs: its place is checked first.
+    let default_out = (!args.quick && !args.lammps).then(|| PathBuf::from("validation/engines.md"));
+    if let Some(path) = args.out.as_ref().or(default_out.as_ref()) {
+        crate::files::check_writable_file("--out", path).map_err(anyhow::Error::msg)?;
+    }
     if args.lammps {
         let (table, n, failed) = crate::validate::lammps::section()?;
         print!("{table}");

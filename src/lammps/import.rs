@@ -424,6 +424,7 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
         steps: log.settle_steps + log.discharge_steps,
         particle_steps: log.particle_steps,
         wall_seconds: log.loop_seconds,
+        timed_particle_steps: log.particle_steps,
         psi_6: settled_psi_6(&dir)?,
     };
     Ok(Imported {

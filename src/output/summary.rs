@@ -100,7 +100,7 @@ impl Summary {
             discharge_time: r.discharge_time,
             steps: r.steps,
             wall_seconds: r.wall_seconds,
-            particle_steps_per_second: r.particle_steps as f64 / r.wall_seconds.max(1e-9),
+            particle_steps_per_second: r.timed_particle_steps as f64 / r.wall_seconds.max(1e-9),
             system: System {
                 disks: s.disks.count,
                 belt_velocity: s.belt.velocity,

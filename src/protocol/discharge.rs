@@ -104,6 +104,7 @@ impl Discharge {
             feed_word_pos: self.feed.rng.get_word_pos(),
             next_id: self.feed.next_id,
             waiting: self.feed.waiting.iter().copied().collect(),
+            checkpoint_every: ctl.every,
         }
     }
 }
@@ -185,6 +186,7 @@ pub(super) fn discharge(
         steps: d.engine.steps(),
         particle_steps: d.particle_steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        timed_particle_steps: d.particle_steps - first_particle_steps,
         psi_6: Some(d.psi_6),
     })
 }

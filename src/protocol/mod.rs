@@ -5,11 +5,12 @@
 //! settled here, a checkpoint, a cache, or a pack settled elsewhere), what watches each step
 //! (an [`Observer`], as LAMMPS's computes), and the stop control (checkpoints, signals).
 //! [`settle::settle`] makes a pack alone. The files: [`placement`] (the random start),
-//! [`memory`] (the estimate that refuses what cannot fit), [`settle`], [`discharge`], [`feed`]
+//! [`memory`] and [`duration`] (the estimates that refuse what cannot fit or would take days), [`settle`], [`discharge`], [`feed`]
 //! (the continuous feed), [`pack`] (the pack and its key), [`pack_cache`] (the caches of `run`,
 //! `sweep` and `serve`).
 
 pub mod discharge;
+pub mod duration;
 pub mod feed;
 pub mod memory;
 pub mod pack;
@@ -131,6 +132,9 @@ pub struct RunRecord {
     pub steps: u64,
     pub particle_steps: u64,
     pub wall_seconds: f64,
+    /// The disk-steps stepped in `wall_seconds`: those of this process (a resumed run's
+    /// earlier part, or a pack read from a cache, took no wall time here).
+    pub timed_particle_steps: u64,
     /// The hexatic order psi_6 of the settled pack the discharge started from
     /// ([`crate::compute::psi6::psi_6`]), when it is known.
     pub psi_6: Option<f64>,
@@ -229,10 +233,11 @@ pub fn run(s: &Scenario, kind: EngineKind, opts: RunOptions) -> Result<RunRecord
     };
     let default_control = Control::default();
     let ctl = opts.control.unwrap_or(&default_control);
-    let (mut r, settle_steps, settle_particle_steps) = match opts.pack {
+    // (the record, the settling's steps and disk-steps, the settling disk-steps stepped here)
+    let (mut r, settle_steps, settle_particle_steps, settled_here) = match opts.pack {
         PackSource::Checkpoint(c) if c.phase == Phase::Discharging => {
             let r = discharge::discharge(s, kind, Start::Resume(c), progress, observe, ctl)?;
-            (r, c.settle_steps, c.settle_particle_steps)
+            (r, c.settle_steps, c.settle_particle_steps, 0)
         }
         PackSource::Settle | PackSource::Checkpoint(_) => {
             let from = match opts.pack {
@@ -240,13 +245,18 @@ pub fn run(s: &Scenario, kind: EngineKind, opts: RunOptions) -> Result<RunRecord
                 _ => None,
             };
             let pack = settle(s, kind, progress, ctl, from)?;
+            let here = pack.particle_steps - from.map_or(0, |c| c.particle_steps);
             let r = discharge::discharge(s, kind, Start::Pack(&pack), progress, observe, ctl)?;
-            (r, pack.settle_steps, pack.particle_steps)
+            (r, pack.settle_steps, pack.particle_steps, here)
         }
         PackSource::Cache(cache) => {
-            let (pack, _) = cache.get(s, kind, progress, ctl.interrupt)?;
+            let (pack, source) = cache.get(s, kind, progress, ctl.interrupt)?;
+            let here = match source {
+                pack_cache::Source::Settled => pack.particle_steps,
+                pack_cache::Source::Reused => 0,
+            };
             let r = discharge::discharge(s, kind, Start::Pack(&pack), progress, observe, ctl)?;
-            (r, pack.settle_steps, pack.particle_steps)
+            (r, pack.settle_steps, pack.particle_steps, here)
         }
         PackSource::Pack(pack, resume) => {
             let from = resume.map_or(Start::Pack(pack), Start::Resume);
@@ -256,5 +266,6 @@ pub fn run(s: &Scenario, kind: EngineKind, opts: RunOptions) -> Result<RunRecord
     r.wall_seconds = start.elapsed().as_secs_f64();
     r.steps += settle_steps;
     r.particle_steps += settle_particle_steps;
+    r.timed_particle_steps += settled_here;
     Ok(r)
 }

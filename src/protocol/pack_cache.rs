@@ -140,12 +140,16 @@ impl PackCache {
             st.1 += start.elapsed().as_secs_f64();
         }
         if let (Some(dir), Some(file)) = (&self.dir, &file) {
-            let _ = std::fs::create_dir_all(dir);
+            // The cache only saves time: a directory that cannot take the pack is a warning, and
+            // the run goes on with the pack in memory.
             let text = serde_json::to_string(&pack).expect("a pack serializes");
-            if let Err(e) = write_atomic(file, text.as_bytes()) {
-                let reason = format!("cannot write pack cache {}: {e}", file.display());
-                *held = Some(Err(reason.clone()));
-                return Err(RunError::Cached(reason));
+            let kept =
+                std::fs::create_dir_all(dir).and_then(|_| write_atomic(file, text.as_bytes()));
+            if let Err(e) = kept {
+                eprintln!(
+                    "warning: cannot keep the settled pack in {}: {e}; going on without the cache",
+                    dir.display()
+                );
             }
         }
         let pack = Arc::new(pack);

@@ -138,6 +138,24 @@ pub fn place(
     walls: &[Wall],
     seed: u64,
 ) -> Result<Vec<NewDisk>, PlacementError> {
+    let placed = place_watched(diameters, area, walls, seed, None)?;
+    Ok(placed.expect("nothing asks an unwatched placement to stop"))
+}
+
+/// Disks placed between two looks at the stop request: a look costs an atomic load, a
+/// thousand disks well under a millisecond.
+const PLACED_PER_LOOK: usize = 1024;
+
+/// [`place`], stopping early (None) once `stop` holds a signal: placing millions of disks takes
+/// seconds, and a SIGINT must not wait for it.
+pub fn place_watched(
+    diameters: &[f64],
+    area: Rect,
+    walls: &[Wall],
+    seed: u64,
+    stop: Option<&std::sync::atomic::AtomicUsize>,
+) -> Result<Option<Vec<NewDisk>>, PlacementError> {
+    let stopped = || stop.is_some_and(|s| s.load(std::sync::atomic::Ordering::Relaxed) != 0);
     let count = diameters.len();
     let mut sorted = diameters.to_vec();
     sorted.sort_by(|a, b| b.total_cmp(a));
@@ -178,6 +196,9 @@ pub fn place(
     let max_attempts = 2000 * count as u64 + 10_000;
     let mut attempts = 0u64;
     for &d in &sorted {
+        if disks.len() % PLACED_PER_LOOK == 0 && stopped() {
+            return Ok(None);
+        }
         let r = 0.5 * d;
         loop {
             if attempts >= max_attempts {
@@ -195,7 +216,7 @@ pub fn place(
             }
         }
     }
-    Ok(disks)
+    Ok(Some(disks))
 }
 
 /// Finds a free spot for one more disk of radius `r` in `area` among `occupied` (for the

@@ -33,6 +33,7 @@ fn settling_checkpoint(
         feed_word_pos: 0,
         next_id: s.disks.count,
         waiting: Vec::new(),
+        checkpoint_every: ctl.every,
     }
 }
 
@@ -63,7 +64,21 @@ pub fn settle(
             if kind != run_engine {
                 super::memory::check_memory(s, kind)?;
             }
-            let disks = placement::place(&s.diameters(), g.placement, &g.closed, s.seed)?;
+            let placed = placement::place_watched(
+                &s.diameters(),
+                g.placement,
+                &g.closed,
+                s.seed,
+                ctl.interrupt,
+            )?;
+            let Some(disks) = placed else {
+                let signal = ctl.signal().unwrap_or_default();
+                let stopped = crate::checkpoint::Interrupted {
+                    signal,
+                    checkpoint: None,
+                };
+                return Err(RunError::Stopped(stopped.into()));
+            };
             (engine::build(kind, params, &g.closed, &disks), 0)
         }
     };
@@ -75,10 +90,21 @@ pub fn settle(
     let first_particle_steps = particle_steps;
     let mut next_save = ctl.next_after(engine.steps() as f64 * dt);
     loop {
-        for _ in 0..every {
+        // To the next check, which falls on a multiple of `every` steps however the settling
+        // was resumed; the stop request is polled every step (an atomic load), since at a tiny
+        // dt or a huge N one check interval lasts hours.
+        let to_check = every - engine.steps() % every;
+        for k in 1..=to_check {
             engine.step().map_err(RunError::SettleBlowUp)?;
+            if k < to_check && ctl.signal().is_some() {
+                particle_steps += k * engine.bodies().len() as u64;
+                let t = engine.steps() as f64 * dt;
+                ctl.boundary(t, &mut next_save, || {
+                    settling_checkpoint(s, run_engine, engine.as_ref(), ctl, particle_steps)
+                })?;
+            }
         }
-        particle_steps += every * engine.bodies().len() as u64;
+        particle_steps += to_check * engine.bodies().len() as u64;
         let t = engine.steps() as f64 * dt;
         let ke = engine.bodies().kinetic_energy_per_disk();
         progress(Progress {
@@ -91,20 +117,8 @@ pub fn settle(
                 / start.elapsed().as_secs_f64().max(1e-9),
         });
         if t >= crossing_time && ke < s.settle.kinetic_energy {
-            let b = engine.bodies();
-            let disks = (0..b.len())
-                .map(|i| PackedDisk {
-                    id: b.id[i],
-                    x: b.pos[i].x,
-                    y: b.pos[i].y,
-                    vx: b.vel[i].x,
-                    vy: b.vel[i].y,
-                    omega: b.omega[i],
-                    diameter: 2.0 * b.radius[i],
-                })
-                .collect();
             return Ok(Pack {
-                disks,
+                disks: packed(engine.bodies()),
                 settle_time: t,
                 settle_steps: engine.steps(),
                 particle_steps,
@@ -121,4 +135,19 @@ pub fn settle(
             settling_checkpoint(s, run_engine, engine.as_ref(), ctl, particle_steps)
         })?;
     }
+}
+
+/// The disks of a settled engine, as a pack holds them.
+fn packed(b: &crate::engine::Bodies) -> Vec<PackedDisk> {
+    (0..b.len())
+        .map(|i| PackedDisk {
+            id: b.id[i],
+            x: b.pos[i].x,
+            y: b.pos[i].y,
+            vx: b.vel[i].x,
+            vy: b.vel[i].y,
+            omega: b.omega[i],
+            diameter: 2.0 * b.radius[i],
+        })
+        .collect()
 }

@@ -139,6 +139,21 @@ pub struct Sweep {
     pub points: Vec<Point>,
 }
 
+/// A sweep's `name` names its default results folder (`sweeps/NAME`) and its Slurm job: letters,
+/// digits, `.`, `_` and `-`, not starting with a dot, so that it stays one folder inside
+/// `sweeps/` (no `../`, no `/`) and one word in a job script.
+fn check_name(name: &str) -> Result<(), String> {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-');
+    if name.is_empty() || name.starts_with('.') || !name.chars().all(allowed) {
+        return Err(
+            "allowed: letters, digits, `.`, `_` and `-`, not starting with `.` (the \
+                    name is a folder inside sweeps/)"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 fn as_set(key: &str, v: &Value) -> String {
     format!("{key}={v}")
 }
@@ -157,6 +172,9 @@ impl Sweep {
                     let at = e.path().to_string();
                     err(format!("key `{at}`: {}", e.into_inner()))
                 })?;
+        if let Some(name) = &file.name {
+            check_name(name).map_err(|reason| err(format!("key `name` = {name:?}: {reason}")))?;
+        }
         let base_text = match &file.base {
             None => "{}".to_string(),
             Some(b) => {

@@ -281,6 +281,7 @@ fn remeasure_point<'a>(
         steps,
         particle_steps: 0,
         wall_seconds: 0.0,
+        timed_particle_steps: 0,
         psi_6: rec.psi_6,
     };
     Ok(ResultLine {

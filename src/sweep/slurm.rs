@@ -9,9 +9,24 @@ fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
+/// `s` as one word for bash, whatever it holds (spaces, quotes, `$(...)`, newlines): inside
+/// single quotes nothing is special but the quote itself, written as `'\''`.
+pub fn shell_quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+/// The sweep's name as a Slurm job name: its letters, digits, `.`, `_` and `-` (a `name` key
+/// holds no other; a file's stem may).
+fn job_name(name: &str) -> String {
+    let keep = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-');
+    name.chars()
+        .map(|c| if keep(c) { c } else { '_' })
+        .collect()
+}
+
 /// Writes `out/sweep.slurm`, an array of `array` tasks (at most one per point), each running
-/// one shard of the sweep with this binary and the `sweep` options `pass_on` (checkpoints, kept
-/// crossings); returns the script's path and the number of tasks.
+/// one shard of the sweep with this binary and the `sweep` arguments `pass_on` (one word each:
+/// checkpoints, kept crossings); returns the script's path and the number of tasks.
 pub fn write_script(
     sweep: &Sweep,
     array: usize,
@@ -24,27 +39,33 @@ pub fn write_script(
     }
     let tasks = array.min(sweep.points.len());
     let exe = std::env::current_exe().context("cannot locate this binary for the Slurm script")?;
+    let out_abs = absolute(out);
+    let q = |p: &Path| shell_quote(&p.to_string_lossy());
+    // Every path reaches bash single-quoted and never an #SBATCH line, which sbatch parses with
+    // rules of its own (`%` patterns, no quoting): the task's output goes where bash redirects it.
     let script = format!(
         "#!/bin/bash\n\
-         # Slurm job array for sweep `{name}` ({points} points, {tasks} shards). Submit: sbatch {script}\n\
-         # Each task runs one shard; results land in {out}/results.shard-I-of-{tasks}.jsonl, which\n\
-         # `beltsim-rapier analyze {out}/results.shard-*.jsonl` reads together. A task that is\n\
-         # killed resumes where it stopped when resubmitted.\n\
-         #SBATCH --job-name=beltsim-{name}\n\
+         # Slurm job array for sweep `{name}` ({points} points, {tasks} shards). Submit it with\n\
+         # sbatch from its folder. Each task runs one shard; results land in the folder's\n\
+         # results.shard-I-of-{tasks}.jsonl, which `beltsim-rapier analyze` reads together. A task\n\
+         # that is killed resumes where it stopped when resubmitted.\n\
+         #SBATCH --job-name=beltsim-{job}\n\
          #SBATCH --array=0-{last}\n\
          #SBATCH --cpus-per-task=1\n\
-         #SBATCH --output={out}/slurm-%A_%a.out\n\
+         #SBATCH --output=/dev/null\n\
          set -euo pipefail\n\
-         exec {exe} sweep {sweep_file} --engine {engine} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --out {out}{extra}\n",
-        name = sweep.name,
+         OUT={out}\n\
+         exec >\"$OUT/slurm-${{SLURM_ARRAY_JOB_ID:-0}}_${{SLURM_ARRAY_TASK_ID}}.out\" 2>&1\n\
+         exec {exe} sweep {sweep_file} --engine {engine} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --out \"$OUT\"{extra}\n",
+        name = job_name(&sweep.name),
+        job = job_name(&sweep.name),
         points = sweep.points.len(),
-        script = out.join("sweep.slurm").display(),
         last = tasks - 1,
-        out = absolute(out).display(),
-        exe = exe.display(),
-        sweep_file = absolute(&sweep.path).display(),
+        out = q(&out_abs),
+        exe = q(&exe),
+        sweep_file = q(&absolute(&sweep.path)),
         engine = engine.name(),
-        extra = pass_on.iter().map(|a| format!(" {a}")).collect::<String>(),
+        extra = pass_on.iter().map(|a| format!(" {}", shell_quote(a))).collect::<String>(),
     );
     let path = out.join("sweep.slurm");
     crate::files::write_atomic(&path, script.as_bytes())?;

@@ -2,6 +2,7 @@
 //! area fraction, a rigid translation's velocity, the kernel's normalisation, mass conservation
 //! through the outlet, and the momentum balance of a static pack on a sliding belt.
 
+use crate::common;
 use beltsim::compute::fields::kernel::{Kernel, KernelKind};
 use beltsim::compute::fields::probes::{Grid, Line, Probes};
 use beltsim::compute::fields::sums::{BeltFrame, Sums, CYY};
@@ -409,4 +410,62 @@ fn run_fields_covers_two_outlets_on_the_rapier_engine() {
         "fields {fields} vs sensor {sensor}"
     );
     assert!(dir.join("profiles.csv").exists() && dir.join("fields.csv").exists());
+}
+
+/// A sweep point takes the same observer as `run`: `sweep --fields DIR` writes each point's
+/// fields into DIR/point-INDEX/, the very fields `run --fields` writes for that point's scenario.
+#[test]
+fn a_sweep_point_records_the_fields_its_run_would() {
+    let dir = common::scratch("sweep-fields");
+    let file = dir.join("one.json");
+    std::fs::write(
+        &file,
+        r#"{ "name": "fields_one", "engine": "reference",
+  "set": { "disks.count": 200, "run.max_crossings": 60, "measure.transient_crossings": 5, "measure.min_pile": 20, "measure.batches": 4 },
+  "grid": { "belt.velocity": [2] } }"#,
+    )
+    .unwrap();
+    let (fields, out) = (dir.join("fields"), dir.join("sweep"));
+    let opts = ["--fields-every", "200", "--fields-spacing", "0.5"];
+    let mut args = vec!["sweep", file.to_str().unwrap(), "--jobs", "1"];
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--fields",
+        fields.to_str().unwrap(),
+    ]);
+    args.extend(opts);
+    let (ok, _, err) = common::run_bin(&args);
+    assert!(ok, "{err}");
+    let packs = dir.join("packs");
+    let alone = dir.join("run");
+    let mut run = vec![
+        "run",
+        "--engine",
+        "reference",
+        "--packs",
+        packs.to_str().unwrap(),
+    ];
+    for s in [
+        "disks.count=200",
+        "run.max_crossings=60",
+        "measure.transient_crossings=5",
+        "measure.min_pile=20",
+        "measure.batches=4",
+        "belt.velocity=2",
+    ] {
+        run.extend(["--set", s]);
+    }
+    run.extend(["--fields", alone.to_str().unwrap()]);
+    run.extend(opts);
+    let (ok, _, err) = common::run_bin(&run);
+    assert!(ok, "{err}");
+    for f in ["fields.csv", "profiles.csv"] {
+        let a = std::fs::read(fields.join("point-0").join(f)).expect("the point's fields");
+        let b = std::fs::read(alone.join(f)).unwrap();
+        assert!(
+            a == b,
+            "{f}: the sweep point's fields differ from its run's"
+        );
+    }
 }

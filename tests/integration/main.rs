@@ -17,6 +17,7 @@ mod dump;
 mod engines;
 mod fields;
 mod geometry;
+mod hardening;
 mod lammps;
 mod layout;
 mod mono_fixture;

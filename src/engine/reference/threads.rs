@@ -20,12 +20,34 @@ fn min_disks_per_thread() -> usize {
     })
 }
 
+/// Threads per core at most: a few more threads than cores still measure oversubscription;
+/// thousands only wait for each other (100 000 made no progress in minutes and could not be
+/// stopped).
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// The cores this process may use.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Checks a thread count given as `option` (`--threads`, `--jobs`): in [1, 4 x the cores].
+pub fn check_count(option: &str, n: usize) -> Result<usize, String> {
+    let (cores, max) = (cores(), MAX_THREADS_PER_CORE * cores());
+    if (1..=max).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{option} = {n}: out of range, allowed [1, {max}] ({MAX_THREADS_PER_CORE} x the \
+             {cores} cores of this machine; more threads only wait for each other)"
+        ))
+    }
+}
+
 /// Sizes the global pool to `threads` (None: all cores). Once per process, before any step.
 pub fn use_threads(threads: Option<usize>) -> Result<usize, String> {
     let n = match threads {
-        Some(0) => return Err("--threads = 0: out of range, allowed [1, ...]".into()),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        Some(n) => check_count("--threads", n)?,
+        None => cores(),
     };
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)
