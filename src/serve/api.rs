@@ -63,19 +63,43 @@ impl IntoResponse for ApiError {
     }
 }
 
-/// The body as text, or the reason it was refused (too large: 413, as the limit says).
-pub fn body_text(body: Result<Bytes, BytesRejection>, limit: usize) -> Result<String, ApiError> {
+/// The body as text, or the reason it was refused: too large (413) or too slow (408), as the
+/// limits say.
+pub fn body_text(
+    body: Result<Bytes, BytesRejection>,
+    limits: &super::Limits,
+) -> Result<String, ApiError> {
     let bytes = body.map_err(|e| {
-        let status = e.status();
-        let message = if status == StatusCode::PAYLOAD_TOO_LARGE {
-            format!("the request body is larger than the server's limit of {limit} bytes")
-        } else {
-            format!("cannot read the request body: {e}")
-        };
-        ApiError::new(status, message)
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            let limit = limits.max_body_bytes;
+            let message =
+                format!("the request body is larger than the server's limit of {limit} bytes");
+            return ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, message);
+        }
+        if timed_out(&e) {
+            let message = format!(
+                "the request body did not arrive in full within the server's read timeout of {} s",
+                limits.read_timeout.as_secs_f64()
+            );
+            return ApiError::new(StatusCode::REQUEST_TIMEOUT, message);
+        }
+        ApiError::new(e.status(), format!("cannot read the request body: {e}"))
     })?;
     String::from_utf8(bytes.to_vec())
         .map_err(|_| ApiError::new(StatusCode::BAD_REQUEST, "the request body is not UTF-8"))
+}
+
+/// Whether the body failed on the read deadline (the layer's error, somewhere in the chain of
+/// sources axum wraps it in).
+fn timed_out(e: &BytesRejection) -> bool {
+    let mut source: Option<&(dyn std::error::Error + 'static)> = Some(e);
+    while let Some(s) = source {
+        if s.is::<tower_http::timeout::TimeoutError>() {
+            return true;
+        }
+        source = s.source();
+    }
+    false
 }
 
 /// The scenario of a config text (merged over the paper's defaults), as `run CONFIG` reads it.
@@ -113,7 +137,7 @@ pub async fn validate(
     State(st): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<Value>, ApiError> {
-    let text = body_text(body, st.limits.max_body_bytes)?;
+    let text = body_text(body, &st.limits)?;
     let answer = blocking(move || {
         let s = scenario_of(&text)?;
         let view = crate::draw::scene::view(&s.geometry_plan());
@@ -128,7 +152,7 @@ pub async fn render(
     State(st): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let text = body_text(body, st.limits.max_body_bytes)?;
+    let text = body_text(body, &st.limits)?;
     let max_disks = st.limits.max_disks;
     let svg = blocking(move || {
         let s = scenario_of(&text)?;

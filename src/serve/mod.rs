@@ -3,10 +3,10 @@
 //! live runs streamed as Server-Sent Events.
 //!
 //! Safety: it binds 127.0.0.1 unless told otherwise (and then says so loudly on stderr); every
-//! request body is bounded; runs are capped in number and in disks; a run is started by the client
-//! that watches it and stops when that client goes away or sends DELETE (once the aperture has
-//! opened: the protocol's settling has no observer to stop it); no endpoint takes a path or
-//! touches a file (the examples are compiled in).
+//! request body is bounded in size and in the time it may take to arrive, connections in number
+//! and in the time they may sit idle; runs are capped in number and in disks; a run is started by the client that watches it and
+//! stops when that client goes away or sends DELETE; no endpoint takes a path or touches a file
+//! (the examples are compiled in).
 
 pub mod api;
 pub mod live;
@@ -18,8 +18,13 @@ use anyhow::Context;
 use axum::extract::DefaultBodyLimit;
 use axum::routing::{delete, get, post};
 use axum::Router;
+use hyper_util::rt::{TokioIo, TokioTimer};
+use hyper_util::service::TowerToHyperService;
 use std::net::{IpAddr, SocketAddr};
 use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::Semaphore;
+use tower_http::timeout::RequestBodyDeadlineLayer;
 
 /// What the server allows one client to ask for.
 #[derive(Clone, Copy, Debug)]
@@ -30,6 +35,14 @@ pub struct Limits {
     pub max_disks: u32,
     /// Size of a request body [bytes]; more are refused with 413.
     pub max_body_bytes: usize,
+    /// Connections open at once; the next one waits, unanswered, until one closes.
+    pub max_connections: usize,
+    /// How long a connection may take to send a complete request head, from its opening or from
+    /// the end of its last answer; then it is closed. A streamed answer (SSE) is not bounded.
+    pub idle_timeout: Duration,
+    /// How long a request's body may take to arrive in full, from its head; then it gets 408 and
+    /// its connection is closed.
+    pub read_timeout: Duration,
 }
 
 impl Default for Limits {
@@ -40,6 +53,16 @@ impl Default for Limits {
             max_disks: 3000,
             // The largest example config is under 1 KiB; a hand-drawn barrier of many walls fits.
             max_body_bytes: 256 * 1024,
+            // The page needs a handful (browsers open up to 6 per server, one held by each run's
+            // event stream); 32 leave room for several tabs and bound the worst case, each one
+            // filling hyper's read buffer (408 KiB) and a body of the largest size, to 21 MiB.
+            max_connections: 32,
+            // Browsers send the head of a request at once; a keep-alive connection the page has
+            // left is closed after this and reopened when needed.
+            idle_timeout: Duration::from_secs(10),
+            // The largest body allowed takes milliseconds on loopback and well under a second on
+            // a slow network; a client still sending after this is stalled or hostile.
+            read_timeout: Duration::from_secs(30),
         }
     }
 }
@@ -73,6 +96,9 @@ pub fn router(limits: Limits) -> Router {
         .route("/api/runs/{id}/events", get(runs::events))
         .route("/api/runs/{id}", delete(runs::stop))
         .layer(DefaultBodyLimit::max(limits.max_body_bytes))
+        // A deadline on the body alone: the handlers' work and the answer, a run's event stream
+        // above all, are not bounded by it.
+        .layer(RequestBodyDeadlineLayer::new(limits.read_timeout))
         .with_state(state)
 }
 
@@ -99,13 +125,65 @@ pub fn serve(host: IpAddr, port: u16, limits: Limits) -> anyhow::Result<()> {
         }
         println!("playground: http://{bound}/");
         println!(
-            "limits: {} runs at once, {} disks per run, {} KiB per request body",
+            "limits: {} runs at once, {} disks per run, {} KiB per request body, \
+             {} connections at once, idle timeout {} s, read timeout {} s",
             limits.max_runs,
             limits.max_disks,
-            limits.max_body_bytes / 1024
+            limits.max_body_bytes / 1024,
+            limits.max_connections,
+            limits.idle_timeout.as_secs_f64(),
+            limits.read_timeout.as_secs_f64()
         );
-        axum::serve(listener, router(limits))
-            .await
-            .context("the server stopped")
+        accept(listener, router(limits), &limits).await
     })
+}
+
+/// Serves each connection on its own task, with hyper's timer on the request heads and at most
+/// `max_connections` at once. (`axum::serve` would do the same loop, but sets no timer: a client
+/// that opened a connection and sent nothing kept it for ever.)
+async fn accept(
+    listener: tokio::net::TcpListener,
+    app: Router,
+    limits: &Limits,
+) -> anyhow::Result<()> {
+    let mut http = hyper::server::conn::http1::Builder::new();
+    http.timer(TokioTimer::new())
+        .header_read_timeout(limits.idle_timeout);
+    let slots = Arc::new(Semaphore::new(limits.max_connections));
+    loop {
+        // The slot is taken before the accept: past the cap, a connection waits in the kernel's
+        // queue, costing this process nothing, until another closes.
+        let slot = slots
+            .clone()
+            .acquire_owned()
+            .await
+            .context("the connection slots were closed")?;
+        let stream = match listener.accept().await {
+            Ok((stream, _)) => stream,
+            Err(e) => {
+                wait_after_accept_error(e).await;
+                continue;
+            }
+        };
+        let conn =
+            http.serve_connection(TokioIo::new(stream), TowerToHyperService::new(app.clone()));
+        tokio::spawn(async move {
+            // A connection timed out or reset by its client ends here; that is no server error.
+            let _ = conn.await;
+            drop(slot);
+        });
+    }
+}
+
+/// A connection reset before it was accepted is the client's; anything else (out of file
+/// descriptors) would fail again at once, so the loop pauses instead of spinning.
+async fn wait_after_accept_error(e: std::io::Error) {
+    use std::io::ErrorKind::{ConnectionAborted, ConnectionRefused, ConnectionReset};
+    if !matches!(
+        e.kind(),
+        ConnectionAborted | ConnectionRefused | ConnectionReset
+    ) {
+        eprintln!("serve: cannot accept a connection ({e}); trying again in 1 s");
+        tokio::time::sleep(Duration::from_secs(1)).await;
+    }
 }

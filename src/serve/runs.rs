@@ -64,7 +64,7 @@ pub async fn create(
     State(st): State<Arc<AppState>>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<(StatusCode, Json<Value>), ApiError> {
-    let text = body_text(body, st.limits.max_body_bytes)?;
+    let text = body_text(body, &st.limits)?;
     let request: Value = serde_json::from_str(&text)
         .map_err(|e| ApiError::config(format!("malformed JSON in the request body: {e}")))?;
     let engine = match request.get("engine").and_then(Value::as_str) {

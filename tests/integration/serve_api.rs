@@ -1,13 +1,14 @@
 //! The playground's JSON API against a real server on an ephemeral port: examples, validation
 //! with the CLI's own error messages, the drawing, a live run read to its summary (the same
-//! result as `run` gives for the same config, seed and engine), stopping, disconnecting, and the
-//! caps refusing politely.
+//! result as `run` gives for the same config, seed and engine), stopping, disconnecting, the
+//! caps refusing politely; and the server's timeouts on slow and silent clients and its cap on
+//! connections.
 
 use crate::common;
 
-use common::server::{small_obstacle, Server};
+use common::server::{read_answer, small_obstacle, wait_closed, Server};
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::time::{Duration, Instant};
 
 fn post(agent: &ureq::Agent, url: &str, body: &str) -> (u16, String) {
@@ -472,4 +473,130 @@ fn the_caps_refuse_politely() {
         .read_to_string(&mut html)
         .unwrap();
     assert!(html.contains("<script src=\"/app.js\">"));
+}
+
+/// The short timeouts the guard tests run with [s] (the defaults are 10 and 30 s).
+const IDLE: f64 = 1.0;
+const READ: f64 = 1.5;
+/// What a timer may lag on a busy machine before the test calls it late [s].
+const LATE: f64 = 1.0;
+
+fn with_timeouts(more: &[&str]) -> Server {
+    let (idle, read) = (IDLE.to_string(), READ.to_string());
+    let mut args = vec!["--idle-timeout", &idle, "--read-timeout", &read];
+    args.extend_from_slice(more);
+    Server::start(&args)
+}
+
+fn secs(s: f64) -> Duration {
+    Duration::from_secs_f64(s)
+}
+
+/// A client that sends a request's head and half its body, then nothing: 408 with a JSON error
+/// naming the read timeout, at the read timeout (not before, and not more than LATE after), and
+/// the connection closed.
+#[test]
+fn a_body_sent_in_half_gets_408_at_the_read_timeout() {
+    let s = with_timeouts(&[]);
+    let mut c = s.connect();
+    let head = format!(
+        "POST /api/validate HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\n\
+         Content-Length: 100\r\n\r\n",
+        s.addr()
+    );
+    let t0 = Instant::now();
+    c.write_all(head.as_bytes()).unwrap();
+    c.write_all(br#"{"disks": {"count""#).unwrap();
+    let a = read_answer(&mut c, secs(READ + LATE));
+    let answered = t0.elapsed().as_secs_f64();
+    assert_eq!(a.status, 408, "{}", a.body);
+    let error = a.error();
+    assert!(
+        error.contains(&format!("read timeout of {READ} s")),
+        "{error}"
+    );
+    assert!(
+        (READ..=READ + LATE).contains(&answered),
+        "answered after {answered:.2} s, read timeout {READ} s"
+    );
+    wait_closed(&mut c, secs(LATE));
+}
+
+/// A connection that sends nothing is closed at the idle timeout; so is one left open after an
+/// answer (keep-alive).
+#[test]
+fn a_silent_connection_is_closed_at_the_idle_timeout() {
+    let s = with_timeouts(&[]);
+    let t0 = Instant::now();
+    let mut c = s.connect();
+    wait_closed(&mut c, secs(IDLE + LATE));
+    let closed = t0.elapsed().as_secs_f64();
+    assert!(
+        closed >= IDLE,
+        "closed after {closed:.2} s, idle timeout {IDLE} s"
+    );
+
+    let mut c = s.connect();
+    let get = format!("GET /api/examples HTTP/1.1\r\nHost: {}\r\n\r\n", s.addr());
+    c.write_all(get.as_bytes()).unwrap();
+    assert_eq!(read_answer(&mut c, secs(10.0)).status, 200);
+    let t0 = Instant::now();
+    wait_closed(&mut c, secs(IDLE + LATE));
+    let closed = t0.elapsed().as_secs_f64();
+    assert!(
+        closed >= IDLE - 0.1,
+        "closed {closed:.2} s after its answer, idle timeout {IDLE} s"
+    );
+}
+
+/// With CAP connections open and silent, one more is not answered until the idle timeout has
+/// closed them; then it is, and the server answers at once again.
+#[test]
+fn connections_past_the_cap_wait_for_a_free_slot() {
+    const CAP: usize = 3;
+    let s = with_timeouts(&["--max-connections", &CAP.to_string()]);
+    let t0 = Instant::now();
+    let mut silent: Vec<_> = (0..CAP).map(|_| s.connect()).collect();
+    let mut extra = s.connect();
+    let get = format!(
+        "GET /api/examples HTTP/1.1\r\nHost: {}\r\nConnection: close\r\n\r\n",
+        s.addr()
+    );
+    extra.write_all(get.as_bytes()).unwrap();
+    let a = read_answer(&mut extra, secs(IDLE + LATE));
+    let answered = t0.elapsed().as_secs_f64();
+    assert_eq!(a.status, 200);
+    assert!(
+        answered >= IDLE,
+        "the connection past the cap of {CAP} was answered after {answered:.2} s, before the \
+         idle timeout ({IDLE} s) freed a slot"
+    );
+    for c in &mut silent {
+        wait_closed(c, secs(LATE));
+    }
+    let t1 = Instant::now();
+    assert_eq!(s.request("GET", "/api/examples", &[], "").status, 200);
+    assert!(t1.elapsed() < secs(LATE), "{:?}", t1.elapsed());
+}
+
+/// A run's event stream is a long answer: neither timeout cuts it. Read for three times the
+/// longer one, frames still come; then DELETE ends it as usual.
+#[test]
+fn an_event_stream_outlives_both_timeouts() {
+    let s = with_timeouts(&["--max-runs", "1"]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let (status, booked) = book(&agent, &s, "reference", &long_run());
+    assert_eq!(status, 201, "{booked}");
+    let id = booked["id"].as_str().unwrap().to_string();
+    let mut r = events(&agent, &s, &id);
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    while next_event(&mut lines).unwrap().0 != "frame" {}
+    let t0 = Instant::now();
+    let span = secs(3.0 * IDLE.max(READ));
+    while t0.elapsed() < span {
+        let (name, data) = next_event(&mut lines).expect("the stream goes on");
+        assert_eq!(name, "frame", "{data}");
+    }
+    let error = delete_and_read_the_reason(&agent, &s, &id, &mut lines, "frame");
+    assert!(error.contains("stopped by the client"), "{error}");
 }
