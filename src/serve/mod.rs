@@ -4,11 +4,14 @@
 //!
 //! Safety: it binds 127.0.0.1 unless told otherwise (and then says so loudly on stderr); every
 //! request body is bounded in size and in the time it may take to arrive, connections in number
-//! and in the time they may sit idle; runs are capped in number and in disks; a run is started by the client that watches it and
+//! and in the time they may sit idle; a request must be addressed to the server's own address and
+//! a state-changing one must come from its own page, as JSON (`guard`); runs are capped in number
+//! and in disks; a run is started by the client that watches it and
 //! stops when that client goes away or sends DELETE; no endpoint takes a path or touches a file
 //! (the examples are compiled in).
 
 pub mod api;
+pub mod guard;
 pub mod live;
 
 pub mod page;
@@ -78,14 +81,16 @@ pub struct AppState {
     pub packs: crate::protocol::PackCache,
 }
 
-/// The routes of the playground.
-pub fn router(limits: Limits) -> Router {
+/// The routes of the playground, for a server listening on `bound`: requests addressed elsewhere
+/// are refused (`guard`).
+pub fn router(limits: Limits, bound: SocketAddr) -> Router {
     let state = Arc::new(AppState {
         limits,
         runs: runs::Runs::default(),
         packs: crate::protocol::PackCache::bounded(KEPT_PACKS),
     });
-    Router::new()
+    let own = Arc::new(guard::Own { bound });
+    let routes = Router::new()
         .route("/", get(page::index))
         .route("/app.js", get(page::script))
         .route("/style.css", get(page::style))
@@ -95,11 +100,17 @@ pub fn router(limits: Limits) -> Router {
         .route("/api/runs", post(runs::create))
         .route("/api/runs/{id}/events", get(runs::events))
         .route("/api/runs/{id}", delete(runs::stop))
+        .fallback(guard::not_found)
         .layer(DefaultBodyLimit::max(limits.max_body_bytes))
         // A deadline on the body alone: the handlers' work and the answer, a run's event stream
         // above all, are not bounded by it.
         .layer(RequestBodyDeadlineLayer::new(limits.read_timeout))
-        .with_state(state)
+        .with_state(state);
+    // The guard wraps the routes from outside, so that it sees their answers whole: a 405 gets
+    // its Allow header only on the way out of the routes.
+    Router::new()
+        .fallback_service(routes)
+        .layer(axum::middleware::from_fn_with_state(own, guard::guard))
 }
 
 /// Binds `host:port` (port 0: any free port), prints the URL on stdout and serves until killed.
@@ -134,7 +145,7 @@ pub fn serve(host: IpAddr, port: u16, limits: Limits) -> anyhow::Result<()> {
             limits.idle_timeout.as_secs_f64(),
             limits.read_timeout.as_secs_f64()
         );
-        accept(listener, router(limits), &limits).await
+        accept(listener, router(limits, bound), &limits).await
     })
 }
 

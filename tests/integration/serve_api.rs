@@ -1,8 +1,8 @@
 //! The playground's JSON API against a real server on an ephemeral port: examples, validation
 //! with the CLI's own error messages, the drawing, a live run read to its summary (the same
 //! result as `run` gives for the same config, seed and engine), stopping, disconnecting, the
-//! caps refusing politely; and the server's timeouts on slow and silent clients and its cap on
-//! connections.
+//! caps refusing politely; and the server's guards: timeouts on slow and silent clients, the cap
+//! on connections, the Host, Origin and Content-Type checks and JSON errors.
 
 use crate::common;
 
@@ -599,4 +599,166 @@ fn an_event_stream_outlives_both_timeouts() {
     }
     let error = delete_and_read_the_reason(&agent, &s, &id, &mut lines, "frame");
     assert!(error.contains("stopped by the client"), "{error}");
+}
+
+/// A request addressed to another host (a page's own name made to resolve to 127.0.0.1: DNS
+/// rebinding) gets 421 with a JSON error naming the Host; the server's own names are answered.
+#[test]
+fn a_foreign_host_gets_421() {
+    let s = Server::start(&[]);
+    let port = s.addr().rsplit(':').next().unwrap().to_string();
+    let foreign = [
+        format!("evil.example:{port}"),
+        "evil.example".to_string(),
+        format!("127.0.0.1.evil.example:{port}"),
+        "127.0.0.1:1".to_string(),
+    ];
+    for host in &foreign {
+        for (method, path, body) in [
+            ("GET", "/api/examples", ""),
+            ("POST", "/api/runs", r#"{"engine": "reference"}"#),
+        ] {
+            let headers = [
+                ("Host", host.as_str()),
+                ("Content-Type", "application/json"),
+            ];
+            let a = s.request(method, path, &headers, body);
+            assert_eq!(a.status, 421, "Host {host}: {}", a.body);
+            assert!(
+                a.error().contains(&format!("Host \"{host}\"")),
+                "{}",
+                a.body
+            );
+        }
+    }
+    for host in [
+        format!("127.0.0.1:{port}"),
+        format!("localhost:{port}"),
+        format!("LocalHost:{port}"),
+        format!("[::1]:{port}"),
+    ] {
+        let a = s.request("GET", "/api/examples", &[("Host", host.as_str())], "");
+        assert_eq!(a.status, 200, "Host {host}: {}", a.body);
+    }
+    let a = s.request_text("GET /api/examples HTTP/1.1\r\nConnection: close\r\n\r\n");
+    assert_eq!(a.status, 400);
+    assert!(a.error().contains("no Host header"), "{}", a.body);
+}
+
+/// POST and DELETE from another page's origin, or that the browser says come from another site,
+/// get 403 with a JSON error naming the origin; from the page's own origin they go through.
+#[test]
+fn a_foreign_origin_gets_403() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let port = s.addr().rsplit(':').next().unwrap().to_string();
+    let body = json!({ "engine": "reference", "config": small_obstacle() }).to_string();
+    let json_type = ("Content-Type", "application/json");
+    let other_port = format!("http://127.0.0.1:{}", port.parse::<u16>().unwrap() ^ 1);
+    for origin in [
+        "http://evil.example",
+        "null",
+        &other_port,
+        &format!("https://{}", s.addr()),
+    ] {
+        let a = s.request("POST", "/api/runs", &[json_type, ("Origin", origin)], &body);
+        assert_eq!(a.status, 403, "Origin {origin}: {}", a.body);
+        assert!(
+            a.error().contains(&format!("origin \"{origin}\"")),
+            "{}",
+            a.body
+        );
+    }
+    for site in ["cross-site", "same-site"] {
+        let a = s.request(
+            "POST",
+            "/api/runs",
+            &[json_type, ("Sec-Fetch-Site", site)],
+            &body,
+        );
+        assert_eq!(a.status, 403, "Sec-Fetch-Site {site}: {}", a.body);
+        assert!(a.error().contains(site), "{}", a.body);
+    }
+    let own = [
+        json_type,
+        ("Origin", &format!("http://localhost:{port}")),
+        ("Sec-Fetch-Site", "same-origin"),
+    ];
+    let a = s.request("POST", "/api/runs", &own, &body);
+    assert_eq!(a.status, 201, "the page's own origin books: {}", a.body);
+    let id = json_of(&a.body)["id"].as_str().unwrap().to_string();
+    let path = format!("/api/runs/{id}");
+    let a = s.request("DELETE", &path, &[("Origin", "http://evil.example")], "");
+    assert_eq!(a.status, 403, "{}", a.body);
+    let a = s.request(
+        "DELETE",
+        &path,
+        &[("Origin", &format!("http://{}", s.addr()))],
+        "",
+    );
+    assert_eq!(
+        a.status, 204,
+        "the foreign DELETE stopped nothing: {}",
+        a.body
+    );
+}
+
+/// The CSRF "simple request": a page's cross-origin POST of JSON as text/plain (or as a form),
+/// which a browser sends without asking. Refused with its Origin (403) and, from a browser that
+/// sends no Origin, for its type (415); nothing is booked, and the one slot stays free.
+#[test]
+fn a_cross_origin_text_plain_post_books_nothing() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let body = json!({ "engine": "reference", "config": small_obstacle() }).to_string();
+    let plain = ("Content-Type", "text/plain;charset=UTF-8");
+    let a = s.request(
+        "POST",
+        "/api/runs",
+        &[plain, ("Origin", "http://evil.example")],
+        &body,
+    );
+    assert_eq!(a.status, 403, "{}", a.body);
+    for ct in [
+        Some("text/plain;charset=UTF-8"),
+        Some("application/x-www-form-urlencoded"),
+        Some("multipart/form-data; boundary=x"),
+        None,
+    ] {
+        let headers: Vec<_> = ct.map(|c| ("Content-Type", c)).into_iter().collect();
+        for path in ["/api/runs", "/api/validate", "/api/render"] {
+            let a = s.request("POST", path, &headers, &body);
+            assert_eq!(a.status, 415, "{path} as {ct:?}: {}", a.body);
+            assert!(a.error().contains("application/json"), "{}", a.body);
+        }
+    }
+    let json_type = [("Content-Type", "application/json; charset=utf-8")];
+    let a = s.request("POST", "/api/runs", &json_type, &body);
+    assert_eq!(a.status, 201, "the slot is free: {}", a.body);
+    let a = s.request("POST", "/api/runs", &json_type, &body);
+    assert_eq!(a.status, 429, "and now taken: {}", a.body);
+}
+
+/// Unknown paths (404) and methods (405, with Allow) get JSON errors naming what was asked.
+#[test]
+fn unknown_paths_and_methods_get_json_errors() {
+    let s = Server::start(&[]);
+    let a = s.request("GET", "/nope", &[], "");
+    assert_eq!(a.status, 404);
+    assert!(a.error().contains("GET /nope"), "{}", a.body);
+    let json_type = [("Content-Type", "application/json")];
+    for (method, path, allowed) in [
+        ("POST", "/api/examples", "GET"),
+        ("GET", "/api/runs", "POST"),
+        ("PUT", "/api/runs/0123", "DELETE"),
+        ("DELETE", "/api/validate", "POST"),
+    ] {
+        let a = s.request(method, path, &json_type, "{}");
+        assert_eq!(a.status, 405, "{method} {path}: {}", a.body);
+        assert!(a.header("allow").unwrap().contains(allowed));
+        let error = a.error();
+        assert!(
+            error.contains(&format!("method {method} is not allowed on {path}"))
+                && error.contains(allowed),
+            "{error}"
+        );
+    }
 }
