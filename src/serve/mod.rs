@@ -6,7 +6,7 @@
 //! request body is bounded in size and in the time it may take to arrive, connections in number
 //! and in the time they may sit idle; a request must be addressed to the server's own address and
 //! a state-changing one must come from its own page, as JSON (`guard`); runs are capped in number
-//! and in disks; a run is started by the client that watches it and
+//! and in disks, and their ids are random; a run is started by the client that watches it and
 //! stops when that client goes away or sends DELETE; no endpoint takes a path or touches a file
 //! (the examples are compiled in).
 

@@ -23,7 +23,7 @@ use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::Json;
 use serde_json::{json, Value};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc::{self, error::TrySendError};
@@ -44,15 +44,21 @@ enum Slot {
     },
 }
 
-/// The runs booked or going.
+/// The runs booked or going, by id: 128 random bits in hex, so that no one can start, watch or
+/// stop a run whose id the server did not give them.
 #[derive(Default)]
 pub struct Runs {
-    next_id: AtomicU64,
-    table: Mutex<HashMap<u64, Slot>>,
+    table: Mutex<HashMap<String, Slot>>,
+}
+
+/// A new run id: 128 bits of rand's thread generator (a CSPRNG seeded from the operating system),
+/// 32 hex digits.
+fn new_id() -> String {
+    format!("{:032x}", rand::random::<u128>())
 }
 
 impl Runs {
-    fn table(&self) -> std::sync::MutexGuard<'_, HashMap<u64, Slot>> {
+    fn table(&self) -> std::sync::MutexGuard<'_, HashMap<String, Slot>> {
         // A handler that panicked while holding the lock left a consistent table behind.
         self.table.lock().unwrap_or_else(|e| e.into_inner())
     }
@@ -96,9 +102,9 @@ pub async fn create(
             ),
         ));
     }
-    let id = st.runs.next_id.fetch_add(1, Ordering::Relaxed) + 1;
+    let id = new_id();
     table.insert(
-        id,
+        id.clone(),
         Slot::Pending {
             scenario: Box::new(scenario),
             engine,
@@ -108,13 +114,8 @@ pub async fn create(
     let events = format!("/api/runs/{id}/events");
     Ok((
         StatusCode::CREATED,
-        Json(json!({ "id": id.to_string(), "events": events })),
+        Json(json!({ "id": id, "events": events })),
     ))
-}
-
-fn parse_id(id: &str) -> Result<u64, ApiError> {
-    id.parse()
-        .map_err(|_| ApiError::new(StatusCode::NOT_FOUND, format!("no run {id:?}")))
 }
 
 /// `GET /api/runs/{id}/events`: starts the run and streams it as Server-Sent Events: `start`
@@ -125,25 +126,22 @@ pub async fn events(
     Path(id): Path<String>,
 ) -> Result<Sse<impl futures_util::Stream<Item = Result<Event, std::convert::Infallible>>>, ApiError>
 {
-    let key = parse_id(&id)?;
     let stop = Arc::new(AtomicUsize::new(0));
     let (scenario, engine) = {
         let mut table = st.runs.table();
-        match table.remove(&key) {
+        match table.remove(&id) {
             Some(Slot::Pending {
                 scenario, engine, ..
             }) => {
-                table.insert(key, Slot::Running { stop: stop.clone() });
+                table.insert(id.clone(), Slot::Running { stop: stop.clone() });
                 (scenario, engine)
             }
             Some(running) => {
-                table.insert(key, running);
-                return Err(ApiError::new(
-                    StatusCode::CONFLICT,
-                    format!("run {id} is already being watched; a run has one watcher"),
-                ));
+                let message = format!("run {id} is already being watched; a run has one watcher");
+                table.insert(id, running);
+                return Err(ApiError::new(StatusCode::CONFLICT, message));
             }
-            None => return Err(ApiError::new(StatusCode::NOT_FOUND, format!("no run {id}"))),
+            None => return Err(no_run(&id)),
         }
     };
     let (tx, rx) = mpsc::channel(CHANNEL_CAPACITY);
@@ -151,7 +149,7 @@ pub async fn events(
     std::thread::spawn(move || {
         let last = simulate(&scenario, engine, &state.packs, &tx, &stop);
         // The slot is free before the client hears the run is over, so it may start another.
-        state.runs.table().remove(&key);
+        state.runs.table().remove(&id);
         if let Some(last) = last {
             let _ = tx.blocking_send(last);
         }
@@ -169,19 +167,25 @@ pub async fn stop(
     State(st): State<Arc<AppState>>,
     Path(id): Path<String>,
 ) -> Result<StatusCode, ApiError> {
-    let key = parse_id(&id)?;
     let mut table = st.runs.table();
-    match table.get(&key) {
+    match table.get(&id) {
         Some(Slot::Running { stop }) => {
             stop.store(STOP_REQUESTED, Ordering::Relaxed);
             Ok(StatusCode::NO_CONTENT)
         }
         Some(Slot::Pending { .. }) => {
-            table.remove(&key);
+            table.remove(&id);
             Ok(StatusCode::NO_CONTENT)
         }
-        None => Err(ApiError::new(StatusCode::NOT_FOUND, format!("no run {id}"))),
+        None => Err(no_run(&id)),
     }
+}
+
+fn no_run(id: &str) -> ApiError {
+    ApiError::new(
+        StatusCode::NOT_FOUND,
+        format!("no run {id:?}: it was never booked here, or it has finished, been stopped or been given up"),
+    )
 }
 
 fn event(name: &str, data: &impl serde::Serialize) -> Event {

@@ -2,7 +2,7 @@
 //! with the CLI's own error messages, the drawing, a live run read to its summary (the same
 //! result as `run` gives for the same config, seed and engine), stopping, disconnecting, the
 //! caps refusing politely; and the server's guards: timeouts on slow and silent clients, the cap
-//! on connections, the Host, Origin and Content-Type checks and JSON errors.
+//! on connections, the Host, Origin and Content-Type checks, random run ids and JSON errors.
 
 use crate::common;
 
@@ -735,6 +735,40 @@ fn a_cross_origin_text_plain_post_books_nothing() {
     assert_eq!(a.status, 201, "the slot is free: {}", a.body);
     let a = s.request("POST", "/api/runs", &json_type, &body);
     assert_eq!(a.status, 429, "and now taken: {}", a.body);
+}
+
+/// Run ids are 128 random bits: 32 hex digits, two of them differing before their last digit; a
+/// made-up id is unknown (404, JSON).
+#[test]
+fn run_ids_are_random_hex() {
+    let s = Server::start(&[]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let ids: Vec<String> = (0..2)
+        .map(|_| {
+            let (status, booked) = book(&agent, &s, "reference", &small_obstacle());
+            assert_eq!(status, 201, "{booked}");
+            booked["id"].as_str().unwrap().to_string()
+        })
+        .collect();
+    for id in &ids {
+        assert_eq!(id.len(), 32, "{id}");
+        assert!(
+            id.chars()
+                .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase()),
+            "{id}"
+        );
+    }
+    assert_ne!(
+        ids[0][..31],
+        ids[1][..31],
+        "{ids:?} differ only in their last digit"
+    );
+    let mut guess = ids[1].clone();
+    let last = guess.pop().unwrap();
+    guess.push(if last == '0' { '1' } else { '0' });
+    let a = s.request("GET", &format!("/api/runs/{guess}/events"), &[], "");
+    assert_eq!(a.status, 404, "{}", a.body);
+    assert!(a.error().contains(&guess), "{}", a.body);
 }
 
 /// Unknown paths (404) and methods (405, with Allow) get JSON errors naming what was asked.
