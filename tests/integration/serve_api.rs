@@ -1,13 +1,14 @@
 //! The playground's JSON API against a real server on an ephemeral port: examples, validation
 //! with the CLI's own error messages, the drawing, a live run read to its summary (the same
-//! result as `run` gives for the same config, seed and engine), stopping, disconnecting, and the
-//! caps refusing politely.
+//! result as `run` gives for the same config, seed and engine), stopping, disconnecting, the
+//! caps refusing politely; and the server's guards: timeouts on slow and silent clients, the cap
+//! on connections, the Host, Origin and Content-Type checks, random run ids and JSON errors.
 
 use crate::common;
 
-use common::server::{small_obstacle, Server};
+use common::server::{read_answer, small_obstacle, wait_closed, Server};
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::time::{Duration, Instant};
 
 fn post(agent: &ureq::Agent, url: &str, body: &str) -> (u16, String) {
@@ -472,4 +473,326 @@ fn the_caps_refuse_politely() {
         .read_to_string(&mut html)
         .unwrap();
     assert!(html.contains("<script src=\"/app.js\">"));
+}
+
+/// The short timeouts the guard tests run with [s] (the defaults are 10 and 30 s).
+const IDLE: f64 = 1.0;
+const READ: f64 = 1.5;
+/// What a timer may lag on a busy machine before the test calls it late [s].
+const LATE: f64 = 1.0;
+
+fn with_timeouts(more: &[&str]) -> Server {
+    let (idle, read) = (IDLE.to_string(), READ.to_string());
+    let mut args = vec!["--idle-timeout", &idle, "--read-timeout", &read];
+    args.extend_from_slice(more);
+    Server::start(&args)
+}
+
+fn secs(s: f64) -> Duration {
+    Duration::from_secs_f64(s)
+}
+
+/// A client that sends a request's head and half its body, then nothing: 408 with a JSON error
+/// naming the read timeout, at the read timeout (not before, and not more than LATE after), and
+/// the connection closed.
+#[test]
+fn a_body_sent_in_half_gets_408_at_the_read_timeout() {
+    let s = with_timeouts(&[]);
+    let mut c = s.connect();
+    let head = format!(
+        "POST /api/validate HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\n\
+         Content-Length: 100\r\n\r\n",
+        s.addr()
+    );
+    let t0 = Instant::now();
+    c.write_all(head.as_bytes()).unwrap();
+    c.write_all(br#"{"disks": {"count""#).unwrap();
+    let a = read_answer(&mut c, secs(READ + LATE));
+    let answered = t0.elapsed().as_secs_f64();
+    assert_eq!(a.status, 408, "{}", a.body);
+    let error = a.error();
+    assert!(
+        error.contains(&format!("read timeout of {READ} s")),
+        "{error}"
+    );
+    assert!(
+        (READ..=READ + LATE).contains(&answered),
+        "answered after {answered:.2} s, read timeout {READ} s"
+    );
+    wait_closed(&mut c, secs(LATE));
+}
+
+/// A connection that sends nothing is closed at the idle timeout; so is one left open after an
+/// answer (keep-alive).
+#[test]
+fn a_silent_connection_is_closed_at_the_idle_timeout() {
+    let s = with_timeouts(&[]);
+    let t0 = Instant::now();
+    let mut c = s.connect();
+    wait_closed(&mut c, secs(IDLE + LATE));
+    let closed = t0.elapsed().as_secs_f64();
+    assert!(
+        closed >= IDLE,
+        "closed after {closed:.2} s, idle timeout {IDLE} s"
+    );
+
+    let mut c = s.connect();
+    let get = format!("GET /api/examples HTTP/1.1\r\nHost: {}\r\n\r\n", s.addr());
+    c.write_all(get.as_bytes()).unwrap();
+    assert_eq!(read_answer(&mut c, secs(10.0)).status, 200);
+    let t0 = Instant::now();
+    wait_closed(&mut c, secs(IDLE + LATE));
+    let closed = t0.elapsed().as_secs_f64();
+    assert!(
+        closed >= IDLE - 0.1,
+        "closed {closed:.2} s after its answer, idle timeout {IDLE} s"
+    );
+}
+
+/// With CAP connections open and silent, one more is not answered until the idle timeout has
+/// closed them; then it is, and the server answers at once again.
+#[test]
+fn connections_past_the_cap_wait_for_a_free_slot() {
+    const CAP: usize = 3;
+    let s = with_timeouts(&["--max-connections", &CAP.to_string()]);
+    let t0 = Instant::now();
+    let mut silent: Vec<_> = (0..CAP).map(|_| s.connect()).collect();
+    let mut extra = s.connect();
+    let get = format!(
+        "GET /api/examples HTTP/1.1\r\nHost: {}\r\nConnection: close\r\n\r\n",
+        s.addr()
+    );
+    extra.write_all(get.as_bytes()).unwrap();
+    let a = read_answer(&mut extra, secs(IDLE + LATE));
+    let answered = t0.elapsed().as_secs_f64();
+    assert_eq!(a.status, 200);
+    assert!(
+        answered >= IDLE,
+        "the connection past the cap of {CAP} was answered after {answered:.2} s, before the \
+         idle timeout ({IDLE} s) freed a slot"
+    );
+    for c in &mut silent {
+        wait_closed(c, secs(LATE));
+    }
+    let t1 = Instant::now();
+    assert_eq!(s.request("GET", "/api/examples", &[], "").status, 200);
+    assert!(t1.elapsed() < secs(LATE), "{:?}", t1.elapsed());
+}
+
+/// A run's event stream is a long answer: neither timeout cuts it. Read for three times the
+/// longer one, frames still come; then DELETE ends it as usual.
+#[test]
+fn an_event_stream_outlives_both_timeouts() {
+    let s = with_timeouts(&["--max-runs", "1"]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let (status, booked) = book(&agent, &s, "reference", &long_run());
+    assert_eq!(status, 201, "{booked}");
+    let id = booked["id"].as_str().unwrap().to_string();
+    let mut r = events(&agent, &s, &id);
+    let mut lines = BufReader::new(r.body_mut().as_reader()).lines();
+    while next_event(&mut lines).unwrap().0 != "frame" {}
+    let t0 = Instant::now();
+    let span = secs(3.0 * IDLE.max(READ));
+    while t0.elapsed() < span {
+        let (name, data) = next_event(&mut lines).expect("the stream goes on");
+        assert_eq!(name, "frame", "{data}");
+    }
+    let error = delete_and_read_the_reason(&agent, &s, &id, &mut lines, "frame");
+    assert!(error.contains("stopped by the client"), "{error}");
+}
+
+/// A request addressed to another host (a page's own name made to resolve to 127.0.0.1: DNS
+/// rebinding) gets 421 with a JSON error naming the Host; the server's own names are answered.
+#[test]
+fn a_foreign_host_gets_421() {
+    let s = Server::start(&[]);
+    let port = s.addr().rsplit(':').next().unwrap().to_string();
+    let foreign = [
+        format!("evil.example:{port}"),
+        "evil.example".to_string(),
+        format!("127.0.0.1.evil.example:{port}"),
+        "127.0.0.1:1".to_string(),
+    ];
+    for host in &foreign {
+        for (method, path, body) in [
+            ("GET", "/api/examples", ""),
+            ("POST", "/api/runs", r#"{"engine": "reference"}"#),
+        ] {
+            let headers = [
+                ("Host", host.as_str()),
+                ("Content-Type", "application/json"),
+            ];
+            let a = s.request(method, path, &headers, body);
+            assert_eq!(a.status, 421, "Host {host}: {}", a.body);
+            assert!(
+                a.error().contains(&format!("Host \"{host}\"")),
+                "{}",
+                a.body
+            );
+        }
+    }
+    for host in [
+        format!("127.0.0.1:{port}"),
+        format!("localhost:{port}"),
+        format!("LocalHost:{port}"),
+        format!("[::1]:{port}"),
+    ] {
+        let a = s.request("GET", "/api/examples", &[("Host", host.as_str())], "");
+        assert_eq!(a.status, 200, "Host {host}: {}", a.body);
+    }
+    let a = s.request_text("GET /api/examples HTTP/1.1\r\nConnection: close\r\n\r\n");
+    assert_eq!(a.status, 400);
+    assert!(a.error().contains("no Host header"), "{}", a.body);
+}
+
+/// POST and DELETE from another page's origin, or that the browser says come from another site,
+/// get 403 with a JSON error naming the origin; from the page's own origin they go through.
+#[test]
+fn a_foreign_origin_gets_403() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let port = s.addr().rsplit(':').next().unwrap().to_string();
+    let body = json!({ "engine": "reference", "config": small_obstacle() }).to_string();
+    let json_type = ("Content-Type", "application/json");
+    let other_port = format!("http://127.0.0.1:{}", port.parse::<u16>().unwrap() ^ 1);
+    for origin in [
+        "http://evil.example",
+        "null",
+        &other_port,
+        &format!("https://{}", s.addr()),
+    ] {
+        let a = s.request("POST", "/api/runs", &[json_type, ("Origin", origin)], &body);
+        assert_eq!(a.status, 403, "Origin {origin}: {}", a.body);
+        assert!(
+            a.error().contains(&format!("origin \"{origin}\"")),
+            "{}",
+            a.body
+        );
+    }
+    for site in ["cross-site", "same-site"] {
+        let a = s.request(
+            "POST",
+            "/api/runs",
+            &[json_type, ("Sec-Fetch-Site", site)],
+            &body,
+        );
+        assert_eq!(a.status, 403, "Sec-Fetch-Site {site}: {}", a.body);
+        assert!(a.error().contains(site), "{}", a.body);
+    }
+    let own = [
+        json_type,
+        ("Origin", &format!("http://localhost:{port}")),
+        ("Sec-Fetch-Site", "same-origin"),
+    ];
+    let a = s.request("POST", "/api/runs", &own, &body);
+    assert_eq!(a.status, 201, "the page's own origin books: {}", a.body);
+    let id = json_of(&a.body)["id"].as_str().unwrap().to_string();
+    let path = format!("/api/runs/{id}");
+    let a = s.request("DELETE", &path, &[("Origin", "http://evil.example")], "");
+    assert_eq!(a.status, 403, "{}", a.body);
+    let a = s.request(
+        "DELETE",
+        &path,
+        &[("Origin", &format!("http://{}", s.addr()))],
+        "",
+    );
+    assert_eq!(
+        a.status, 204,
+        "the foreign DELETE stopped nothing: {}",
+        a.body
+    );
+}
+
+/// The CSRF "simple request": a page's cross-origin POST of JSON as text/plain (or as a form),
+/// which a browser sends without asking. Refused with its Origin (403) and, from a browser that
+/// sends no Origin, for its type (415); nothing is booked, and the one slot stays free.
+#[test]
+fn a_cross_origin_text_plain_post_books_nothing() {
+    let s = Server::start(&["--max-runs", "1"]);
+    let body = json!({ "engine": "reference", "config": small_obstacle() }).to_string();
+    let plain = ("Content-Type", "text/plain;charset=UTF-8");
+    let a = s.request(
+        "POST",
+        "/api/runs",
+        &[plain, ("Origin", "http://evil.example")],
+        &body,
+    );
+    assert_eq!(a.status, 403, "{}", a.body);
+    for ct in [
+        Some("text/plain;charset=UTF-8"),
+        Some("application/x-www-form-urlencoded"),
+        Some("multipart/form-data; boundary=x"),
+        None,
+    ] {
+        let headers: Vec<_> = ct.map(|c| ("Content-Type", c)).into_iter().collect();
+        for path in ["/api/runs", "/api/validate", "/api/render"] {
+            let a = s.request("POST", path, &headers, &body);
+            assert_eq!(a.status, 415, "{path} as {ct:?}: {}", a.body);
+            assert!(a.error().contains("application/json"), "{}", a.body);
+        }
+    }
+    let json_type = [("Content-Type", "application/json; charset=utf-8")];
+    let a = s.request("POST", "/api/runs", &json_type, &body);
+    assert_eq!(a.status, 201, "the slot is free: {}", a.body);
+    let a = s.request("POST", "/api/runs", &json_type, &body);
+    assert_eq!(a.status, 429, "and now taken: {}", a.body);
+}
+
+/// Run ids are 128 random bits: 32 hex digits, two of them differing before their last digit; a
+/// made-up id is unknown (404, JSON).
+#[test]
+fn run_ids_are_random_hex() {
+    let s = Server::start(&[]);
+    let agent = Server::agent(Duration::from_secs(60));
+    let ids: Vec<String> = (0..2)
+        .map(|_| {
+            let (status, booked) = book(&agent, &s, "reference", &small_obstacle());
+            assert_eq!(status, 201, "{booked}");
+            booked["id"].as_str().unwrap().to_string()
+        })
+        .collect();
+    for id in &ids {
+        assert_eq!(id.len(), 32, "{id}");
+        assert!(
+            id.chars()
+                .all(|c| c.is_ascii_hexdigit() && !c.is_ascii_uppercase()),
+            "{id}"
+        );
+    }
+    assert_ne!(
+        ids[0][..31],
+        ids[1][..31],
+        "{ids:?} differ only in their last digit"
+    );
+    let mut guess = ids[1].clone();
+    let last = guess.pop().unwrap();
+    guess.push(if last == '0' { '1' } else { '0' });
+    let a = s.request("GET", &format!("/api/runs/{guess}/events"), &[], "");
+    assert_eq!(a.status, 404, "{}", a.body);
+    assert!(a.error().contains(&guess), "{}", a.body);
+}
+
+/// Unknown paths (404) and methods (405, with Allow) get JSON errors naming what was asked.
+#[test]
+fn unknown_paths_and_methods_get_json_errors() {
+    let s = Server::start(&[]);
+    let a = s.request("GET", "/nope", &[], "");
+    assert_eq!(a.status, 404);
+    assert!(a.error().contains("GET /nope"), "{}", a.body);
+    let json_type = [("Content-Type", "application/json")];
+    for (method, path, allowed) in [
+        ("POST", "/api/examples", "GET"),
+        ("GET", "/api/runs", "POST"),
+        ("PUT", "/api/runs/0123", "DELETE"),
+        ("DELETE", "/api/validate", "POST"),
+    ] {
+        let a = s.request(method, path, &json_type, "{}");
+        assert_eq!(a.status, 405, "{method} {path}: {}", a.body);
+        assert!(a.header("allow").unwrap().contains(allowed));
+        let error = a.error();
+        assert!(
+            error.contains(&format!("method {method} is not allowed on {path}"))
+                && error.contains(allowed),
+            "{error}"
+        );
+    }
 }
