@@ -212,11 +212,6 @@ pub const KEYS: &[Key] = &[
         unit: "–",
     },
     Key {
-        key: "run.clog_time",
-        meaning: "stop once no disk has crossed for this long (the outlet clogged: a permanent arch; the run then reports it, and if too few crossings were recorded for a steady window, fails saying so); null: wait to `run.max_time`",
-        unit: "sqrt(d/g)",
-    },
-    Key {
         key: "run.mode",
         meaning: "`discharge` or `continuous`",
         unit: "–",
@@ -230,6 +225,11 @@ pub const KEYS: &[Key] = &[
         key: "run.max_overlap",
         meaning: "an overlap above this stops the run with an error",
         unit: "d",
+    },
+    Key {
+        key: "run.clog_time",
+        meaning: "stop once no disk has crossed for this long (the outlet clogged: a permanent arch; the run then reports it, and if too few crossings were recorded for a steady window, fails saying so); null: wait to `run.max_time`",
+        unit: "sqrt(d/g)",
     },
     Key {
         key: "measure.transient_crossings",
