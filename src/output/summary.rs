@@ -166,7 +166,7 @@ impl Summary {
         );
         let _ = writeln!(
             o,
-            "crossings         {} (stopped: {:?})",
+            "crossings         {} (stopped: {})",
             m.crossings, self.stop
         );
         let _ = writeln!(
@@ -291,4 +291,49 @@ pub fn write_run(
         serde_json::to_string_pretty(summary)?.as_bytes(),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(stop: StopReason) -> RunRecord {
+        let measurement = serde_json::from_value(serde_json::json!({
+            "flow_rate": 2.0, "flow_rate_err": 0.1, "p_belt_velocity": 0.8, "p_slower": 0.2,
+            "p_at": 0.7, "p_faster": 0.1, "exits": 600, "window_exits": 550,
+            "steady_window": [10.0, 100.0], "pile_window": [950, 400]
+        }))
+        .unwrap();
+        RunRecord {
+            engine: Simulator::Reference,
+            measurement,
+            crossings: Vec::new(),
+            stop,
+            settle_time: 1.0,
+            discharge_time: 2.0,
+            steps: 3,
+            particle_steps: 4,
+            wall_seconds: 5.0,
+            psi_6: None,
+        }
+    }
+
+    #[test]
+    fn the_text_names_the_stop_as_the_json_does() {
+        let s = Scenario::default();
+        for stop in [
+            StopReason::MaxExits,
+            StopReason::MaxTime,
+            StopReason::PileExhausted,
+            StopReason::Clogged,
+        ] {
+            let summary = Summary::new(&s, &record(stop));
+            let json = serde_json::to_value(&summary).unwrap();
+            let name = json["stop"].as_str().unwrap().to_string();
+            assert_eq!(stop.to_string(), name);
+            let text = summary.to_text();
+            assert!(text.contains(&format!("(stopped: {name})")), "{text}");
+            assert!(!text.contains(&format!("{stop:?}")), "{text}");
+        }
+    }
 }

@@ -86,6 +86,25 @@ pub enum StopReason {
     Clogged,
 }
 
+impl StopReason {
+    /// The documented name, the one the summary's JSON holds (`max_exits` keeps the key's first
+    /// name, as committed results files carry it).
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::MaxExits => "max_exits",
+            StopReason::MaxTime => "max_time",
+            StopReason::PileExhausted => "pile_exhausted",
+            StopReason::Clogged => "clogged",
+        }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What a run reports while it goes.
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
