@@ -136,17 +136,8 @@ impl Scenario {
         for s in sets {
             set_dotted(&mut root, s)?;
         }
-        let scenario: Scenario = serde_path_to_error::deserialize(root).map_err(|e| {
-            let path = e.path().to_string();
-            ConfigError::Invalid {
-                key: if path == "." {
-                    "(top level)".into()
-                } else {
-                    path
-                },
-                reason: e.into_inner().to_string(),
-            }
-        })?;
+        let scenario: Scenario = serde_path_to_error::deserialize(&root)
+            .map_err(|e| super::messages::translate(&root, e))?;
         scenario.validate()?;
         Ok(scenario)
     }

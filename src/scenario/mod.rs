@@ -4,13 +4,15 @@
 //! file need only name the keys it changes; unknown keys are refused with their dotted path.
 //!
 //! This file is the schema (the sections and their derived quantities); [`load`] reads a config
-//! (merge over the default, `--set`, renamed keys), [`validate`] range-checks it, [`digest`]
+//! (merge over the default, `--set`, renamed keys; serde's errors are put in the project's
+//! words by `messages`), [`validate`] range-checks it, [`digest`]
 //! says what pack keys and sweep ids hash (and the rule every new key follows), [`keys`] is the
 //! documented table of keys, units and meanings.
 
 pub mod digest;
 pub mod keys;
 pub mod load;
+mod messages;
 pub mod validate;
 
 pub use crate::compute::sensor::Measure;
@@ -33,6 +35,14 @@ pub enum ConfigError {
     Malformed { source_name: String, reason: String },
     #[error("config key `{key}`: {reason}")]
     Invalid { key: String, reason: String },
+    /// A value of the wrong kind (a string for a number, an unknown name): the value as given,
+    /// and what the key takes.
+    #[error("config key `{key}` = {value}: expected {expected}")]
+    Type {
+        key: String,
+        value: String,
+        expected: String,
+    },
     #[error("config key `{key}` = {value}: out of range, allowed {allowed}")]
     OutOfRange {
         key: String,

@@ -216,3 +216,37 @@ fn a_closed_stdout_ends_the_process_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
 }
+
+/// serde's own words ("expected u32", "struct Disks", "internally tagged enum") reach no user.
+#[test]
+fn a_value_of_the_wrong_kind_is_named_in_the_projects_words() {
+    for (set, words) in [
+        (
+            "disks.count=-3",
+            &["`disks.count` = -3", "a whole number in [1, 4294967295]"][..],
+        ),
+        (
+            "belt.velocity=\"x\"",
+            &["`belt.velocity` = \"x\"", "expected a number"],
+        ),
+        (
+            "disks.size=\"x\"",
+            &[
+                "`disks.size`",
+                "\"kind\"",
+                "mono, bidisperse, uniform, lognormal",
+            ],
+        ),
+        (
+            "frame=3",
+            &["`frame` = 3", "width, height, placement_fraction"],
+        ),
+        ("run.mode=5", &["`run.mode` = 5", "discharge, continuous"]),
+    ] {
+        refused(&["run", "--set", set], words);
+        let (_, _, stderr) = run(&["run", "--set", set]);
+        for serde_word in ["u32", "f64", "struct ", "internally tagged", "invalid type"] {
+            assert!(!stderr.contains(serde_word), "{set}: {stderr}");
+        }
+    }
+}
