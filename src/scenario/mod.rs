@@ -43,6 +43,13 @@ pub enum ConfigError {
         value: String,
         expected: String,
     },
+    /// A `--set` value that starts as JSON does but does not parse.
+    #[error("config key `{key}` = {value}: malformed JSON in --set ({reason}); a value starting with {{, [, \", a digit or - is read as JSON, any other as a string")]
+    SetJson {
+        key: String,
+        value: String,
+        reason: String,
+    },
     #[error("config key `{key}` = {value}: out of range, allowed {allowed}")]
     OutOfRange {
         key: String,

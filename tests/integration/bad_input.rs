@@ -250,3 +250,24 @@ fn a_value_of_the_wrong_kind_is_named_in_the_projects_words() {
         }
     }
 }
+
+#[test]
+fn a_set_value_that_starts_as_json_but_is_not_is_malformed_json() {
+    refused(
+        &["run", "--set", "belt.velocity=[1,"],
+        &["`belt.velocity` = [1,", "malformed JSON", "EOF"],
+    );
+    refused(
+        &["run", "--set", r#"disks.size={"kind":"#],
+        &["`disks.size`", "malformed JSON"],
+    );
+}
+
+#[test]
+fn a_key_given_twice_in_a_config_file_names_its_path_and_line() {
+    let f = temp_file(
+        "twice.json",
+        "{\"seed\": 1,\n \"belt\": {\"velocity\": 2, \"velocity\": 3}}",
+    );
+    refused(&["run", &f], &["`belt.velocity`", "given twice", "line 2"]);
+}
