@@ -294,6 +294,7 @@ pub fn check_plan(plan: &Plan, d_min: f64) -> Result<(), GeometryError> {
         }
     }
     outside_the_frame(plan)?;
+    outlets_within_the_frame(plan)?;
     if g.outlets.is_empty() {
         return err("barrier.outlets", "no way out: the geometry has no outlet");
     }
@@ -349,6 +350,54 @@ fn outside_the_frame(plan: &Plan) -> Result<(), GeometryError> {
                     o.label, lo.x, hi.x, lo.y, hi.y
                 ),
             );
+        }
+    }
+    Ok(())
+}
+
+/// An outlet whose line reaches past a side wall (or above the back wall) counts crossings
+/// where no disk can be, and its flow can no longer be told from the wall's: its ends must lie
+/// within the frame.
+fn outlets_within_the_frame(plan: &Plan) -> Result<(), GeometryError> {
+    // Coordinates to the thousandth of a diameter, as the outlet's ends are shown.
+    let short = |x: f64| {
+        let s = format!("{x:.3}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    let g = &plan.geometry;
+    let (l, h) = (g.placement.max.x, g.placement.max.y);
+    let tolerance = 1e-9 * l.abs().max(1.0);
+    for (k, e) in g.outlets.iter().enumerate() {
+        for p in [e.span.a, e.span.b] {
+            let past = if p.x < -l - tolerance {
+                Some(format!("x = {} d, past the left side wall", short(p.x)))
+            } else if p.x > l + tolerance {
+                Some(format!("x = {} d, past the right side wall", short(p.x)))
+            } else if p.y > h + tolerance {
+                Some(format!("y = {} d, above the back wall", short(p.y)))
+            } else {
+                None
+            };
+            if let Some(past) = past {
+                return err(
+                    &plan.outlet_keys[k],
+                    format!(
+                        "outlet \"{}\" {}-{} reaches {past}: an outlet's ends lie within the frame, x in [{}, {}] d (frame.width = {} d) and y below its back wall at {} d",
+                        e.name,
+                        fmt_pt(e.span.a),
+                        fmt_pt(e.span.b),
+                        short(-l),
+                        short(l),
+                        short(2.0 * l),
+                        short(h)
+                    ),
+                );
+            }
         }
     }
     Ok(())

@@ -271,3 +271,49 @@ fn a_key_given_twice_in_a_config_file_names_its_path_and_line() {
     );
     refused(&["run", &f], &["`belt.velocity`", "given twice", "line 2"]);
 }
+
+#[test]
+fn an_outlet_past_a_side_wall_is_refused_before_placing() {
+    let polyline = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/geometries/polyline.json"
+    );
+    refused(
+        &[
+            "run",
+            polyline,
+            "--set",
+            r#"barrier.outlets=[{"name": "slot", "from": [-20, 0], "to": [4, 0]}]"#,
+        ],
+        &[
+            "`barrier.outlets[0]`",
+            "\"slot\"",
+            "x = -20 d",
+            "left side wall",
+            "[-12.5, 12.5]",
+        ],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            r#"barrier.outlets=[{"name": "wide", "from": [-14, 0], "to": [14, 0]}]"#,
+        ],
+        &["`barrier.outlets[0]`", "x = -14 d", "side wall"],
+    );
+    // A builder's apertures and barrier that need more than the frame's width.
+    refused(
+        &[
+            "run",
+            "--set",
+            "barrier.kind=double",
+            "--set",
+            "barrier.aperture=12",
+        ],
+        &[
+            "`barrier.gap`",
+            "barrier.aperture = 12 d",
+            "frame.width = 25 d",
+        ],
+    );
+}
