@@ -302,3 +302,85 @@ fn out_of_range_and_bad_input_are_refused_or_flagged_by_name() {
         .unwrap()
         .contains("aperture = 4.5"));
 }
+
+/// Far outside what the model was fitted on (an aperture as wide as the frame, a friction or a
+/// belt 10 times beyond the fitted ones) `predict` refuses, naming the input, unless told to
+/// extrapolate; what overflows is refused even then.
+#[test]
+fn far_outside_its_range_predict_refuses_unless_told_to_extrapolate() {
+    for (a, mu, v, names) in [
+        (
+            "30",
+            "0.5",
+            "1",
+            &["aperture = 30 d", "[4, 25) d", "--extrapolate"][..],
+        ),
+        ("25", "0.5", "1", &["aperture = 25 d", "--extrapolate"]),
+        (
+            "1e308",
+            "0.5",
+            "1",
+            &["aperture = 1e308 d", "--extrapolate"],
+        ),
+        (
+            "8",
+            "0.5",
+            "1e308",
+            &["velocity = 1e308 sqrt(d g)", "v <= 100", "--extrapolate"],
+        ),
+        (
+            "8",
+            "1e308",
+            "1",
+            &["friction = 1e308", "[0.05, 5]", "--extrapolate"],
+        ),
+        ("8", "0.01", "1", &["friction = 0.01", "--extrapolate"]),
+        ("8", "0.5", "-1", &["velocity = -1", "positive"]),
+        ("NaN", "0.5", "1", &["aperture = NaN"]),
+    ] {
+        let args = [
+            "predict",
+            "--aperture",
+            a,
+            "--friction",
+            mu,
+            "--velocity",
+            v,
+        ];
+        refused(&args, names);
+    }
+    // With the flag: computed, flagged, never passed off as covered.
+    let p = predict_json(&[
+        "--aperture",
+        "30",
+        "--friction",
+        "0.5",
+        "--velocity",
+        "1",
+        "--extrapolate",
+    ]);
+    assert_eq!(p["in_range"], Value::Bool(false));
+    assert!(p["warnings"][0]
+        .as_str()
+        .unwrap()
+        .contains("aperture = 30 d"));
+    assert!(p["points"][0]["flow_rate"].as_f64().unwrap().is_finite());
+    refused(
+        &[
+            "predict",
+            "--aperture",
+            "1e308",
+            "--friction",
+            "0.5",
+            "--velocity",
+            "1",
+            "--extrapolate",
+        ],
+        &["aperture = 1e308 d", "not a finite number"],
+    );
+    // Within the range, the flag changes nothing.
+    let args = ["--aperture", "8", "--friction", "0.5", "--velocity", "1"];
+    let mut flagged = args.to_vec();
+    flagged.push("--extrapolate");
+    assert_eq!(predict_json(&args), predict_json(&flagged));
+}
