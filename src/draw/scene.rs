@@ -3,6 +3,7 @@
 //! `render` draws the initial placement with it; run snapshots colour the disks by speed.
 
 use super::font::register_fonts;
+use super::{backend_words, cannot_write};
 use crate::files::write_atomic;
 use crate::geometry::builders::Plan;
 use crate::geometry::Wall;
@@ -90,22 +91,139 @@ pub fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene) -> 
     Ok(())
 }
 
-/// The title and up to two lines of note above the frame.
+/// The title's font size [px]; a title too wide for the picture is drawn smaller.
+const TITLE_SIZE: u32 = 17;
+/// The smallest size of one title line; below it the title is wrapped.
+const TITLE_MIN_SIZE: u32 = 11;
+/// The smallest size of a wrapped title.
+const WRAPPED_MIN_SIZE: u32 = 7;
+/// The band the title may fill, from the top of the picture to the note's first line [px].
+const TITLE_BAND: (i32, i32) = (4, 31);
+const NOTE_SIZE: u32 = 13;
+const NOTE_MIN_SIZE: u32 = 8;
+
+fn font(size: u32) -> TextStyle<'static> {
+    ("sans-serif", size).into_font().color(&BLACK)
+}
+
+/// The pieces a title may be wrapped between: at its `   ` separators and after the commas of
+/// a list, each with the separator it follows.
+fn title_pieces(title: &str) -> Vec<(&'static str, String)> {
+    let mut pieces = Vec::new();
+    for (i, part) in title.split("   ").enumerate() {
+        for (j, item) in part.split_inclusive(", ").enumerate() {
+            let sep = match (i, j) {
+                (0, 0) => "",
+                (_, 0) => "   ",
+                _ => "",
+            };
+            pieces.push((sep, item.to_string()));
+        }
+    }
+    pieces
+}
+
+/// `text` cut to `width` px at `size`, ending in "…" when it had to be cut.
+fn cut_to<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    size: u32,
+    width: u32,
+) -> Result<String, DrawingAreaErrorKind<DB::ErrorType>> {
+    let fits = |s: &str| {
+        root.estimate_text_size(s, &font(size))
+            .map(|(w, _)| w <= width)
+    };
+    if fits(text)? {
+        return Ok(text.to_string());
+    }
+    let mut chars: Vec<char> = text.chars().collect();
+    while !chars.is_empty() {
+        chars.pop();
+        let s: String = chars.iter().collect::<String>() + "…";
+        if fits(&s)? {
+            return Ok(s);
+        }
+    }
+    Ok(String::new())
+}
+
+/// The title's lines and their font size, all of it within `width` px: one line at the largest
+/// size down to [`TITLE_MIN_SIZE`] that fits, else wrapped at its separators onto as many lines
+/// as the band above the note holds, at the largest size that lets the whole title fit (cut
+/// short, at the smallest size, only if even that does not).
+fn title_lines<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    width: u32,
+) -> Result<(Vec<String>, u32), DrawingAreaErrorKind<DB::ErrorType>> {
+    let fits = |s: &str, size: u32| {
+        root.estimate_text_size(s, &font(size))
+            .map(|(w, _)| w <= width)
+    };
+    for size in (TITLE_MIN_SIZE..=TITLE_SIZE).rev() {
+        if fits(title, size)? {
+            return Ok((vec![title.to_string()], size));
+        }
+    }
+    let pieces = title_pieces(title);
+    for size in (WRAPPED_MIN_SIZE..TITLE_MIN_SIZE).rev() {
+        let room = ((TITLE_BAND.1 - TITLE_BAND.0) / (size as i32 + 1)) as usize;
+        let mut lines: Vec<String> = Vec::new();
+        for (sep, piece) in &pieces {
+            let longer = lines.last().map(|l| format!("{l}{sep}{piece}"));
+            match longer {
+                Some(l) if fits(l.trim_end(), size)? => *lines.last_mut().unwrap() = l,
+                _ => lines.push(piece.clone()),
+            }
+        }
+        let lines: Vec<String> = lines.iter().map(|l| l.trim_end().to_string()).collect();
+        let mut all_fit = lines.len() <= room;
+        for l in &lines {
+            all_fit = all_fit && fits(l, size)?;
+        }
+        if all_fit || size == WRAPPED_MIN_SIZE {
+            let mut kept = Vec::new();
+            for (k, l) in lines.iter().take(room).enumerate() {
+                let last_cut = k + 1 == room && lines.len() > room;
+                let l = if last_cut {
+                    format!("{l} …")
+                } else {
+                    l.clone()
+                };
+                kept.push(cut_to(root, &l, size, width)?);
+            }
+            return Ok((kept, size));
+        }
+    }
+    unreachable!("the smallest size always returns")
+}
+
+/// The title and up to two lines of note above the frame, each within the picture's width.
 fn draw_heading<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     scene: &Scene,
 ) -> DrawResult<DB> {
-    root.draw(&Text::new(
-        scene.title.clone(),
-        (MARGIN as i32, 8),
-        ("sans-serif", 17).into_font().color(&BLACK),
-    ))?;
+    let width = root.dim_in_pixel().0.saturating_sub(2 * MARGIN);
+    let (lines, size) = title_lines(root, &scene.title, width)?;
+    let top = if lines.len() == 1 { 8 } else { TITLE_BAND.0 };
+    for (k, line) in lines.into_iter().enumerate() {
+        root.draw(&Text::new(
+            line,
+            (MARGIN as i32, top + (size as i32 + 1) * k as i32),
+            font(size),
+        ))?;
+    }
     if let Some(note) = &scene.note {
         for (k, line) in note.lines().take(2).enumerate() {
+            let mut size = NOTE_SIZE;
+            while size > NOTE_MIN_SIZE && root.estimate_text_size(line, &font(size))?.0 > width {
+                size -= 1;
+            }
             root.draw(&Text::new(
-                line.to_string(),
+                cut_to(root, line, size, width)?,
                 (MARGIN as i32, 32 + 16 * k as i32),
-                ("sans-serif", 13).into_font().color(&BLACK),
+                font(size),
             ))?;
         }
     }
@@ -254,8 +372,7 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
     match ext.as_deref() {
         Some("svg") => {
             let text = scene_svg(scene).with_context(|| format!("drawing {}", path.display()))?;
-            write_atomic(path, text.as_bytes())
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            write_atomic(path, text.as_bytes()).map_err(|e| cannot_write(path, &e))?;
         }
         Some("png") => {
             let dir = path
@@ -265,13 +382,16 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
             let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("image");
             // The bitmap backend picks the format from the extension: the temporary name ends in .png.
             let tmp = dir.join(format!(".{name}.tmp.{}.png", std::process::id()));
-            {
+            let drawn = create_for_backend(path, &tmp).and_then(|_| {
                 let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-                draw(root, scene)
-                    .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+                draw(root, scene).map_err(|e| backend_error(path, &e))
+            });
+            let written =
+                drawn.and_then(|_| std::fs::rename(&tmp, path).map_err(|e| cannot_write(path, &e)));
+            if written.is_err() {
+                let _ = std::fs::remove_file(&tmp);
             }
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            written?;
         }
         _ => anyhow::bail!(
             "--out {}: the image must end in .png or .svg",
@@ -279,6 +399,23 @@ pub fn write_scene(path: &Path, scene: &Scene) -> anyhow::Result<()> {
         ),
     }
     Ok(())
+}
+
+/// Creates the file the bitmap backend will write, so that a place that cannot be written is
+/// said so in words: the backend's own error is its Debug form and names no file.
+fn create_for_backend(path: &Path, tmp: &Path) -> anyhow::Result<()> {
+    std::fs::File::create(tmp).map_err(|e| cannot_write(path, &e))?;
+    Ok(())
+}
+
+/// A drawing's error: the file it could not write, or what failed while drawing.
+fn backend_error(path: &Path, e: &dyn std::fmt::Display) -> anyhow::Error {
+    let text = e.to_string();
+    if text.contains("message: \"") {
+        anyhow::anyhow!("cannot write {}: {}", path.display(), backend_words(&text))
+    } else {
+        anyhow::anyhow!("drawing {}: {text}", path.display())
+    }
 }
 
 /// Writes scenes as the frames of one GIF animation, `delay_ms` per frame (atomically).
@@ -299,18 +436,22 @@ pub fn write_animation(path: &Path, scenes: &[Scene], delay_ms: u32) -> anyhow::
         .and_then(|n| n.to_str())
         .unwrap_or("animation");
     let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    {
+    let drawn = create_for_backend(path, &tmp).and_then(|_| {
         let root = BitMapBackend::gif(&tmp, size, delay_ms)
-            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?
+            .map_err(|e| backend_error(path, &e))?
             .into_drawing_area();
         for scene in scenes {
             // Each present() of the GIF backend appends one frame.
-            draw(root.clone(), scene)
-                .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
+            draw(root.clone(), scene).map_err(|e| backend_error(path, &e))?;
         }
+        Ok(())
+    });
+    let written =
+        drawn.and_then(|_| std::fs::rename(&tmp, path).map_err(|e| cannot_write(path, &e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    written
 }
 
 /// The title line of a scenario's picture.
@@ -402,5 +543,60 @@ pub fn view(plan: &Plan) -> View {
         width: (w_px - 2 * left) as f64,
         height: (h_px - TOP - MARGIN) as f64,
         image: [w_px, h_px],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lines of `title` in a picture `width` px wide, with the width each takes.
+    fn laid_out(title: &str, width: u32) -> (Vec<(String, u32)>, u32) {
+        register_fonts().unwrap();
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (width, 100)).into_drawing_area();
+        let room = width - 2 * MARGIN;
+        let (lines, size) = title_lines(&root, title, room).unwrap();
+        let measured = lines
+            .into_iter()
+            .map(|l| {
+                let w = root.estimate_text_size(&l, &font(size)).unwrap().0;
+                (l, w)
+            })
+            .collect();
+        (measured, size)
+    }
+
+    #[test]
+    fn a_title_that_fits_keeps_its_size_and_a_long_one_fits_whole() {
+        let (lines, size) = laid_out("barrier.kind = flat   A = 8 d   L = 25 d   N = 1000", 420);
+        assert_eq!((lines.len(), size), (1, TITLE_SIZE));
+        let custom = "barrier.kind = custom   slot 8.000 d   L = 25 d   N = 1000";
+        let (lines, size) = laid_out(custom, 420);
+        assert_eq!(lines.len(), 1);
+        assert!(
+            size < TITLE_SIZE && lines[0].1 <= 420 - 2 * MARGIN,
+            "{lines:?}"
+        );
+        assert_eq!(lines[0].0, custom);
+        let many = format!(
+            "barrier.kind = custom   {}   L = 25 d   N = 1000",
+            (0..6)
+                .map(|k| format!("outlet-number-{k} 1.000 d"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let (lines, size) = laid_out(&many, 420);
+        assert!(lines.len() > 1 && size < TITLE_MIN_SIZE, "{lines:?}");
+        for (line, w) in &lines {
+            assert!(*w <= 420 - 2 * MARGIN, "{line:?} is {w} px wide");
+        }
+        let joined: String = lines
+            .iter()
+            .map(|(l, _)| l.as_str())
+            .collect::<Vec<_>>()
+            .join(" ");
+        let squeeze = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+        assert_eq!(squeeze(&joined), squeeze(&many));
     }
 }

@@ -103,3 +103,65 @@ fn an_old_config_key_works_with_a_notice_naming_the_new_one() {
     );
     assert!(out.exists());
 }
+
+/// The stderr of a `render` that must fail, with its one error line.
+fn render_fails(args: &[&str]) -> String {
+    let r = common::bin().arg("render").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert!(!r.status.success(), "{args:?} was accepted");
+    assert!(r.stdout.is_empty(), "{args:?} printed a result");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    err
+}
+
+#[test]
+fn an_image_that_cannot_be_written_says_why_in_words_once() {
+    let flat = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/flat.json");
+    let flat = flat.to_str().unwrap();
+    let dir = common::scratch("render-unwritable");
+    let missing = dir.join("no-such-dir");
+    // A file where a directory should be: a write fails however privileged the user.
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for ext in ["png", "svg"] {
+        let out = missing.join(format!("x.{ext}"));
+        let err = render_fails(&[flat, "--out", out.to_str().unwrap()]);
+        let want = format!(
+            "error: cannot write {}: the directory {} does not exist",
+            out.display(),
+            missing.display()
+        );
+        assert_eq!(err.trim(), want);
+        let out = file.join(format!("x.{ext}"));
+        let err = render_fails(&[flat, "--out", out.to_str().unwrap()]);
+        let want = format!("error: cannot write {}: not a directory", out.display());
+        assert_eq!(err.trim(), want);
+    }
+    let names: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
+    assert_eq!(names.len(), 1, "a temporary file was left: {names:?}");
+}
+
+/// The title names the whole system however long it is: N = 1000 in full, and every outlet of
+/// a custom geometry.
+#[test]
+fn the_title_is_never_clipped() {
+    let polyline = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/geometries/polyline.json");
+    let svg = common::scratch("render-title").join("t.svg");
+    let long = r#"barrier.outlets=[{"name":"a-rather-long-outlet-name","from":[-4,0],"to":[0,0]},{"name":"and-another-one-beside-it","from":[0,0],"to":[4,0]}]"#;
+    for sets in [vec![], vec!["--set", long]] {
+        let r = common::bin()
+            .args(["render", polyline.to_str().unwrap(), "--out"])
+            .arg(&svg)
+            .args(&sets)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("N = 1000"), "{sets:?}: the title lost N");
+        if !sets.is_empty() {
+            for name in ["a-rather-long-outlet-name", "and-another-one-beside-it"] {
+                assert!(text.contains(&format!("{name} 4.000 d")), "{name} is cut");
+            }
+        }
+    }
+}
