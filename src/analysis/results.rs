@@ -34,11 +34,10 @@ pub struct Record {
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("cannot read {file}: {source}")]
-    Io {
-        file: PathBuf,
-        source: std::io::Error,
-    },
+    /// The reason is the operating system's message alone: as the error's source too it would
+    /// be printed twice in a chain of causes.
+    #[error("cannot read {file}: {reason}")]
+    Io { file: PathBuf, reason: String },
     #[error("{file}:{line}: {what}")]
     Line {
         file: PathBuf,
@@ -80,6 +79,35 @@ pub fn parse_results(file: &Path, text: &str) -> Result<Vec<Record>, ReadError> 
                 "summary.belt_velocity, aperture and belt_friction must be positive".into(),
             ));
         }
+        // No run writes these: a window's Q counts crossings over a time, its error is a spread
+        // of batch rates (0 would weigh the point infinitely in a fit), P is a fraction.
+        let corrupt = |name: &str, x: f64, allowed: &str| {
+            err(format!(
+                "summary.{name} = {}: {allowed} (a results file that was edited or damaged?)",
+                crate::files::number(x)
+            ))
+        };
+        if m.flow_rate < 0.0 {
+            return Err(corrupt(
+                "flow_rate",
+                m.flow_rate,
+                "a flow rate is at least 0",
+            ));
+        }
+        if m.flow_rate_err <= 0.0 {
+            return Err(corrupt(
+                "flow_rate_err",
+                m.flow_rate_err,
+                "an error of Q is above 0",
+            ));
+        }
+        if !(0.0..=1.0).contains(&m.p_belt_velocity) {
+            return Err(corrupt(
+                "p_belt_velocity",
+                m.p_belt_velocity,
+                "a fraction is in [0, 1]",
+            ));
+        }
         out.push(Record {
             file: file.to_path_buf(),
             line,
@@ -93,9 +121,12 @@ pub fn parse_results(file: &Path, text: &str) -> Result<Vec<Record>, ReadError> 
 pub fn read_results(files: &[PathBuf]) -> Result<Vec<Record>, ReadError> {
     let mut out = Vec::new();
     for f in files {
-        let text = std::fs::read_to_string(f).map_err(|source| ReadError::Io {
+        let text = std::fs::read_to_string(f).map_err(|e| ReadError::Io {
             file: f.clone(),
-            source,
+            reason: match e.kind() {
+                std::io::ErrorKind::NotFound => "no such file".into(),
+                _ => crate::draw::os_words(&e.to_string()),
+            },
         })?;
         out.extend(parse_results(f, &text)?);
     }
@@ -122,5 +153,28 @@ mod tests {
             e.to_string().starts_with("b.jsonl:3: not a results line"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn values_no_run_writes_are_refused_by_file_line_and_field() {
+        for (field, bad) in [
+            ("\"flow_rate\":2.0", "\"flow_rate\":-2.0"),
+            ("\"flow_rate_err\":0.1", "\"flow_rate_err\":0"),
+            ("\"flow_rate_err\":0.1", "\"flow_rate_err\":-0.1"),
+            ("\"p_belt_velocity\":0.8", "\"p_belt_velocity\":1.5"),
+        ] {
+            let line = GOOD.replace(field, bad);
+            assert_ne!(line, GOOD);
+            let text = format!("{GOOD}\n{line}\n");
+            let e = parse_results(Path::new("c.jsonl"), &text)
+                .unwrap_err()
+                .to_string();
+            let name = bad.split('"').nth(1).unwrap();
+            let value = bad.rsplit(':').next().unwrap().trim_end_matches(".0");
+            let head = format!("c.jsonl:2: summary.{name} = {value}:");
+            assert!(e.starts_with(&head), "{e} (wanted {head})");
+        }
+        let zero_q = GOOD.replace("\"flow_rate\":2.0", "\"flow_rate\":0.0");
+        assert!(parse_results(Path::new("c.jsonl"), &zero_q).is_ok());
     }
 }

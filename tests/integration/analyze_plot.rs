@@ -249,6 +249,43 @@ fn a_malformed_line_is_an_error_naming_file_and_line() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A hand-edited or damaged file: a value no run writes is refused, naming the file, the line
+/// and the field, rather than fitted.
+#[test]
+fn a_value_no_run_writes_is_refused_by_file_line_and_field() {
+    let dir = tmpdir("corrupt");
+    let good = line(0, 8.0, 0.5, 1.0, 1);
+    let v: Value = serde_json::from_str(&good).unwrap();
+    for (field, bad, shown) in [
+        ("flow_rate", json!(-4.9), "-4.9"),
+        ("flow_rate_err", json!(0.0), "0"),
+        ("flow_rate_err", json!(-0.05), "-0.05"),
+    ] {
+        let mut w = v.clone();
+        w["summary"][field] = bad.clone();
+        let f = dir.join(format!("{field}.jsonl"));
+        std::fs::write(&f, format!("{good}\n{w}\n")).unwrap();
+        let run = common::bin().arg("analyze").arg(&f).output().unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(!run.status.success(), "{field} = {bad} was analysed");
+        let expect = format!("error: {}:2: summary.{field} = {shown}:", f.display());
+        assert!(stderr.starts_with(&expect), "{stderr} (wanted {expect})");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_missing_results_file_is_said_once() {
+    let f = tmpdir("missing").join("none.jsonl");
+    let run = common::bin().arg("analyze").arg(&f).output().unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert_eq!(
+        stderr.trim(),
+        format!("error: cannot read {}: no such file", f.display())
+    );
+}
+
 // `plot --variants`: each results file a variant named by its directory. On the synthetic
 // sweep (the paper's law exactly), each variant's Q_sat points at mu = 0.5 are the law's
 // C sqrt(mu) (A - k)^(3/2), its fitted curve passes through them, and the paper's curve is drawn.
