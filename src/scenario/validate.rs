@@ -183,6 +183,50 @@ impl Scenario {
         )?;
         check("neighbor.skin", self.neighbor.skin, 0.0, 10.0, false)
     }
+    /// Whether the steady window can open at all, for a run that measures Q. A crossing is
+    /// recorded with the disks still in the frame, at most N minus the crossings so far (the
+    /// continuous feed puts a disk back only after it crossed), and the window needs
+    /// 2 × `measure.batches` crossings after the first `measure.transient_crossings` while at
+    /// least `measure.min_pile` disks remain. So it opens only if
+    /// - in discharge mode: N >= min_pile + transient_crossings + 2 batches + 1;
+    /// - in continuous mode: N >= min_pile + 1.
+    ///
+    /// Not part of [`Scenario::validate`]: a scenario that is only settled, stepped (`bench`) or
+    /// exported needs no window, so the commands that measure ask for this before they place.
+    pub fn check_window_can_open(&self) -> Result<(), ConfigError> {
+        use super::FeedMode;
+        let m = &self.measure;
+        let (pile, transient, batches) = (
+            m.min_pile as u64,
+            m.transient_crossings as u64,
+            m.batches as u64,
+        );
+        let (need, why) = match self.run.mode {
+            FeedMode::Discharge => (
+                pile + transient + 2 * batches + 1,
+                format!(
+                    "in discharge mode: measure.min_pile + measure.transient_crossings + 2 measure.batches + 1 = {pile} + {transient} + {} + 1 (each crossing leaves one disk fewer, and the steady window needs {} crossings after the first {transient} while at least {pile} disks remain)",
+                    2 * batches,
+                    2 * batches
+                ),
+            ),
+            FeedMode::Continuous => (
+                pile + 1,
+                format!(
+                    "in continuous mode: measure.min_pile + 1 (a crossing is counted with at most N - 1 disks in the frame, and the steady window needs at least measure.min_pile = {pile})"
+                ),
+            ),
+        };
+        if (self.disks.count as u64) < need {
+            return Err(out_of_range(
+                "disks.count",
+                self.disks.count,
+                &format!("at least {need} {why}; lower measure.min_pile or raise disks.count"),
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks the barrier section and the geometry it builds.
     fn validate_geometry(&self) -> Result<(), ConfigError> {
         use crate::geometry::check;
@@ -205,5 +249,42 @@ impl Scenario {
             ));
         }
         check::check_plan(&self.geometry_plan(), d_min).map_err(to_config)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(sets: &[String]) -> Scenario {
+        Scenario::from_json_str("{}", "test", sets).unwrap()
+    }
+
+    #[test]
+    fn the_window_opens_from_the_exact_disk_count() {
+        // 20 + 5 + 2 x 4 + 1 = 34 disks in discharge mode, 21 in continuous mode.
+        let measure = |n: u32, mode: &str| {
+            scenario(&[
+                format!("disks.count={n}"),
+                format!("run.mode={mode}"),
+                "measure.min_pile=20".into(),
+                "measure.transient_crossings=5".into(),
+                "measure.batches=4".into(),
+            ])
+            .check_window_can_open()
+        };
+        assert!(measure(34, "discharge").is_ok());
+        let e = measure(33, "discharge").unwrap_err().to_string();
+        assert!(
+            e.starts_with("config key `disks.count` = 33: out of range, allowed at least 34 in discharge mode"),
+            "{e}"
+        );
+        assert!(measure(21, "continuous").is_ok());
+        let e = measure(20, "continuous").unwrap_err().to_string();
+        assert!(
+            e.starts_with("config key `disks.count` = 20: out of range, allowed at least 21 in continuous mode"),
+            "{e}"
+        );
+        assert!(Scenario::default().check_window_can_open().is_ok());
     }
 }

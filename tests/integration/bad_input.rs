@@ -317,3 +317,24 @@ fn an_outlet_past_a_side_wall_is_refused_before_placing() {
         ],
     );
 }
+
+/// A run that measures Q needs a pile that can stay above measure.min_pile for the whole
+/// window; the exact disk count is stated by the check (see `check_window_can_open`).
+#[test]
+fn a_pile_that_could_never_open_the_window_is_refused_by_the_count() {
+    let s = beltsim::scenario::Scenario::from_json_str(
+        "{}",
+        "test",
+        &["disks.count=300".into(), "measure.min_pile=250".into()],
+    )
+    .unwrap();
+    let e = s.check_window_can_open().unwrap_err().to_string();
+    for word in [
+        "`disks.count` = 300",
+        "at least 321",
+        "measure.min_pile",
+        "250",
+    ] {
+        assert!(e.contains(word), "{e:?} does not name {word:?}");
+    }
+}
