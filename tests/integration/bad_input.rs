@@ -216,3 +216,125 @@ fn a_closed_stdout_ends_the_process_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(141), "stderr: {stderr}");
 }
+
+/// serde's own words ("expected u32", "struct Disks", "internally tagged enum") reach no user.
+#[test]
+fn a_value_of_the_wrong_kind_is_named_in_the_projects_words() {
+    for (set, words) in [
+        (
+            "disks.count=-3",
+            &["`disks.count` = -3", "a whole number in [1, 4294967295]"][..],
+        ),
+        (
+            "belt.velocity=\"x\"",
+            &["`belt.velocity` = \"x\"", "expected a number"],
+        ),
+        (
+            "disks.size=\"x\"",
+            &[
+                "`disks.size`",
+                "\"kind\"",
+                "mono, bidisperse, uniform, lognormal",
+            ],
+        ),
+        (
+            "frame=3",
+            &["`frame` = 3", "width, height, placement_fraction"],
+        ),
+        ("run.mode=5", &["`run.mode` = 5", "discharge, continuous"]),
+    ] {
+        refused(&["run", "--set", set], words);
+        let (_, _, stderr) = run(&["run", "--set", set]);
+        for serde_word in ["u32", "f64", "struct ", "internally tagged", "invalid type"] {
+            assert!(!stderr.contains(serde_word), "{set}: {stderr}");
+        }
+    }
+}
+
+#[test]
+fn a_set_value_that_starts_as_json_but_is_not_is_malformed_json() {
+    refused(
+        &["run", "--set", "belt.velocity=[1,"],
+        &["`belt.velocity` = [1,", "malformed JSON", "EOF"],
+    );
+    refused(
+        &["run", "--set", r#"disks.size={"kind":"#],
+        &["`disks.size`", "malformed JSON"],
+    );
+}
+
+#[test]
+fn a_key_given_twice_in_a_config_file_names_its_path_and_line() {
+    let f = temp_file(
+        "twice.json",
+        "{\"seed\": 1,\n \"belt\": {\"velocity\": 2, \"velocity\": 3}}",
+    );
+    refused(&["run", &f], &["`belt.velocity`", "given twice", "line 2"]);
+}
+
+#[test]
+fn an_outlet_past_a_side_wall_is_refused_before_placing() {
+    let polyline = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/geometries/polyline.json"
+    );
+    refused(
+        &[
+            "run",
+            polyline,
+            "--set",
+            r#"barrier.outlets=[{"name": "slot", "from": [-20, 0], "to": [4, 0]}]"#,
+        ],
+        &[
+            "`barrier.outlets[0]`",
+            "\"slot\"",
+            "x = -20 d",
+            "left side wall",
+            "[-12.5, 12.5]",
+        ],
+    );
+    refused(
+        &[
+            "run",
+            "--set",
+            r#"barrier.outlets=[{"name": "wide", "from": [-14, 0], "to": [14, 0]}]"#,
+        ],
+        &["`barrier.outlets[0]`", "x = -14 d", "side wall"],
+    );
+    // A builder's apertures and barrier that need more than the frame's width.
+    refused(
+        &[
+            "run",
+            "--set",
+            "barrier.kind=double",
+            "--set",
+            "barrier.aperture=12",
+        ],
+        &[
+            "`barrier.gap`",
+            "barrier.aperture = 12 d",
+            "frame.width = 25 d",
+        ],
+    );
+}
+
+/// A run that measures Q needs a pile that can stay above measure.min_pile for the whole
+/// window; the exact disk count is stated by the check (see `check_window_can_open`).
+#[test]
+fn a_pile_that_could_never_open_the_window_is_refused_by_the_count() {
+    let s = beltsim::scenario::Scenario::from_json_str(
+        "{}",
+        "test",
+        &["disks.count=300".into(), "measure.min_pile=250".into()],
+    )
+    .unwrap();
+    let e = s.check_window_can_open().unwrap_err().to_string();
+    for word in [
+        "`disks.count` = 300",
+        "at least 321",
+        "measure.min_pile",
+        "250",
+    ] {
+        assert!(e.contains(word), "{e:?} does not name {word:?}");
+    }
+}
