@@ -88,6 +88,7 @@ fn exit_interrupted(i: &Interrupted, every: Option<f64>, args: &RunArgs) -> ! {
 }
 
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
+    args.threads.apply()?;
     let store = args.checkpoint_dir().map(Store::new);
     let (config, resume) = (args.config.as_deref(), args.resume.is_some());
     let (from, scenario, engine, warning) =
@@ -100,6 +101,8 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         .or(from.as_ref().and_then(|c| c.checkpoint_every));
     let ctl = Control::for_run(store.as_ref(), checkpoint_every, &interrupt)
         .map_err(anyhow::Error::msg)?;
+    // A pile too small for the steady window to open is refused before it is placed.
+    scenario.check_window_can_open()?;
     if from.is_none() && !args.force {
         crate::protocol::duration::check_duration(&scenario, engine)?;
     }
@@ -132,7 +135,6 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
         dump.as_mut().map_or(Ok(()), |d| d.observe(m.t, e.bodies()))
     };
     let mut progress = |p| super::progress::report(&bar, p);
-    args.threads.apply()?;
     let (s, from) = (&scenario, from.as_ref());
     let cache = args
         .pack_dir()

@@ -67,6 +67,11 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         println!("wrote {p} ({tasks} array tasks); submit with: sbatch {p}");
         return Ok(());
     }
+    for p in &sweep.points {
+        p.scenario
+            .check_window_can_open()
+            .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", p.index, p.label()))?;
+    }
     if !args.force {
         for p in &sweep.points {
             crate::protocol::duration::check_duration(&p.scenario, engine)

@@ -314,6 +314,7 @@ mod tests {
             steps: 3,
             particle_steps: 4,
             wall_seconds: 5.0,
+            timed_particle_steps: 4,
             psi_6: None,
         }
     }

@@ -86,6 +86,8 @@ pub async fn create(
     let config = request.get("config").cloned().unwrap_or(json!({}));
     let scenario = scenario_of(&config.to_string())?;
     check_disks(&scenario, st.limits.max_disks)?;
+    // A pile too small for the steady window to open is refused before it is placed.
+    scenario.check_window_can_open().map_err(ApiError::config)?;
     let mut table = st.runs.table();
     table.retain(|_, slot| match slot {
         Slot::Pending { booked, .. } => booked.elapsed() < PENDING_TIMEOUT,

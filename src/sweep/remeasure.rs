@@ -247,7 +247,7 @@ fn remeasure_point<'a>(
     let (steps, stop) = stop_on_record(s, crossings);
     if steps > rec.steps {
         anyhow::bail!(
-            "point {} ({}): it would stop at t = {} sqrt(d/g) ({stop:?}), after the record of point {} ends (t = {} sqrt(d/g)); record a longer run",
+            "point {} ({}): it would stop at t = {} sqrt(d/g) ({stop}), after the record of point {} ends (t = {} sqrt(d/g)); record a longer run",
             point.index,
             point.label(),
             steps as f64 * s.time.dt,
