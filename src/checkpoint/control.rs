@@ -30,6 +30,12 @@ pub struct Interrupted {
 }
 
 impl Interrupted {
+    /// Tells how to continue ([`Interrupted::hint`]) and exits with 128 + the signal's number.
+    pub fn exit(&self, every: Option<f64>, out: Option<&std::path::Path>) -> ! {
+        eprintln!("{}", self.hint(every, out));
+        std::process::exit(crate::checkpoint::signals::exit_status(self.signal))
+    }
+
     /// What to tell the user: where the state is and the command that continues the run.
     pub fn hint(&self, every: Option<f64>, out: Option<&std::path::Path>) -> String {
         let sig = crate::checkpoint::signals::name(self.signal);

@@ -1,13 +1,13 @@
 //! `beltsim-rapier run`: one discharge, a summary on stdout, the records under `--out`.
 
-use crate::checkpoint::{Control, Interrupted, StopError, Store};
+use crate::checkpoint::{Control, StopError, Store};
 use crate::draw::snapshots::{write_frames_under, Snapshots};
 use crate::engine::EngineKind;
-use crate::output::{summary, xyz::Dump};
+use crate::output::{recorders::Recorders, summary, xyz::Dump};
 use crate::protocol::pack_cache::{self as packs, PackCache};
+use crate::protocol::preflight::Preflight;
 use crate::protocol::{self, RunError};
 use crate::protocol::{PackSource, RunOptions};
-use anyhow::Context;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -81,12 +81,6 @@ impl RunArgs {
     }
 }
 
-/// Tells how to continue and exits with 128 + the signal's number.
-fn exit_interrupted(i: &Interrupted, every: Option<f64>, args: &RunArgs) -> ! {
-    eprintln!("{}", i.hint(every, args.out.as_deref()));
-    std::process::exit(crate::checkpoint::signals::exit_status(i.signal))
-}
-
 pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     args.threads.apply()?;
     let store = args.checkpoint_dir().map(Store::new);
@@ -96,54 +90,35 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     warning.inspect(|w| eprintln!("warning: {w}"));
     let interrupt = crate::checkpoint::signals::stop_request()?;
     // A resumed run goes on checkpointing at the interval its checkpoint recorded.
-    let checkpoint_every = args
-        .checkpoint_every
-        .or(from.as_ref().and_then(|c| c.checkpoint_every));
+    let kept_every = from.as_ref().and_then(|c| c.checkpoint_every);
+    let checkpoint_every = args.checkpoint_every.or(kept_every);
     let ctl = Control::for_run(store.as_ref(), checkpoint_every, &interrupt)
         .map_err(anyhow::Error::msg)?;
-    // A pile too small for the steady window to open is refused before it is placed.
-    scenario.check_window_can_open()?;
-    if from.is_none() && !args.force {
-        crate::protocol::duration::check_duration(&scenario, engine)?;
-    }
-    // Every output is checked before the simulation: a read-only --out found at the end loses
-    // the run.
-    if let Some(dir) = &args.out {
-        crate::files::check_writable_dir("--out", dir).map_err(anyhow::Error::msg)?;
-    }
-    if args.frames.is_some() {
-        let frames = args
-            .out
-            .as_deref()
-            .unwrap_or(std::path::Path::new("."))
-            .join("frames");
-        crate::files::check_writable_dir("--frames into", &frames).map_err(anyhow::Error::msg)?;
-    }
+    let frames = args.out.clone().unwrap_or_default().join("frames");
+    let mut outputs: Vec<_> = args.out.iter().map(|o| ("--out", o.clone())).collect();
+    outputs.extend(args.frames.map(|_| ("--frames into", frames)));
+    let (force, resumed) = (args.force, from.is_some());
+    let pre = Preflight {
+        force,
+        resumed,
+        outputs,
+    };
+    crate::protocol::preflight::check(&scenario, engine, &pre)?;
     let bar = super::progress::progress_bar(&scenario);
     let plan = scenario.geometry_plan();
-    let mut snaps = args.frames.map(Snapshots::new);
     let (every, dump) = (args.dump_every, args.dump.as_ref());
-    let mut dump = dump.map(|p| Dump::create(p, every, &plan)).transpose()?;
-    let mut sampler = args.fields.sampler(&scenario)?;
-    let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| {
-        if let Some(f) = sampler.as_mut() {
-            f.observe(m, e);
-        }
-        if let Some(s) = snaps.as_mut() {
-            s.observe(m.t, e.bodies());
-        }
-        dump.as_mut().map_or(Ok(()), |d| d.observe(m.t, e.bodies()))
+    let mut rec = Recorders {
+        fields: args.fields.sampler(&scenario)?,
+        snapshots: args.frames.map(Snapshots::new),
+        dump: dump.map(|p| Dump::create(p, every, &plan)).transpose()?,
     };
+    let mut observe = |m: &protocol::Moment, e: &mut dyn crate::engine::Engine| rec.observe(m, e);
     let mut progress = |p| super::progress::report(&bar, p);
     let (s, from) = (&scenario, from.as_ref());
     let cache = args
         .pack_dir()
         .map(|dir| (PackCache::new(Some(dir.clone())), dir));
-    let pack = match (from, &cache) {
-        (Some(c), _) => PackSource::Checkpoint(c),
-        (None, Some((cache, _))) => PackSource::Cache(cache),
-        (None, None) => PackSource::Settle,
-    };
+    let pack = PackSource::of_run(from, cache.as_ref().map(|c| &c.0));
     let opts = RunOptions {
         progress: Some(&mut progress),
         observer: Some(&mut observe),
@@ -152,36 +127,22 @@ pub fn execute(args: RunArgs) -> anyhow::Result<()> {
     };
     let record = protocol::run(s, engine, opts);
     if let (Ok(_), Some((cache, dir))) = (&record, &cache) {
-        let source = match cache.settled().0 {
-            0 => packs::Source::Reused,
-            _ => packs::Source::Settled,
-        };
-        bar.suspend(|| eprintln!("{}", source.said(dir)));
+        bar.suspend(|| eprintln!("{}", cache.source().said(dir)));
     }
     bar.finish_and_clear();
     let record = match record {
         Err(RunError::Stopped(StopError::Interrupted(i))) => {
-            exit_interrupted(&i, checkpoint_every, &args)
+            i.exit(checkpoint_every, args.out.as_deref())
         }
         r => r?,
     };
-    args.fields.finish(sampler, &scenario, &record)?;
-    if let Some(d) = dump {
+    args.fields.finish(rec.fields, &scenario, &record)?;
+    if let Some(d) = rec.dump {
         d.finish()?;
     }
-    if let Some(s) = &snaps {
+    if let Some(s) = &rec.snapshots {
         let said = write_frames_under(args.out.as_deref(), &scenario, &plan, s, args.gif)?;
         eprintln!("{said}");
     }
-    let summary = summary::Summary::new(&scenario, &record);
-    if let Some(dir) = &args.out {
-        summary::write_run(dir, &record.crossings, &summary)
-            .with_context(|| format!("cannot write the results into --out {}", dir.display()))?;
-    }
-    if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        print!("{}", summary.to_text());
-    }
-    Ok(())
+    summary::report(&scenario, &record, args.out.as_deref(), args.json)
 }

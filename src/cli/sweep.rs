@@ -67,16 +67,13 @@ pub fn execute(args: SweepArgs) -> anyhow::Result<()> {
         println!("wrote {p} ({tasks} array tasks); submit with: sbatch {p}");
         return Ok(());
     }
+    let pre = crate::protocol::preflight::Preflight {
+        force: args.force,
+        ..Default::default()
+    };
     for p in &sweep.points {
-        p.scenario
-            .check_window_can_open()
+        crate::protocol::preflight::check(&p.scenario, engine, &pre)
             .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", p.index, p.label()))?;
-    }
-    if !args.force {
-        for p in &sweep.points {
-            crate::protocol::duration::check_duration(&p.scenario, engine)
-                .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", p.index, p.label()))?;
-        }
     }
     let jobs = match args.jobs {
         Some(j) => check_count("--jobs", j).map_err(anyhow::Error::msg)?,

@@ -2,5 +2,6 @@
 //! trajectory dump. Every file is written atomically ([`crate::files::write_atomic`]), and
 //! `summary.json` last: a directory without it holds no finished run.
 
+pub mod recorders;
 pub mod summary;
 pub mod xyz;

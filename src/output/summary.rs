@@ -293,6 +293,28 @@ pub fn write_run(
     Ok(())
 }
 
+/// The end of a run: its records written into `out` (when given), its summary printed on
+/// stdout, as text or as one JSON object.
+pub fn report(
+    s: &Scenario,
+    record: &RunRecord,
+    out: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let summary = Summary::new(s, record);
+    if let Some(dir) = out {
+        write_run(dir, &record.crossings, &summary)
+            .with_context(|| format!("cannot write the results into --out {}", dir.display()))?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        print!("{}", summary.to_text());
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

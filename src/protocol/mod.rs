@@ -5,7 +5,8 @@
 //! settled here, a checkpoint, a cache, or a pack settled elsewhere), what watches each step
 //! (an [`Observer`], as LAMMPS's computes), and the stop control (checkpoints, signals).
 //! [`settle::settle`] makes a pack alone. The files: [`placement`] (the random start),
-//! [`memory`] and [`duration`] (the estimates that refuse what cannot fit or would take days), [`settle`], [`discharge`], [`feed`]
+//! [`memory`] and [`duration`] (the estimates that refuse what cannot fit or would take days),
+//! [`preflight`] (everything refused before the first disk is placed), [`settle`], [`discharge`], [`feed`]
 //! (the continuous feed), [`pack`] (the pack and its key), [`pack_cache`] (the caches of `run`,
 //! `sweep` and `serve`).
 
@@ -16,6 +17,7 @@ pub mod memory;
 pub mod pack;
 pub mod pack_cache;
 pub mod placement;
+pub mod preflight;
 pub mod settle;
 
 pub use pack::{pack_key, Pack, PackedDisk};
@@ -220,6 +222,18 @@ pub enum PackSource<'a> {
     /// A pack settled elsewhere, and the checkpoint of its discharge when one is to be
     /// continued; the record is the discharge's alone (a sweep counts its packs apart).
     Pack(&'a Pack, Option<&'a Checkpoint>),
+}
+
+impl<'a> PackSource<'a> {
+    /// A run's pack: its checkpoint's when it resumes one, else the cache's when it has one,
+    /// else settled here.
+    pub fn of_run(resume: Option<&'a Checkpoint>, cache: Option<&'a PackCache>) -> Self {
+        match (resume, cache) {
+            (Some(c), _) => PackSource::Checkpoint(c),
+            (None, Some(cache)) => PackSource::Cache(cache),
+            (None, None) => PackSource::Settle,
+        }
+    }
 }
 
 /// How to run: every field has a default (no progress, no observer, no checkpoints or stop

@@ -157,6 +157,14 @@ impl PackCache {
         Ok((pack, Source::Settled))
     }
 
+    /// How this cache's packs came: settled here if any was, else read back.
+    pub fn source(&self) -> Source {
+        match self.settled().0 {
+            0 => Source::Reused,
+            _ => Source::Settled,
+        }
+    }
+
     /// Packs settled by this cache and the wall seconds they took.
     pub fn settled(&self) -> (usize, f64) {
         *self.settled.lock().unwrap_or_else(|e| e.into_inner())
