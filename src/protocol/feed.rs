@@ -51,11 +51,14 @@ impl Feed {
         if self.waiting.is_empty() {
             return;
         }
-        let back = crate::geometry::Rect {
-            min: Vec2::new(g.placement.min.x, g.placement.max.y - 2.0),
-            max: g.placement.max,
-        };
         while let Some(&radius) = self.waiting.front() {
+            // A strip 2 d deep at the back, deeper for a disk that would not fit in it (a
+            // bidisperse mix of ratio 2.5 has disks 2.5 d across).
+            let depth = (2.0 * radius + 0.01).max(2.0);
+            let back = crate::geometry::Rect {
+                min: Vec2::new(g.placement.min.x, g.placement.max.y - depth),
+                max: g.placement.max,
+            };
             let Some(pos) =
                 placement::free_spot(back, &g.open, engine.bodies(), radius, &mut self.rng)
             else {

@@ -228,6 +228,10 @@ pub fn free_spot(
     r: f64,
     rng: &mut ChaCha8Rng,
 ) -> Option<Vec2> {
+    let room = area.max - area.min;
+    if room.x <= 2.0 * (r + GAP) || room.y <= 2.0 * (r + GAP) {
+        return None;
+    }
     (0..64).find_map(|_| {
         let p = random_point(area, r, rng);
         let free = (0..occupied.len()).all(|k| apart(p, r, occupied.pos[k], occupied.radius[k]))

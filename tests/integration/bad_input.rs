@@ -174,6 +174,8 @@ fn blow_up_stops_with_step_time_and_disk() {
         "contact.kt=0.67",
         "--set",
         "disks.count=200",
+        "--set",
+        "measure.min_pile=20",
         "--out",
         dir.to_str().unwrap(),
     ]);

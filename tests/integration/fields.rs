@@ -311,6 +311,7 @@ fn the_contact_stress_across_the_barrier_carries_the_barriers_force() {
 fn run_cli(args: &[&str]) -> std::process::Output {
     crate::common::bin()
         .args(["run", "--engine", "reference", "--set", "disks.count=100"])
+        .args(["--set", "measure.min_pile=20"])
         .args(args)
         .output()
         .unwrap()
