@@ -117,8 +117,23 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", causes_once(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes, "outer: cause: ...", each cause once: an error whose message
+/// already quotes its source (`{source}` in its text) would otherwise print it twice.
+fn causes_once(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain().map(|c| c.to_string()) {
+        if !text.contains(&cause) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&cause);
+        }
+    }
+    text
 }

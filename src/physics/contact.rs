@@ -55,6 +55,15 @@ pub enum DampingMass {
 }
 
 impl DampingMass {
+    /// The documented name (`contact.damping_mass`'s value).
+    pub fn name(self) -> &'static str {
+        match self {
+            DampingMass::Effective => "effective",
+            DampingMass::Constant => "constant",
+            DampingMass::PerUnitMass => "per_unit_mass",
+        }
+    }
+
     pub fn is_default(&self) -> bool {
         *self == DampingMass::default()
     }

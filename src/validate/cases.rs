@@ -200,7 +200,10 @@ pub fn head_on_unequal(kind: EngineKind) -> Vec<Checked> {
             let mut p = analytic::beltless_params(dt);
             p.contact = law;
             let c = analytic::head_on_disks(kind, p, UNEQUAL_RADII);
-            let what = format!("disks 1:2 in mass, damping_mass = {damping:?}, dt = {dt:e}");
+            let what = format!(
+                "disks 1:2 in mass, damping_mass = {}, dt = {dt:e}",
+                damping.name()
+            );
             let tol = Tolerance::Relative(rel);
             if damping == DampingMass::Constant || !equal_disk_step {
                 out.push(restitution_check(&what, e, &c, tol, why));
