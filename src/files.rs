@@ -85,6 +85,5 @@ pub fn check_writable_file(what: &str, file: &Path) -> Result<(), String> {
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    check_writable_dir(what, dir)
-        .map_err(|e| e.replacen(&dir.display().to_string(), &file.display().to_string(), 1))
+    check_writable_dir(&format!("{what} {}: its folder", file.display()), dir)
 }

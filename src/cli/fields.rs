@@ -97,13 +97,18 @@ impl FieldsArgs {
         let Some(dir) = &self.fields else {
             return Ok(None);
         };
+        let settings = self.settings_for(s)?;
+        output::prepare(dir)?;
+        Ok(Some(FieldSampler::new(settings, s, &s.geometry())))
+    }
+
+    /// The settings, checked against the extent and the duration of `s`'s runs.
+    fn settings_for(&self, s: &Scenario) -> anyhow::Result<FieldSettings> {
         let settings = self.settings()?;
-        let g = s.geometry();
-        let r = crate::compute::fields::probes::Grid::extent(&g);
+        let r = crate::compute::fields::probes::Grid::extent(&s.geometry());
         let size = r.max - r.min;
         settings.check((size.x, size.y), s.run.max_time)?;
-        output::prepare(dir)?;
-        Ok(Some(FieldSampler::new(settings, s, &g)))
+        Ok(settings)
     }
 
     /// The settings and directory of a sweep's fields, when asked for (checked on its first
@@ -115,12 +120,8 @@ impl FieldsArgs {
         let (Some(dir), Some(first)) = (&self.fields, sweep.points.first()) else {
             return Ok(None);
         };
-        let s = &first.scenario;
-        let settings = self.settings()?;
-        let r = crate::compute::fields::probes::Grid::extent(&s.geometry());
-        let size = r.max - r.min;
-        settings.check((size.x, size.y), s.run.max_time)?;
-        std::fs::create_dir_all(dir)?;
+        let settings = self.settings_for(&first.scenario)?;
+        crate::files::check_writable_dir("--fields", dir).map_err(anyhow::Error::msg)?;
         Ok(Some((settings, dir.clone())))
     }
 

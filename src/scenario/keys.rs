@@ -263,18 +263,26 @@ pub const KEYS: &[Key] = &[
     },
 ];
 
+fn default_json() -> Value {
+    serde_json::from_str(super::PAPER_JSON).expect("embedded default parses")
+}
+
+/// The value of a dotted key in `root`.
+fn value_at(root: &Value, key: &str) -> Option<Value> {
+    key.split('.')
+        .try_fold(root, |node, part| node.get(part))
+        .cloned()
+}
+
 /// The value of a dotted key in the embedded default.
 pub fn default_of(key: &str) -> Option<Value> {
-    let root: Value = serde_json::from_str(super::PAPER_JSON).expect("embedded default parses");
-    key.split('.')
-        .try_fold(&root, |node, part| node.get(part))
-        .cloned()
+    value_at(&default_json(), key)
 }
 
 /// The dotted keys of the embedded default (its sections' entries; a value that is itself an
 /// object, such as `disks.size`, is one key), in their order.
 pub fn default_keys() -> Vec<String> {
-    let root: Value = serde_json::from_str(super::PAPER_JSON).expect("embedded default parses");
+    let root = default_json();
     let mut keys = Vec::new();
     for (name, value) in root.as_object().expect("an object") {
         match value.as_object() {
@@ -288,8 +296,9 @@ pub fn default_keys() -> Vec<String> {
 /// The key table in Markdown: key, meaning, unit, default (as JSON).
 pub fn markdown() -> String {
     let mut t = String::from("| key | meaning | unit | default |\n| --- | --- | --- | --- |\n");
+    let root = default_json();
     for k in KEYS {
-        let default = default_of(k.key).map_or_else(|| "–".into(), |v| v.to_string());
+        let default = value_at(&root, k.key).map_or_else(|| "–".into(), |v| v.to_string());
         t.push_str(&format!(
             "| `{}` | {} | {} | `{}` |\n",
             k.key, k.meaning, k.unit, default

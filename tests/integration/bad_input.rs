@@ -3,24 +3,7 @@
 
 use crate::common;
 
-use common::{run_bin as run, scratch};
-
-fn refused(args: &[&str], must_name: &[&str]) {
-    let (ok, stdout, stderr) = run(args);
-    assert!(!ok, "{args:?} was accepted");
-    assert!(stdout.is_empty(), "{args:?} printed a result: {stdout}");
-    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
-    let line = stderr
-        .lines()
-        .find(|l| l.starts_with("error:"))
-        .unwrap_or_else(|| panic!("{args:?}: no error line in {stderr}"));
-    for word in must_name {
-        assert!(
-            line.contains(word),
-            "{args:?}: error line {line:?} does not name {word:?}"
-        );
-    }
-}
+use common::{refused, run_bin as run, scratch};
 
 fn temp_file(name: &str, text: &str) -> String {
     let p = scratch(&format!("bad-input-{name}")).join(name);

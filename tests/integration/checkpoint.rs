@@ -155,7 +155,12 @@ fn killed_three_times_and_resumed_the_run_writes_the_uninterrupted_records() {
 
 /// Runs `s` on `kind` with checkpoints into `store`, stopping it by the stop request once the
 /// discharge reaches `t_stop`; returns the checkpoint it left.
-fn interrupted_at(s: &Scenario, kind: EngineKind, store: &Store, t_stop: f64) -> Checkpoint {
+pub(crate) fn interrupted_at(
+    s: &Scenario,
+    kind: EngineKind,
+    store: &Store,
+    t_stop: f64,
+) -> Checkpoint {
     let flag = AtomicUsize::new(0);
     let ctl = Control {
         store: Some(store),

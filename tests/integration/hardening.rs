@@ -347,10 +347,24 @@ fn a_job_script_quotes_every_path_and_runs_from_a_folder_with_any_name() {
     assert!(!dir.join("escape").exists() && !Path::new("sweeps/../escape").exists());
 }
 
-/// The latest checkpoint's time into its phase [sqrt(d/g)], once there is one.
-fn checkpoint_time(store: &Store) -> Option<(beltsim::checkpoint::Phase, f64)> {
-    let (c, _) = store.load().ok()?;
-    Some((c.phase, c.phase_time(1e-4)))
+/// Waits until the running `child`'s latest checkpoint is of its discharge past `past`
+/// [sqrt(d/g)], and returns that time; fails if the run ends or none comes within 2 minutes.
+fn wait_for_checkpoint(child: &mut Child, store: &Store, past: f64) -> f64 {
+    let start = Instant::now();
+    loop {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint past t = {past}"
+        );
+        if let Ok((c, _)) = store.load() {
+            let t = c.phase_time(1e-4);
+            if c.phase == beltsim::checkpoint::Phase::Discharging && t > past {
+                return t;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 #[test]
@@ -374,24 +388,8 @@ fn a_resumed_run_goes_on_checkpointing_and_names_the_key_it_refuses() {
     args.extend(["--checkpoint-every", "1"]);
     args.extend(small);
     let store = Store::new(&ck);
-    let wait_for = |child: &mut Child, past: f64| {
-        let start = Instant::now();
-        loop {
-            assert!(child.try_wait().unwrap().is_none(), "the run ended");
-            assert!(
-                start.elapsed() < Duration::from_secs(120),
-                "no checkpoint past t = {past}"
-            );
-            if let Some((beltsim::checkpoint::Phase::Discharging, t)) = checkpoint_time(&store) {
-                if t > past {
-                    return t;
-                }
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    };
     let mut child = spawn(&args, &dir.join("cache"));
-    let first = wait_for(&mut child, 1.5);
+    let first = wait_for_checkpoint(&mut child, &store, 1.5);
     child.kill().unwrap();
     child.wait().unwrap();
 
@@ -403,7 +401,7 @@ fn a_resumed_run_goes_on_checkpointing_and_names_the_key_it_refuses() {
 
     // Resumed without --checkpoint-every: the checkpoint's interval of 1 sqrt(d/g) goes on.
     let mut child = spawn(&["run", "--resume", &ck_s], &dir.join("cache"));
-    let later = wait_for(&mut child, first + 2.5);
+    let later = wait_for_checkpoint(&mut child, &store, first + 2.5);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(later > first + 2.5);
@@ -430,16 +428,7 @@ fn a_resumed_runs_rate_counts_only_the_steps_it_stepped() {
     args.extend(small);
     let store = Store::new(&ck);
     let mut child = spawn(&args, &dir.join("cache"));
-    let start = Instant::now();
-    loop {
-        assert!(start.elapsed() < Duration::from_secs(120));
-        if let Some((beltsim::checkpoint::Phase::Discharging, t)) = checkpoint_time(&store) {
-            if t > 2.5 {
-                break;
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_checkpoint(&mut child, &store, 2.5);
     child.kill().unwrap();
     child.wait().unwrap();
     let (c, _) = store.load().unwrap();
@@ -462,9 +451,7 @@ fn a_resumed_runs_rate_counts_only_the_steps_it_stepped() {
 
 #[test]
 fn a_checkpoint_keeps_its_interval_and_one_of_format_version_2_still_reads() {
-    use beltsim::checkpoint::{format, Control};
-    use beltsim::protocol::{self, RunOptions};
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use beltsim::checkpoint::format;
     let dir = common::scratch("ckpt-v2");
     let sets: Vec<String> = [
         "disks.count=150",
@@ -476,30 +463,10 @@ fn a_checkpoint_keeps_its_interval_and_one_of_format_version_2_still_reads() {
     .collect();
     let s = beltsim::scenario::Scenario::load(None, &sets).unwrap();
     let store = Store::new(dir.join("ck"));
-    let flag = AtomicUsize::new(0);
-    let ctl = Control {
-        store: Some(&store),
-        every: Some(1.5),
-        interrupt: Some(&flag),
-    };
-    let mut observe = |m: &protocol::Moment, _: &mut dyn beltsim::engine::Engine| {
-        if m.t >= 2.0 {
-            flag.store(15, Ordering::Relaxed);
-        }
-        Ok(())
-    };
-    let opts = RunOptions {
-        observer: Some(&mut observe),
-        control: Some(&ctl),
-        ..Default::default()
-    };
+    // Checkpoints every 1 sqrt(d/g), stopped by the request at t = 2.
     let kind = beltsim::engine::EngineKind::Reference;
-    assert!(
-        protocol::run(&s, kind, opts).is_err(),
-        "stopped by the request"
-    );
-    let (c, _) = store.load().unwrap();
-    assert_eq!(c.checkpoint_every, Some(1.5), "the interval is recorded");
+    let c = crate::checkpoint::interrupted_at(&s, kind, &store, 2.0);
+    assert_eq!(c.checkpoint_every, Some(1.0), "the interval is recorded");
     // The same checkpoint as version 2 wrote it: without the interval's 8 bytes at the end.
     let v3 = format::encode(&c);
     let body = &v3[format::HEADER_LEN..v3.len() - 8];
@@ -512,7 +479,7 @@ fn a_checkpoint_keeps_its_interval_and_one_of_format_version_2_still_reads() {
     assert_eq!(old.checkpoint_every, None);
     assert_eq!(
         format::encode(&beltsim::checkpoint::Checkpoint {
-            checkpoint_every: Some(1.5),
+            checkpoint_every: Some(1.0),
             ..old
         }),
         v3

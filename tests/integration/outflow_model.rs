@@ -3,7 +3,7 @@
 
 use crate::common;
 
-use common::{run_bin as run, scratch};
+use common::{refused, run_bin as run, scratch};
 use serde_json::Value;
 
 /// A model file's constants (n0, lambda, beta) and its packing factor n/n0 as a function of
@@ -204,19 +204,6 @@ fn fit_recovers(law: &str, pack: fn(f64) -> f64) {
     ]);
     let q = p["points"][0]["flow_rate"].as_f64().unwrap();
     assert!((q / flow(8.0, 0.5, 1.5) - 1.0).abs() < 1e-6, "{q}");
-}
-
-fn refused(args: &[&str], must_name: &[&str]) {
-    let (ok, stdout, stderr) = run(args);
-    assert!(!ok, "{args:?} was accepted: {stdout}");
-    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
-    let line = stderr
-        .lines()
-        .find(|l| l.starts_with("error:"))
-        .unwrap_or_else(|| panic!("{args:?}: {stderr}"));
-    for w in must_name {
-        assert!(line.contains(w), "{args:?}: {line:?} does not name {w:?}");
-    }
 }
 
 #[test]

@@ -19,12 +19,7 @@ pub const FIELDS_JSON: &str = "fields.json";
 /// Creates `dir` and removes a finished marker left there, before the run: an unwritable
 /// directory is refused before any time is spent, and a failed run leaves nothing finished.
 pub fn prepare(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("--fields {}: cannot create the directory", dir.display()))?;
-    let probe = dir.join(".fields-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("--fields {}: the directory is not writable", dir.display()))?;
-    let _ = std::fs::remove_file(&probe);
+    crate::files::check_writable_dir("--fields", dir).map_err(anyhow::Error::msg)?;
     match std::fs::remove_file(dir.join(FIELDS_JSON)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e)
             .with_context(|| format!("--fields {}: cannot replace fields.json", dir.display())),

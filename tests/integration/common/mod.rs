@@ -95,3 +95,22 @@ pub fn run_observed(
     };
     beltsim::protocol::run(s, kind, opts)
 }
+
+/// Runs the binary with `args` and asserts it refused them: no result on stdout, no panic,
+/// and an `error:` line that names every word of `must_name`.
+pub fn refused(args: &[&str], must_name: &[&str]) {
+    let (ok, stdout, stderr) = run_bin(args);
+    assert!(!ok, "{args:?} was accepted");
+    assert!(stdout.is_empty(), "{args:?} printed a result: {stdout}");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("{args:?}: no error line in {stderr}"));
+    for word in must_name {
+        assert!(
+            line.contains(word),
+            "{args:?}: error line {line:?} does not name {word:?}"
+        );
+    }
+}
