@@ -130,7 +130,7 @@ fn plan_batch(
     for (k, values) in designs.iter().enumerate() {
         let before = earlier
             .iter()
-            .find(|l| l.parameters == *values && l.seeds == study.seeds)
+            .find(|l| l.is_design(values, &study.seeds))
             .map(|l| l.index);
         let in_batch = designs[..k].iter().position(|v| v == values);
         match (before, in_batch) {

@@ -58,6 +58,12 @@ impl Evaluation {
             .unwrap_or(0.0);
         Some((v, e))
     }
+
+    /// Whether this is the design of `parameters` run on `seeds`: the same runs, so the same
+    /// line (what makes a design proposed again a repeat, and one design in a ranking).
+    pub fn is_design(&self, parameters: &Map<String, Value>, seeds: &[u64]) -> bool {
+        self.parameters == *parameters && self.seeds == seeds
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

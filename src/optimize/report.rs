@@ -31,10 +31,7 @@ pub fn ranked(lines: &[Evaluation]) -> Vec<&Evaluation> {
 pub fn distinct(lines: &[Evaluation]) -> Vec<&Evaluation> {
     let mut seen: Vec<&Evaluation> = Vec::new();
     for l in lines {
-        if !seen
-            .iter()
-            .any(|e| e.parameters == l.parameters && e.seeds == l.seeds)
-        {
+        if !seen.iter().any(|e| e.is_design(&l.parameters, &l.seeds)) {
             seen.push(l);
         }
     }

@@ -390,38 +390,48 @@ fn record_files(
     rec: &Recorded,
     from: &Path,
 ) -> anyhow::Result<(Vec<Crossing>, Option<Vec<Avalanche>>)> {
-    let path = crossings_path(from, rec.index);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let crossings = read_record(
+        point,
+        rec,
+        &crossings_path(from, rec.index),
+        "crossings",
+        "; was it run with --keep-crossings?",
+        parse_crossings_csv,
+    )?;
+    let recorded = match point.scenario.run.mode {
+        FeedMode::Avalanches => Some(read_record(
+            point,
+            rec,
+            &avalanches_path(from, rec.index),
+            "avalanches",
+            "",
+            crate::compute::avalanches::parse_csv,
+        )?),
+        _ => None,
+    };
+    Ok((crossings, recorded))
+}
+
+/// One CSV file of a recorded point, parsed; an error names the point, the file and what it
+/// holds (`hint` says how the file comes to be there).
+fn read_record<T, E: std::fmt::Display>(
+    point: &Point,
+    rec: &Recorded,
+    path: &Path,
+    what: &str,
+    hint: &str,
+    parse: impl Fn(&str) -> Result<T, E>,
+) -> anyhow::Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
         anyhow::anyhow!(
-            "point {} ({}): cannot read the crossings of recorded point {} at {} ({e}); was it run with --keep-crossings?",
+            "point {} ({}): cannot read the {what} of recorded point {} at {} ({e}){hint}",
             point.index,
             point.label(),
             rec.index,
             path.display()
         )
     })?;
-    let crossings =
-        parse_crossings_csv(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let recorded = match point.scenario.run.mode {
-        FeedMode::Avalanches => {
-            let path = avalanches_path(from, rec.index);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                anyhow::anyhow!(
-                    "point {} ({}): cannot read the avalanches of recorded point {} at {} ({e})",
-                    point.index,
-                    point.label(),
-                    rec.index,
-                    path.display()
-                )
-            })?;
-            Some(
-                crate::compute::avalanches::parse_csv(&text)
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
-            )
-        }
-        _ => None,
-    };
-    Ok((crossings, recorded))
+    parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// Measures every point of `variant` on the crossings recorded in `from` (a sweep run with
