@@ -1,6 +1,7 @@
 //! The benchmark behind `beltsim-rapier bench`: a settled, packed paper system (A = 8, mu = 0.5)
 //! with the aperture open and the belt at v = 1, stepped S times on one engine.
 
+pub mod checkpoint_cost;
 pub mod scaling;
 
 use crate::engine::{self, Engine, EngineKind, NewDisk, Simulator, StageSeconds};
@@ -8,6 +9,31 @@ use crate::protocol::{self, engine_params, RunError};
 use crate::scenario::Scenario;
 use serde::Serialize;
 use std::time::Instant;
+
+/// The bench's options in range, or the error naming the one that is not (`lammps_procs`: when
+/// LAMMPS is timed).
+pub fn check_options(
+    disks: u32,
+    steps: u64,
+    lammps_procs: Option<usize>,
+    threads: &[usize],
+) -> Result<(), String> {
+    if disks < 10 {
+        return Err(format!(
+            "--disks = {disks}: out of range, allowed [10, 4294967295]"
+        ));
+    }
+    if steps == 0 {
+        return Err("--steps = 0: out of range, allowed [1, ...]".into());
+    }
+    if lammps_procs == Some(0) {
+        return Err("--lammps-procs = 0: out of range, allowed [1, ...]".into());
+    }
+    for &t in threads {
+        crate::engine::reference::threads::check_count("--threads", t)?;
+    }
+    Ok(())
+}
 
 /// The benchmark scenario for `disks` disks. Above 2000 disks the frame widens in proportion
 /// (L = 25 d per 2000 disks), so the pack keeps the paper's depth and settles in the same time.

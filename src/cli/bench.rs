@@ -36,6 +36,9 @@ pub struct BenchArgs {
     /// Time every engine from N = 500 to 10^6 (1 and all threads); table and figure into --out.
     #[arg(long)]
     pub scaling: bool,
+    /// Instead of timing steps: a checkpoint's size and write time at each N, e.g. 1000,100000.
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    pub checkpoint_cost: Vec<u32>,
     /// Where --scaling writes.
     #[arg(long, default_value = "validation/bench", value_name = "DIR")]
     pub out: std::path::PathBuf,
@@ -50,17 +53,15 @@ pub enum BenchEngine {
 
 /// The engines asked for, each once, in the order given.
 fn engines(asked: &[BenchEngine]) -> Vec<EngineKind> {
+    let (r, p) = (EngineKind::Reference, EngineKind::Rapier);
     let mut kinds: Vec<EngineKind> = Vec::new();
-    for e in asked {
-        let add: &[EngineKind] = match e {
-            BenchEngine::Reference => &[EngineKind::Reference],
-            BenchEngine::Rapier => &[EngineKind::Rapier],
-            BenchEngine::All => &[EngineKind::Reference, EngineKind::Rapier],
-        };
-        for k in add {
-            if !kinds.contains(k) {
-                kinds.push(*k);
-            }
+    for k in asked.iter().flat_map(|e| match e {
+        BenchEngine::Reference => vec![r],
+        BenchEngine::Rapier => vec![p],
+        BenchEngine::All => vec![r, p],
+    }) {
+        if !kinds.contains(&k) {
+            kinds.push(k);
         }
     }
     kinds
@@ -79,20 +80,9 @@ fn print(r: &BenchResult, json: bool) -> anyhow::Result<()> {
 }
 
 pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
-    if args.disks < 10 {
-        let n = args.disks;
-        anyhow::bail!("--disks = {n}: out of range, allowed [10, 4294967295]");
-    }
-    if args.steps == 0 {
-        anyhow::bail!("--steps = 0: out of range, allowed [1, ...]");
-    }
-    if args.lammps && args.lammps_procs == 0 {
-        anyhow::bail!("--lammps-procs = 0: out of range, allowed [1, ...]");
-    }
-    for &t in &args.threads {
-        crate::engine::reference::threads::check_count("--threads", t)
-            .map_err(anyhow::Error::msg)?;
-    }
+    let procs = args.lammps.then_some(args.lammps_procs);
+    bench::check_options(args.disks, args.steps, procs, &args.threads)
+        .map_err(anyhow::Error::msg)?;
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = if args.threads.is_empty() {
         vec![all]
@@ -102,6 +92,13 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
     let cache = (!args.no_pack_cache)
         .then(crate::protocol::pack_cache::user_cache)
         .flatten();
+    if !args.checkpoint_cost.is_empty() {
+        let dir = std::env::temp_dir().join(format!("beltsim-ckpt-cost-{}", std::process::id()));
+        for &n in &args.checkpoint_cost {
+            println!("{}", bench::checkpoint_cost::measure(n, &dir)?.text());
+        }
+        return Ok(std::fs::remove_dir_all(&dir)?);
+    }
     if args.scaling {
         let say = &mut |r: &BenchResult| print(r, args.json).unwrap_or(());
         crate::bench::scaling::run(all, cache.as_deref(), args.lammps, &args.out, say)?;
@@ -113,9 +110,6 @@ pub fn execute(args: BenchArgs) -> anyhow::Result<()> {
         "packing {} disks (frame {} d wide, A = {} d, mu = {}) ...",
         args.disks, s.frame.width, s.barrier.aperture, s.belt.friction
     );
-    let cache = (!args.no_pack_cache)
-        .then(crate::protocol::pack_cache::user_cache)
-        .flatten();
     let pack = bench::bench_pack(args.disks, cache.as_deref())?;
     let mut results = Vec::new();
     for kind in engines(&args.engine) {

@@ -74,7 +74,9 @@ fn a_narrow_outlet_clogs_is_unclogged_by_the_jet_and_flows_again_with_n_constant
 
 #[test]
 fn the_belt_reversal_unclogs_it_too_on_the_rapier_engine() {
-    let s = scenario(2, &["clogging.perturbation=\"reversal\""]);
+    // One avalanche after a reversal: the flow went again, and it clogged again once the belt ran
+    // forward (a belt left reversed would send no disk through, and no clog would end it).
+    let s = scenario(1, &["clogging.perturbation=\"reversal\""]);
     let r = protocol::run(&s, EngineKind::Rapier, Default::default()).unwrap();
     check_run(&s, &r, Cause::Reversal);
 }

@@ -532,3 +532,20 @@ fn a_sweep_point_interrupted_mid_run_continues_from_its_checkpoint_which_is_then
         "the finished point's checkpoints were not removed"
     );
 }
+
+/// `bench --checkpoint-cost`: a checkpoint holds at least each disk's position, velocity and
+/// spin (five 8-byte numbers), reads back as written (measure refuses otherwise), and its write
+/// times are ordered.
+#[test]
+fn checkpoint_cost_counts_at_least_the_state_of_every_disk() {
+    let dir = common::scratch("checkpoint-cost");
+    let c = beltsim::bench::checkpoint_cost::measure(40, &dir).expect("measured");
+    assert_eq!(c.disks, 40);
+    assert!(
+        c.bytes >= 40 * 5 * 8,
+        "{} bytes for 40 disks: less than their positions, velocities and spins",
+        c.bytes
+    );
+    assert!(c.write_min <= c.write_median && c.write_median <= c.write_max);
+    assert!(c.read > 0.0 && c.write_min > 0.0);
+}

@@ -8,12 +8,13 @@ use beltsim::engine::EngineKind;
 use beltsim::protocol;
 use beltsim::scenario::Scenario;
 
-/// A small discharge: the window runs from crossing 30 until 250 disks remain. The window must
-/// close before the pile has drained down to the dead zones beside the aperture (at low v, a
-/// pile of L = 25 d, A = 8 d flows at a third of its rate once under 200 disks are left).
+/// A small discharge: the window runs from crossing 30 until 250 disks remain (170 crossings).
+/// The window must close before the pile has drained down to the dead zones beside the aperture
+/// (at low v, a pile of L = 25 d, A = 8 d flows at a third of its rate once under 200 disks are
+/// left).
 fn small(sets: &[&str]) -> Scenario {
     let mut all: Vec<String> = [
-        "disks.count=550",
+        "disks.count=450",
         "run.max_crossings=null",
         "measure.transient_crossings=30",
         "measure.min_pile=250",

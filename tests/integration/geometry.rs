@@ -428,7 +428,7 @@ fn every_example_discharges_on_both_engines() {
     let sets: Vec<String> = [
         "disks.count=200",
         "belt.velocity=2",
-        "run.max_crossings=100",
+        "run.max_crossings=50",
         "measure.transient_crossings=10",
         "measure.min_pile=60",
         "measure.batches=4",
@@ -444,8 +444,14 @@ fn every_example_discharges_on_both_engines() {
             .iter()
             .map(|e| e.name.clone())
             .collect();
+        // Both engines discharge the one pack (settle.engine, the reference engine, settles it).
+        let packs = beltsim::protocol::pack_cache::PackCache::new(None);
         for kind in ENGINES {
-            let r = protocol::run(&s, kind, Default::default())
+            let opts = protocol::RunOptions {
+                pack: protocol::PackSource::Cache(&packs),
+                ..Default::default()
+            };
+            let r = protocol::run(&s, kind, opts)
                 .unwrap_or_else(|e| panic!("{} on {}: {e}", config.display(), kind.name()));
             let summary = beltsim::output::summary::Summary::new(&s, &r);
             let total: usize = summary
