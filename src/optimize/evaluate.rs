@@ -240,7 +240,7 @@ fn run_sweep(
         shard: opts.shard,
         jobs: opts.jobs,
         out: dir.clone(),
-        checkpoint_every: None,
+        checkpoint_every: study.checkpoint_every,
         keep_crossings: false,
         fields: None,
     };

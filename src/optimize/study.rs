@@ -74,6 +74,8 @@ struct StudyFile {
     #[serde(default)]
     optimiser_seed: u64,
     synthetic: Option<Synthetic>,
+    /// Simulated time between two checkpoints of each running DEM run [sqrt(d/g)].
+    checkpoint_every: Option<f64>,
 }
 
 /// A study, read and checked.
@@ -95,6 +97,11 @@ pub struct Study {
     pub initial: usize,
     pub optimiser_seed: u64,
     pub synthetic: Option<Synthetic>,
+    /// Simulated time between two checkpoints of each running DEM run [sqrt(d/g)] (None: none):
+    /// a study killed mid-batch continues each run from its last checkpoint instead of from the
+    /// start. Checkpointed runs sum their pair forces in canonical order, so this is part of
+    /// what decides the results (and of the id).
+    pub checkpoint_every: Option<f64>,
     /// A digest of everything that decides the points and their results.
     pub id: String,
 }
@@ -154,6 +161,8 @@ impl Study {
             ));
         }
         let initial = file.initial.unwrap_or(2 * d + 2).max(1);
+        crate::checkpoint::control::check_every(file.checkpoint_every)
+            .map_err(|r| err(r.replacen("--checkpoint-every", "key `checkpoint_every`", 1)))?;
         if let Some(s) = &file.synthetic {
             s.check(&parameters)
                 .map_err(|r| err(format!("key `synthetic`: {r}")))?;
@@ -173,6 +182,11 @@ impl Study {
             "initial": initial, "optimiser_seed": file.optimiser_seed,
             "synthetic": format!("{:?}", file.synthetic),
         });
+        let mut canonical = canonical;
+        if let Some(t) = file.checkpoint_every {
+            // Only when given: the ids of studies without it stay what they were.
+            canonical["checkpoint_every"] = serde_json::json!(t);
+        }
         let id = format!("{name}-{}", crate::files::digest(&canonical.to_string()));
         Ok(Study {
             name,
@@ -190,6 +204,7 @@ impl Study {
             initial,
             optimiser_seed: file.optimiser_seed,
             synthetic: file.synthetic,
+            checkpoint_every: file.checkpoint_every,
             id,
         })
     }

@@ -1,6 +1,7 @@
 //! `optimize`: a study on the synthetic objective finds its known optimum, a killed study
-//! resumes to the same points, an infeasible design is recorded and not fatal, best.json runs,
-//! a design proposed again is not run again, and bad studies are refused naming the key.
+//! resumes to the same points (killed mid-run with `checkpoint_every`, to the same evaluation),
+//! an infeasible design is recorded and not fatal, best.json runs, a design proposed again is not
+//! run again, and bad studies are refused naming the key.
 
 use crate::common;
 
@@ -153,6 +154,67 @@ fn a_killed_study_resumes_to_the_same_points() {
     }
 }
 
+/// A DEM study's line without its wall-clock time.
+fn without_clock(mut l: Value) -> Value {
+    l.as_object_mut().unwrap().remove("run_seconds");
+    l
+}
+
+#[test]
+fn a_checkpointed_study_killed_mid_run_resumes_to_the_same_evaluation() {
+    let dir = scratch("optimize-checkpoint");
+    funnel_base(&dir);
+    // One design, one seed, a short discharge (about 25 sqrt(d/g), a checkpoint every 1).
+    let study = write(
+        &dir,
+        "dem.json",
+        r#"{ "name": "dem", "engine": "reference", "base": "funnel.json",
+  "set": { "disks.count": 150, "run.max_crossings": 40, "measure.transient_crossings": 5,
+           "measure.min_pile": 20, "measure.batches": 4, "belt.velocity": 1 },
+  "parameters": { "barrier.half_angle": { "min": 40, "max": 80, "step": 5 } },
+  "objective": { "maximise": "flow_rate" }, "seeds": 1, "budget": 1, "method": "ego",
+  "batch": 1, "initial": 1, "checkpoint_every": 1 }"#,
+    );
+    let whole = dir.join("whole");
+    let o = optimize(&study, &whole);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let killed = dir.join("killed");
+    let point = killed.join("runs/batch-0/checkpoints/point-0");
+    let mut child = bin()
+        .args(["optimize", study.to_str().unwrap(), "--jobs", "1", "--out"])
+        .arg(&killed)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !point.join(beltsim::checkpoint::LATEST).exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before a checkpoint"
+        );
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no checkpoint within 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!killed.join("evaluations.jsonl").exists() || lines(&killed).is_empty());
+    let o = optimize(&study, &killed);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, b): (Vec<Value>, Vec<Value>) = (
+        lines(&whole).into_iter().map(without_clock).collect(),
+        lines(&killed).into_iter().map(without_clock).collect(),
+    );
+    assert_eq!(a.len(), 1);
+    assert_eq!(b, a, "the continued run gave another evaluation");
+    assert!(
+        !point.exists(),
+        "the recorded run's checkpoints are left behind"
+    );
+}
+
 #[test]
 fn an_infeasible_design_is_recorded_not_fatal() {
     let dir = scratch("optimize-infeasible");
@@ -283,7 +345,7 @@ fn bad_studies_are_refused_naming_the_key() {
     funnel_base(&dir);
     let out = dir.join("out");
     let o = out.to_str().unwrap();
-    let cases: [(&str, &str, &[&str]); 4] = [
+    let cases: [(&str, &str, &[&str]); 5] = [
         (
             r#""min": 20, "max": 90"#,
             r#""min": 90, "max": 20"#,
@@ -300,6 +362,11 @@ fn bad_studies_are_refused_naming_the_key() {
             &["objective"],
         ),
         (r#""budget": 20"#, r#""budget": 0"#, &["budget", "0"]),
+        (
+            r#""budget": 20"#,
+            r#""budget": 20, "checkpoint_every": 0"#,
+            &["checkpoint_every", "0"],
+        ),
     ];
     for (i, (from, to, names)) in cases.iter().enumerate() {
         let text = EGO_1D.replacen(from, to, 1);
