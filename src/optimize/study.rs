@@ -173,7 +173,7 @@ impl Study {
                 .unwrap_or_else(|| "study".into())
         });
         let engine = file.engine.unwrap_or(EngineKind::Rapier);
-        let canonical = serde_json::json!({
+        let mut canonical = serde_json::json!({
             "engine": engine.name(),
             "base": crate::scenario::json_for_digests(&base),
             "parameters": parameters.iter().map(|(k, p)| (k.clone(), serde_json::json!([p.min, p.max, p.step_size()]))).collect::<Map<_, _>>(),
@@ -182,7 +182,6 @@ impl Study {
             "initial": initial, "optimiser_seed": file.optimiser_seed,
             "synthetic": format!("{:?}", file.synthetic),
         });
-        let mut canonical = canonical;
         if let Some(t) = file.checkpoint_every {
             // Only when given: the ids of studies without it stay what they were.
             canonical["checkpoint_every"] = serde_json::json!(t);

@@ -200,6 +200,10 @@ fn a_checkpointed_study_killed_mid_run_resumes_to_the_same_evaluation() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
+    // A discharge's checkpoint: what the sweep's runner continues a point from (a settling one it
+    // would not use; that it continues from it is tests/integration/checkpoint.rs's sweep test).
+    let (c, _) = beltsim::checkpoint::Store::new(&point).load().unwrap();
+    assert_eq!(c.phase, beltsim::checkpoint::Phase::Discharging);
     assert!(!killed.join("evaluations.jsonl").exists() || lines(&killed).is_empty());
     let o = optimize(&study, &killed);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
