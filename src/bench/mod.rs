@@ -136,6 +136,9 @@ pub struct BenchResult {
     /// How this binary was built (ours: [`build_kind`]; None for LAMMPS).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub build: Option<&'static str>,
+    /// The instruction set the step's loops ran on (ours: [`crate::engine::isa`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub isa: Option<&'static str>,
 }
 
 /// How this binary was built: "pgo" from `validation/bench/pgo-build.sh` (a profile-guided
@@ -212,6 +215,7 @@ pub fn time_engine_ordered(
         stages: e.stage_seconds(),
         lammps_sections: None,
         build: Some(build_kind()),
+        isa: Some(crate::engine::isa::current().name()),
     })
 }
 
@@ -277,6 +281,7 @@ pub fn time_lammps(
         stages: None,
         lammps_sections: Some(sections),
         build: None,
+        isa: None,
     })
 }
 
@@ -297,9 +302,10 @@ impl BenchResult {
     pub fn text(&self) -> String {
         match &self.lammps_sections {
             None => format!(
-                "{:<14} N = {:>7} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts){}",
+                "{:<14} N = {:>7} disks, {} steps in {:.3} s: {:.3e} particle-steps/s ({} contacts){}{}",
                 self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts,
-                if self.build == Some("pgo") { ", profile-guided build" } else { "" }
+                if self.build == Some("pgo") { ", profile-guided build" } else { "" },
+                self.isa.map(|i| format!(", {i} loops")).unwrap_or_default()
             ),
             Some(_) => format!(
                 "{:<14} N = {:>7} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",
@@ -313,7 +319,7 @@ impl BenchResult {
         if let Some(sec) = &self.lammps_sections {
             let parts: Vec<String> = sec.iter().map(|(k, p)| format!("{k} {p:.0} %")).collect();
             return Some(format!(
-                "          LAMMPS's split: {} (Modify: the belt's atom-style variables, walls, integration)\n          LAMMPS's deck: the one `export lammps` writes, in its timing form (deck::export_bench: the same setup, walls and belt; no settling, no dump)",
+                "          LAMMPS's split: {} (Modify: the belt's atom-style variables, walls, integration)\n          LAMMPS's deck: the one `export lammps` writes (its belt in two dynamic groups, the fastest form found: validation/bench/lammps_deck.md), in its timing form (deck::export_bench: the same setup, walls and belt; no settling, no dump)",
                 parts.join(", ")
             ));
         }

@@ -275,24 +275,27 @@ pub fn wall_pair(
     }
 }
 
-/// Adds the contact forces of the disk–disk candidates.
-pub fn disk_disk(
-    law: &ContactLaw,
-    dt: f64,
-    b: &mut Bodies,
-    pairs: &mut [DiskPair],
-    watch: &mut OverlapWatch,
-    log: &mut ContactLog,
-) {
-    // The recording test is taken out of the loop: an unsampled pass has no branch per contact.
-    if log.recording.get() {
-        disk_disk_logged::<true>(law, dt, b, pairs, watch, log)
-    } else {
-        disk_disk_logged::<false>(law, dt, b, pairs, watch, log)
+crate::dispatched! {
+    /// Adds the contact forces of the disk–disk candidates.
+    pub fn disk_disk(
+        law: &ContactLaw,
+        dt: f64,
+        b: &mut Bodies,
+        pairs: &mut [DiskPair],
+        watch: &mut OverlapWatch,
+        log: &mut ContactLog,
+    ) {
+        // The recording test is taken out of the loop: an unsampled pass has no branch per contact.
+        if log.recording.get() {
+            disk_disk_logged::<true>(law, dt, b, pairs, watch, log)
+        } else {
+            disk_disk_logged::<false>(law, dt, b, pairs, watch, log)
+        }
     }
 }
 
-/// [`disk_disk`] with the contact log on (`LOG`) or off.
+/// [`disk_disk`] with the contact log on (`LOG`) or off; inlined into both of its copies.
+#[inline(always)]
 fn disk_disk_logged<const LOG: bool>(
     law: &ContactLaw,
     dt: f64,
@@ -318,19 +321,21 @@ fn disk_disk_logged<const LOG: bool>(
     pair_sums::<LOG>(law, dt, &states, pairs, sums, watch, log);
 }
 
-/// [`pair_sums`] without the contact log, as a function of its own: the threaded step calls
-/// it, and inlined into that step's larger body the loop ran 10 % slower than here.
-#[inline(never)]
-pub fn pair_sums_unlogged(
-    law: &ContactLaw,
-    dt: f64,
-    states: &DiskStates,
-    pairs: &mut [DiskPair],
-    sums: PairSums,
-    watch: &mut OverlapWatch,
-) {
-    let mut no_log = ContactLog::default();
-    pair_sums::<false>(law, dt, states, pairs, sums, watch, &mut no_log);
+crate::dispatched! {
+    /// [`pair_sums`] without the contact log, as a function of its own: the threaded step calls
+    /// it, and inlined into that step's larger body the loop ran 10 % slower than here.
+    #[inline(never)]
+    pub fn pair_sums_unlogged(
+        law: &ContactLaw,
+        dt: f64,
+        states: &DiskStates,
+        pairs: &mut [DiskPair],
+        sums: PairSums,
+        watch: &mut OverlapWatch,
+    ) {
+        let mut no_log = ContactLog::default();
+        pair_sums::<false>(law, dt, states, pairs, sums, watch, &mut no_log);
+    }
 }
 
 /// The force and torque sums of the disks `first..first + force.len()`.
@@ -401,23 +406,25 @@ pub fn pair_sums<const LOG: bool>(
     torque[run - first] = torque_i;
 }
 
-/// Adds the contact forces of the disk–wall candidates.
-pub fn disk_wall(
-    law: &ContactLaw,
-    dt: f64,
-    b: &mut Bodies,
-    walls: &[Wall],
-    pairs: &mut [WallPair],
-    watch: &mut OverlapWatch,
-    log: &mut ContactLog,
-) {
-    for p in pairs.iter_mut() {
-        if let Some((f, overlap, closest)) = wall_pair(law, dt, b, walls, p) {
-            let i = p.i as usize;
-            watch.see(overlap, p.i, p.wall, true);
-            b.force[i] += f.on_i;
-            b.torque[i] += f.torque_i;
-            log.see(b.pos[i], b.pos[i] - closest, f.on_i, true);
+crate::dispatched! {
+    /// Adds the contact forces of the disk–wall candidates.
+    pub fn disk_wall(
+        law: &ContactLaw,
+        dt: f64,
+        b: &mut Bodies,
+        walls: &[Wall],
+        pairs: &mut [WallPair],
+        watch: &mut OverlapWatch,
+        log: &mut ContactLog,
+    ) {
+        for p in pairs.iter_mut() {
+            if let Some((f, overlap, closest)) = wall_pair(law, dt, b, walls, p) {
+                let i = p.i as usize;
+                watch.see(overlap, p.i, p.wall, true);
+                b.force[i] += f.on_i;
+                b.torque[i] += f.torque_i;
+                log.see(b.pos[i], b.pos[i] - closest, f.on_i, true);
+            }
         }
     }
 }
@@ -449,21 +456,23 @@ pub struct BeltDisks<'a> {
     pub mass: &'a [f64],
 }
 
-/// [`belt`] on a run of disks. A loop of its own: its divisions and square roots then overlap
-/// from disk to disk, two disks to a vector instruction.
-pub fn belt_of(law: &BeltLaw, belt_velocity: Vec2, dt: f64, d: BeltDisks) {
-    for (((f, v), zeta), m) in d
-        .force
-        .iter_mut()
-        .zip(d.vel)
-        .zip(d.belt_zeta.iter_mut())
-        .zip(d.mass)
-    {
-        *f += law.force(*v - belt_velocity, zeta, dt, *m);
-    }
-    if !law.spin.is_default() {
-        for (((t, w), r), m) in d.torque.iter_mut().zip(d.omega).zip(d.radius).zip(d.mass) {
-            *t += law.torque(*w, *r, *m);
+crate::dispatched! {
+    /// [`belt`] on a run of disks. A loop of its own: its divisions and square roots then overlap
+    /// from disk to disk, two disks to a vector instruction.
+    pub fn belt_of(law: &BeltLaw, belt_velocity: Vec2, dt: f64, d: BeltDisks) {
+        for (((f, v), zeta), m) in d
+            .force
+            .iter_mut()
+            .zip(d.vel)
+            .zip(d.belt_zeta.iter_mut())
+            .zip(d.mass)
+        {
+            *f += law.force(*v - belt_velocity, zeta, dt, *m);
+        }
+        if !law.spin.is_default() {
+            for (((t, w), r), m) in d.torque.iter_mut().zip(d.omega).zip(d.radius).zip(d.mass) {
+                *t += law.torque(*w, *r, *m);
+            }
         }
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod bodies;
 pub mod forces;
+pub mod isa;
 pub mod rapier;
 pub mod reference;
 pub mod state;

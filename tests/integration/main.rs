@@ -19,6 +19,7 @@ mod engines;
 mod fields;
 mod geometry;
 mod hardening;
+mod isa;
 mod lammps;
 mod layout;
 mod mono_fixture;

@@ -65,6 +65,7 @@ impl<'a> DiskRun<'a> {
         }
     }
 
+    #[inline(always)]
     fn len(&self) -> usize {
         self.pos.len()
     }
@@ -102,25 +103,12 @@ impl<'a> DiskRun<'a> {
     /// place in `anchor` (the positions of all disks at the last list build; None: the list is
     /// of other disks).
     pub fn kick_drift(self, half_dt: f64, dt: f64, anchor: Option<&[Vec2]>, skin: f64) -> bool {
-        let mut self_ = self.equal_lengths();
-        let limit2 = 0.25 * skin * skin;
-        let anchor = anchor.map(|a| &a[self_.first..self_.first + self_.len()]);
-        let mut stale = anchor.is_none();
-        for k in 0..self_.len() {
-            self_.kick(k, half_dt);
-            self_.pos[k] += self_.vel[k] * dt;
-            stale |= anchor.is_some_and(|a| (self_.pos[k] - a[k]).norm_squared() > limit2);
-        }
-        stale
+        kick_drift(self, half_dt, dt, anchor, skin)
     }
 
     /// The second half kick; false if a disk's state is not finite.
     pub fn kick_and_check(self, half_dt: f64) -> bool {
-        let mut run = self.equal_lengths();
-        (0..run.len()).fold(true, |finite, k| {
-            run.kick(k, half_dt);
-            finite & run.is_finite(k)
-        })
+        kick_and_check(self, half_dt)
     }
 
     /// The run with every array cut to the length of its positions (they are of one length
@@ -143,6 +131,7 @@ impl<'a> DiskRun<'a> {
         }
     }
 
+    #[inline(always)]
     fn is_finite(&self, k: usize) -> bool {
         let (x, v) = (self.pos[k], self.vel[k]);
         x.x.is_finite()
@@ -150,6 +139,39 @@ impl<'a> DiskRun<'a> {
             && v.x.is_finite()
             && v.y.is_finite()
             && self.omega[k].is_finite()
+    }
+}
+
+crate::dispatched! {
+    /// [`DiskRun::kick_drift`], compiled for each instruction set.
+    fn kick_drift(
+        run: DiskRun<'_>,
+        half_dt: f64,
+        dt: f64,
+        anchor: Option<&[Vec2]>,
+        skin: f64,
+    ) -> bool {
+        let mut run = run.equal_lengths();
+        let limit2 = 0.25 * skin * skin;
+        let anchor = anchor.map(|a| &a[run.first..run.first + run.len()]);
+        let mut stale = anchor.is_none();
+        for k in 0..run.len() {
+            run.kick(k, half_dt);
+            run.pos[k] += run.vel[k] * dt;
+            stale |= anchor.is_some_and(|a| (run.pos[k] - a[k]).norm_squared() > limit2);
+        }
+        stale
+    }
+}
+
+crate::dispatched! {
+    /// [`DiskRun::kick_and_check`], compiled for each instruction set.
+    fn kick_and_check(run: DiskRun<'_>, half_dt: f64) -> bool {
+        let mut run = run.equal_lengths();
+        (0..run.len()).fold(true, |finite, k| {
+            run.kick(k, half_dt);
+            finite & run.is_finite(k)
+        })
     }
 }
 
