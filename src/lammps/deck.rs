@@ -568,15 +568,22 @@ pair_coeff      * *
 fix             integrate all nve/sphere disc
 
 # Belt: capped dashpot on u = v - v_belt, v_belt = (0, -vb): F = -u min(gamma_s, mu m g/|u|).
-# min() is written with a logical factor (this LAMMPS has no two-argument min): the cap holds
-# when |u|^2 > (mu m g/gamma_s)^2. Each component is one formula of the velocities alone: an
-# atom-style variable named inside another is evaluated again over every atom wherever it is
-# named, which made the belt three quarters of the step; the + 1e-300 keeps mu m g/|u| finite
-# at u = 0, where its factor is 0 (it changes no |u|^2 above the cap's).
+# Two dynamic groups, renewed every step from the half-step velocities the forces see: the
+# disks sliding, |u|^2 > (mu m g/gamma_s)^2, get the capped force -mu m g u/|u| (addforce), the
+# disks held get the dashpot -gamma_s u (fix viscous's -gamma_s v and a constant addforce
+# gamma_s v_belt). Each formula names velocities only: an atom-style variable named inside
+# another is evaluated again over every atom wherever it is named.
 variable        vb equal {v_s}
-variable        bfx atom -vx*({gt}+({u2}>{cap2})*({cap}/sqrt({u2}+1e-300)-{gt}))
-variable        bfy atom -(vy+v_vb)*({gt}+({u2}>{cap2})*({cap}/sqrt({u2}+1e-300)-{gt}))
-fix             belt all addforce v_bfx v_bfy 0.0
+variable        slides atom {u2}>{cap2}
+group           sliding dynamic all var slides every 1
+variable        holds atom {u2}<={cap2}
+group           held dynamic all var holds every 1
+variable        bfx atom -vx*{cap}/sqrt({u2})
+variable        bfy atom -(vy+v_vb)*{cap}/sqrt({u2})
+fix             belt sliding addforce v_bfx v_bfy 0.0
+fix             belt_held held viscous {gt}
+variable        bhy equal -{gt}*v_vb
+fix             belt_held_v held addforce 0.0 v_bhy 0.0
 
 # Kinetic energy per disk with rotation (I = m r^2/2), and the pile above the barrier.
 compute         rw all property/atom radius omegaz
