@@ -110,13 +110,14 @@ pub fn header(all: usize, load_before: &str, load_after: &str) -> String {
          at each N; above 2000 disks an odd number of copies of a settled pack side by side, every \
          other one mirrored (`bench::tiling`: 20 000 = 5 x 4000, 10^5 = 25 x 4000, 10^6 = \
          125 x 8000). Made by \
-         `beltsim-rapier bench --scaling --lammps` ({build} build) on {all} cores; load average (1, 5, 15 min) \
-         {load_before} at the start and {load_after} at the end: other work shared the cores, so \
-         compare rows measured together (ratios), not with other machines. Bytes per disk: the \
+         `beltsim-rapier bench --scaling --lammps` ({build} build, {isa} loops) on {all} cores; load average (1, 5, 15 min) \
+         {load_before} at the start and {load_after} at the end (a load above zero: other work may \
+         have shared the cores), so compare rows measured together (ratios), not with other machines. Bytes per disk: the \
          growth of the resident set over the engine's build and steps (ours; noisy below 10^4 \
          disks), LAMMPS's own per-process allocation.\n\n![particle-steps per second against N](scaling_rate.png)\n\
          ![memory per disk against N](scaling_memory.png)",
         build = crate::bench::build_kind(),
+        isa = crate::engine::isa::current().name(),
     )
 }
 
