@@ -63,26 +63,29 @@ fn baseline_and_avx2_loops_give_the_same_crossings_bit_for_bit() {
     }
 }
 
-#[test]
-fn an_unknown_or_missing_instruction_set_is_refused_by_name() {
+/// A tiny `run` under `BELTSIM_ISA=isa`: (success, stderr).
+fn run_under(isa: &str) -> (bool, String) {
     let out = common::bin()
         .args(["run", "--set", "disks.count=10"])
-        .env("BELTSIM_ISA", "avx512")
+        .env("BELTSIM_ISA", isa)
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "BELTSIM_ISA=avx512 was accepted");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn an_unknown_or_missing_instruction_set_is_refused_by_name() {
+    let (ok, err) = run_under("avx512");
+    assert!(!ok, "BELTSIM_ISA=avx512 was accepted");
     assert!(
         err.contains("BELTSIM_ISA") && err.contains("avx512") && !err.contains("panicked"),
         "{err}"
     );
     if !has_avx2() {
-        let out = common::bin()
-            .args(["run", "--set", "disks.count=10"])
-            .env("BELTSIM_ISA", "avx2")
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success() && err.contains("no AVX2"), "{err}");
+        let (ok, err) = run_under("avx2");
+        assert!(!ok && err.contains("no AVX2"), "{err}");
     }
 }
