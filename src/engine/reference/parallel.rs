@@ -168,10 +168,14 @@ crate::dispatched! {
     /// [`DiskRun::kick_and_check`], compiled for each instruction set.
     fn kick_and_check(run: DiskRun<'_>, half_dt: f64) -> bool {
         let mut run = run.equal_lengths();
-        (0..run.len()).fold(true, |finite, k| {
+        // A plain loop, not `fold`: a closure's `fold` was compiled once, outside both copies
+        // (perf showed it apart from `kick_and_check::avx2`), so the kick ran baseline code.
+        let mut finite = true;
+        for k in 0..run.len() {
             run.kick(k, half_dt);
-            finite & run.is_finite(k)
-        })
+            finite &= run.is_finite(k);
+        }
+        finite
     }
 }
 
