@@ -38,7 +38,7 @@ impl Isa {
 pub const ENV: &str = "BELTSIM_ISA";
 
 /// Whether this CPU runs AVX2.
-fn has_avx2() -> bool {
+pub fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::is_x86_feature_detected!("avx2")

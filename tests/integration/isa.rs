@@ -33,20 +33,9 @@ fn crossings(tag: &str, isa: &str, extra: &[&str]) -> String {
     text
 }
 
-fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
 #[test]
 fn baseline_and_avx2_loops_give_the_same_crossings_bit_for_bit() {
-    if !has_avx2() {
+    if !beltsim::engine::isa::has_avx2() {
         // The refusal is what this CPU can check; the test below asserts it.
         eprintln!("this CPU has no AVX2: only the baseline loops exist here");
         return;
@@ -84,7 +73,7 @@ fn an_unknown_or_missing_instruction_set_is_refused_by_name() {
         err.contains("BELTSIM_ISA") && err.contains("avx512") && !err.contains("panicked"),
         "{err}"
     );
-    if !has_avx2() {
+    if !beltsim::engine::isa::has_avx2() {
         let (ok, err) = run_under("avx2");
         assert!(!ok && err.contains("no AVX2"), "{err}");
     }

@@ -186,18 +186,8 @@ fn a_checkpointed_study_killed_mid_run_resumes_to_the_same_evaluation() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let start = std::time::Instant::now();
-    while !point.join(beltsim::checkpoint::LATEST).exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "finished before a checkpoint"
-        );
-        assert!(
-            start.elapsed().as_secs() < 120,
-            "no checkpoint within 120 s"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let latest = point.join(beltsim::checkpoint::LATEST);
+    common::wait_while_running(&mut child, || latest.exists(), "a checkpoint", 120, 20);
     child.kill().unwrap();
     child.wait().unwrap();
     // A discharge's checkpoint: what the sweep's runner continues a point from (a settling one it

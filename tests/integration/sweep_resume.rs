@@ -98,18 +98,13 @@ fn killed_and_truncated_sweeps_resume_exactly() {
             .map(|t| t.matches('\n').count())
             .unwrap_or(0)
     };
-    let start = std::time::Instant::now();
-    while complete_lines() == 0 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the sweep exited before recording a point"
-        );
-        assert!(
-            start.elapsed().as_secs() < 120,
-            "no point recorded in 120 s"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    common::wait_while_running(
+        &mut child,
+        || complete_lines() > 0,
+        "a recorded point",
+        120,
+        5,
+    );
     let still_running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
     let _ = child.wait();

@@ -114,3 +114,26 @@ pub fn refused(args: &[&str], must_name: &[&str]) {
         );
     }
 }
+
+/// Polls every `every_ms` until `done()` holds, asserting that `child` is still running (it
+/// must not finish first) and that it happens within `limit_s` seconds; `what` names it.
+pub fn wait_while_running(
+    child: &mut std::process::Child,
+    done: impl Fn() -> bool,
+    what: &str,
+    limit_s: u64,
+    every_ms: u64,
+) {
+    let start = std::time::Instant::now();
+    while !done() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "it exited before {what}"
+        );
+        assert!(
+            start.elapsed().as_secs() < limit_s,
+            "no {what} within {limit_s} s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(every_ms));
+    }
+}
