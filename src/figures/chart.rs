@@ -202,11 +202,37 @@ where
     Ok(())
 }
 
+/// The caption's font size [px]: the largest up to this that fits the picture's width ...
+const CAPTION_SIZE: u32 = 24;
+/// ... down to this (a longer title is drawn at it, cut by the picture's edges).
+const CAPTION_MIN_SIZE: u32 = 12;
+/// Room around the chart [px].
+const MARGIN: u32 = 18;
+
+/// The largest caption size at which `title` fits within the margins.
+fn caption_size<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    let room = root.dim_in_pixel().0.saturating_sub(2 * MARGIN);
+    for size in (CAPTION_MIN_SIZE..=CAPTION_SIZE).rev() {
+        if root
+            .estimate_text_size(title, &("sans-serif", size).into_font().into())?
+            .0
+            <= room
+        {
+            return Ok(size);
+        }
+    }
+    Ok(CAPTION_MIN_SIZE)
+}
+
 fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Fig) -> DrawResult<DB> {
     root.fill(&WHITE)?;
+    let size = caption_size(&root, &f.title)?;
     let mut b = ChartBuilder::on(&root);
-    b.caption(f.title.as_str(), ("sans-serif", 24))
-        .margin(18)
+    b.caption(f.title.as_str(), ("sans-serif", size))
+        .margin(MARGIN)
         .x_label_area_size(60)
         .y_label_area_size(80);
     let (x0, x1) = f.x_range;
@@ -262,3 +288,36 @@ pub fn write_figure(dir: &Path, f: &Fig) -> anyhow::Result<[PathBuf; 2]> {
 }
 
 // ---- the figures -------------------------------------------------------------------------
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A title longer than the picture at the full size is drawn smaller, and then fits; a
+    /// short one keeps the full size.
+    #[test]
+    fn a_long_caption_is_drawn_small_enough_to_fit() {
+        register_fonts().unwrap();
+        let mut text = String::new();
+        let root = SVGBackend::with_string(&mut text, (WIDTH, HEIGHT)).into_drawing_area();
+        let long = "surrogate along barrier.obstacle_distance, the other parameters at the best \
+                    design's values (points: all designs)";
+        let width = |size: u32| {
+            root.estimate_text_size(long, &("sans-serif", size).into_font().into())
+                .unwrap()
+                .0
+        };
+        let room = WIDTH - 2 * MARGIN;
+        assert!(
+            width(CAPTION_SIZE) > room,
+            "the test's title fits at full size"
+        );
+        let size = caption_size(&root, long).unwrap();
+        assert!(
+            size < CAPTION_SIZE && width(size) <= room,
+            "{size} px: {} > {room}",
+            width(size)
+        );
+        assert_eq!(caption_size(&root, "flow rate").unwrap(), CAPTION_SIZE);
+    }
+}
