@@ -2,7 +2,7 @@
 //! names and the line where disks are removed), disks in any colours and a scale bar in d.
 //! `render` draws the initial placement with it; run snapshots colour the disks by speed.
 
-use super::font::register_fonts;
+use super::font::{largest_fitting_size, register_fonts};
 use super::{backend_words, cannot_write};
 use crate::files::write_atomic;
 use crate::geometry::builders::Plan;
@@ -161,10 +161,8 @@ fn title_lines<DB: DrawingBackend>(
         root.estimate_text_size(s, &font(size))
             .map(|(w, _)| w <= width)
     };
-    for size in (TITLE_MIN_SIZE..=TITLE_SIZE).rev() {
-        if fits(title, size)? {
-            return Ok((vec![title.to_string()], size));
-        }
+    if let Some(size) = largest_fitting_size(root, title, TITLE_MIN_SIZE..=TITLE_SIZE, width)? {
+        return Ok((vec![title.to_string()], size));
     }
     let pieces = title_pieces(title);
     for size in (WRAPPED_MIN_SIZE..TITLE_MIN_SIZE).rev() {

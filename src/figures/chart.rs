@@ -1,7 +1,7 @@
 //! A small figure model on plotters: point series with error bars, lines (solid or dashed),
 //! arrows, log or linear axes; drawn to PNG and SVG of one size. Knows nothing of the paper.
 
-use crate::draw::font::register_fonts;
+use crate::draw::font::{largest_fitting_size, register_fonts};
 use crate::files::write_atomic;
 use anyhow::Context;
 use plotters::coord::ranged1d::ValueFormatter;
@@ -215,16 +215,8 @@ fn caption_size<DB: DrawingBackend>(
     title: &str,
 ) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
     let room = root.dim_in_pixel().0.saturating_sub(2 * MARGIN);
-    for size in (CAPTION_MIN_SIZE..=CAPTION_SIZE).rev() {
-        if root
-            .estimate_text_size(title, &("sans-serif", size).into_font().into())?
-            .0
-            <= room
-        {
-            return Ok(size);
-        }
-    }
-    Ok(CAPTION_MIN_SIZE)
+    let sizes = CAPTION_MIN_SIZE..=CAPTION_SIZE;
+    Ok(largest_fitting_size(root, title, sizes, room)?.unwrap_or(CAPTION_MIN_SIZE))
 }
 
 fn render<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, f: &Fig) -> DrawResult<DB> {
