@@ -31,6 +31,11 @@ pub struct Clogging {
     pub jet_radius: Option<f64>,
     /// How long the belt runs backwards [sqrt(d/g)].
     pub reversal_time: f64,
+    /// After this many perturbations in a row that let no disk through, the clog is taken as
+    /// permanent and the run stops (`stop = "arrested"`); null: perturb until `run.max_time`.
+    /// Left out of the written config when null, so configs written before it read the same.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_retries: Option<u32>,
 }
 
 impl Default for Clogging {
@@ -42,6 +47,7 @@ impl Default for Clogging {
             jet_impulse: 1.0,
             jet_radius: None,
             reversal_time: 2.0,
+            max_retries: None,
         }
     }
 }

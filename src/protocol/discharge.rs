@@ -175,8 +175,8 @@ pub(super) fn discharge(
             }
         }
         if let Some(u) = d.unclog.as_mut() {
-            if u.after_step(s, &g, t, &d.sensor.crossings, d.engine.as_mut()) {
-                break StopReason::Avalanches;
+            if let Some(stop) = u.after_step(s, &g, t, &d.sensor.crossings, d.engine.as_mut()) {
+                break stop;
             }
         }
         let last_crossing = d.sensor.crossings.last().map_or(0.0, |c| c.t);
@@ -192,6 +192,14 @@ pub(super) fn discharge(
                 crossings: d.sensor.crossings.len(),
                 since: d.sensor.crossings.last().map_or(0.0, |c| c.t),
                 clog_time: s.run.clog_time.unwrap_or(f64::NAN),
+                window,
+            })
+        }
+        Err(window) if stop == StopReason::Arrested => {
+            return Err(RunError::Arrested {
+                crossings: d.sensor.crossings.len(),
+                since: d.sensor.crossings.last().map_or(0.0, |c| c.t),
+                retries: s.clogging.max_retries.unwrap_or(0),
                 window,
             })
         }

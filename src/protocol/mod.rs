@@ -63,6 +63,15 @@ pub enum RunError {
         clog_time: f64,
         window: WindowError,
     },
+    #[error(
+        "the outlet clogged for good: after the last crossing at t = {since:.1} sqrt(d/g), clogging.max_retries = {retries} perturbations in a row let no disk through, after {crossings} crossings ({window})"
+    )]
+    Arrested {
+        crossings: usize,
+        since: f64,
+        retries: u32,
+        window: WindowError,
+    },
     #[error("{0}")]
     Observer(String),
     /// The settling of a cached pack failed earlier in this process, or the pack could not be
@@ -91,6 +100,8 @@ pub enum StopReason {
     Clogged,
     /// `clogging.avalanches` avalanches were recorded (`run.mode = "avalanches"`).
     Avalanches,
+    /// `clogging.max_retries` perturbations in a row let no disk through: a permanent clog.
+    Arrested,
 }
 
 impl StopReason {
@@ -103,6 +114,7 @@ impl StopReason {
             StopReason::PileExhausted => "pile_exhausted",
             StopReason::Clogged => "clogged",
             StopReason::Avalanches => "avalanches",
+            StopReason::Arrested => "arrested",
         }
     }
 }

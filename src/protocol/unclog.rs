@@ -12,10 +12,13 @@
 //! clog clock from the perturbation's end; a perturbation that lets no disk through is
 //! repeated (counted in the next avalanche's `retries`), so every avalanche recorded has a size
 //! of at least one disk. The run stops once `clogging.avalanches` avalanches after a
-//! perturbation are recorded (the opening's flow is recorded too, as a transient), or at
-//! `run.max_time` (the avalanche under way is then not recorded).
+//! perturbation are recorded (the opening's flow is recorded too, as a transient), at
+//! `run.max_time` (the avalanche under way is then not recorded), or, with
+//! `clogging.max_retries`, when that many perturbations in a row let nothing through: a clog the
+//! perturbation cannot open, which would otherwise be perturbed until `run.max_time`.
 
 use super::clogging::Perturbation;
+use super::StopReason;
 use crate::compute::arch::{self, Arch, ArchDisk};
 use crate::compute::avalanches::{Avalanche, Cause};
 use crate::compute::sensor::Crossing;
@@ -69,7 +72,8 @@ impl Unclogger {
     }
 
     /// After the step to time `t` with the crossings so far: ends a reversal, or records a
-    /// clog and perturbs. True once the K-th avalanche is recorded (the run stops).
+    /// clog and perturbs. The run stops once the K-th avalanche is recorded, or when
+    /// `clogging.max_retries` perturbations in a row have let nothing through.
     pub fn after_step(
         &mut self,
         s: &Scenario,
@@ -77,15 +81,15 @@ impl Unclogger {
         t: f64,
         crossings: &[Crossing],
         engine: &mut dyn Engine,
-    ) -> bool {
+    ) -> Option<StopReason> {
         let v = s.belt.velocity;
         let since = match self.stage {
             Stage::Reversed { until } if t >= until => {
                 engine.set_belt_velocity(g.belt_direction * v);
                 self.stage = Stage::Flowing { since: t };
-                return false;
+                return None;
             }
-            Stage::Reversed { .. } => return false,
+            Stage::Reversed { .. } => return None,
             Stage::Flowing { since } => since,
         };
         let last = crossings[self.first.min(crossings.len())..]
@@ -93,7 +97,7 @@ impl Unclogger {
             .map(|c| c.t);
         let quiet_from = last.map_or(since, |l| l.max(since));
         if t - quiet_from < s.clogging.clog_time_at(v) {
-            return false;
+            return None;
         }
         let size = (crossings.len() - self.first) as u64;
         match last {
@@ -108,13 +112,18 @@ impl Unclogger {
                 });
                 self.retries = 0;
                 if self.after_perturbation() >= s.clogging.avalanches as usize {
-                    return true;
+                    return Some(StopReason::Avalanches);
                 }
             }
-            None => self.retries += 1,
+            None => {
+                self.retries += 1;
+                if s.clogging.max_retries.is_some_and(|m| self.retries >= m) {
+                    return Some(StopReason::Arrested);
+                }
+            }
         }
         self.perturb(s, g, t, crossings.len(), engine);
-        false
+        None
     }
 
     /// Starts the next avalanche with the perturbation at time `t`.

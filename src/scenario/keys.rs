@@ -297,6 +297,11 @@ pub const KEYS: &[Key] = &[
         unit: "sqrt(d/g)",
     },
     Key {
+        key: "clogging.max_retries",
+        meaning: "after this many perturbations in a row let no disk through, the clog is permanent and the run stops (`stop = \"arrested\"`); null: perturb until `run.max_time`",
+        unit: "–",
+    },
+    Key {
         key: "units.diameter",
         meaning: "the disk diameter d in SI; given, the summary adds SI values (`si`) beside the reduced ones, which stay what is simulated (see *Physical units*)",
         unit: "m",

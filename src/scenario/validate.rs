@@ -66,6 +66,13 @@ impl Scenario {
             check("clogging.jet_radius", r, 0.0, 1e6, false)?;
         }
         check("clogging.reversal_time", c.reversal_time, 0.0, 1e9, false)?;
+        if c.max_retries == Some(0) {
+            return Err(out_of_range(
+                "clogging.max_retries",
+                0,
+                "[1, 4294967295] or null",
+            ));
+        }
         if self.run.mode != super::FeedMode::Avalanches {
             return Ok(());
         }

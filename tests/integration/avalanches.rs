@@ -235,3 +235,41 @@ fn the_clogging_section_refuses_bad_values_naming_key_and_value() {
         "{e}"
     );
 }
+
+/// A clog the perturbation cannot open: a jet of 1e-9 m sqrt(g d) is too weak to break an
+/// arch the belt presses on, so a clog ends only if its arch gives way by itself. With
+/// `clogging.max_retries = 3` the run stops "arrested" at the third failed retry in a row: that
+/// clog is seen one clog time after the last crossing, and each retry one clog time after the
+/// one before, so the stop comes four clog times after the last crossing (to the step), long
+/// before `run.max_time`.
+#[test]
+fn a_clog_no_perturbation_opens_stops_the_run_as_arrested_after_max_retries() {
+    let s = scenario(
+        5,
+        &[
+            "clogging.jet_impulse=1e-9",
+            "clogging.max_retries=3",
+            "run.max_time=2000",
+        ],
+    );
+    let r = protocol::run(&s, EngineKind::Reference, Default::default());
+    let ct = s.clogging.clog_time_at(s.belt.velocity);
+    match r {
+        Ok(r) => {
+            assert_eq!(r.stop, StopReason::Arrested, "stopped at {}", r.stop);
+            let last = r.crossings.last().expect("the opening let disks through").t;
+            let expected = last + 4.0 * ct;
+            // Each of the four waits ends at the first step at or past its clog time.
+            assert!(
+                (r.discharge_time - expected).abs() <= 4.0 * s.time.dt + 1e-9,
+                "stopped at {} sqrt(d/g), expected {expected}",
+                r.discharge_time
+            );
+            let list = avalanches_of(&r);
+            let total: u64 = list.iter().map(|a| a.size).sum();
+            assert_eq!(total as usize, r.crossings.len(), "sizes and crossings");
+            assert!(r.discharge_time < s.run.max_time);
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
