@@ -187,11 +187,17 @@ impl PyRun {
     }
 
     fn __repr__(&self) -> String {
-        let m = &self.record.measurement;
-        format!(
-            "Run(Q = {:.4} ± {:.4} disks per sqrt(d/g), P = {:.3}, {} crossings, stopped: {})",
-            m.flow_rate, m.flow_rate_err, m.p_belt_velocity, m.crossings, self.record.stop
-        )
+        match &self.record.measurement {
+            Some(m) => format!(
+                "Run(Q = {:.4} ± {:.4} disks per sqrt(d/g), P = {:.3}, {} crossings, stopped: {})",
+                m.flow_rate, m.flow_rate_err, m.p_belt_velocity, m.crossings, self.record.stop
+            ),
+            None => format!(
+                "Run(no steady window, {} crossings, stopped: {})",
+                self.record.crossings.len(),
+                self.record.stop
+            ),
+        }
     }
 }
 

@@ -59,8 +59,13 @@ pub fn parse_results(file: &Path, text: &str) -> Result<Vec<Record>, ReadError> 
         if raw.trim().is_empty() {
             return Err(err("blank line (expected one JSON object per line)".into()));
         }
-        let parsed: Line =
-            serde_json::from_str(raw).map_err(|e| err(format!("not a results line ({e})")))?;
+        let parsed: Line = serde_json::from_str(raw).map_err(|e| {
+            let no_window = raw.contains("\"avalanches\":") && !raw.contains("\"flow_rate\":");
+            err(match no_window {
+                true => "an avalanche run that ended before its steady window filled has no flow rate: read its avalanches with analyze --avalanches".into(),
+                false => format!("not a results line ({e})"),
+            })
+        })?;
         let (r, m) = (&parsed.summary.system, &parsed.summary.flow);
         for (name, x) in [
             ("aperture", r.aperture),

@@ -137,7 +137,7 @@ impl FieldsArgs {
         };
         let g = s.geometry();
         let f = Fields::from_sampler(sampler, &g, s.measure.batches as usize, r.discharge_time)?;
-        output::write(dir, &f, s, r.engine.name(), &r.measurement)?;
+        output::write(dir, &f, s, r.engine.name(), r.measurement.as_ref())?;
         eprintln!("fields ({} samples) in {}", f.window.samples, dir.display());
         Ok(())
     }

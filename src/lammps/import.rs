@@ -416,7 +416,7 @@ pub fn import(path: &Path) -> Result<Imported, LammpsError> {
         .map_err(|e| import_err(e.to_string()))?;
     let record = RunRecord {
         engine: crate::engine::Simulator::Lammps,
-        measurement,
+        measurement: Some(measurement),
         crossings,
         stop,
         settle_time: log.settle_time,

@@ -18,22 +18,26 @@ pub struct SiValues {
     pub g_m_per_s2: f64,
     pub belt_velocity_m_per_s: f64,
     pub aperture_m: f64,
-    pub flow_rate_disks_per_s: f64,
-    pub flow_rate_err_disks_per_s: f64,
+    /// Q and its error, and the steady window: absent for an avalanche run that ended before
+    /// its window filled.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flow_rate_disks_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flow_rate_err_disks_per_s: Option<f64>,
     /// Q times the mean mass of the disks that crossed in the steady window (m for disks of
     /// one size), when the mass is known.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mass_flow_rate_kg_per_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mass_flow_rate_err_kg_per_s: Option<f64>,
-    pub steady_window_s: [f64; 2],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_window_s: Option<[f64; 2]>,
     pub settle_time_s: f64,
     pub discharge_time_s: f64,
 }
 
 /// The mean mass of the crossings inside the steady window [m] (1 for disks of diameter d).
-fn mean_crossing_mass(r: &RunRecord) -> f64 {
-    let [t0, t1] = r.measurement.steady_window;
+fn mean_crossing_mass(r: &RunRecord, [t0, t1]: [f64; 2]) -> f64 {
     let (sum, n) = r
         .crossings
         .iter()
@@ -49,12 +53,13 @@ fn mean_crossing_mass(r: &RunRecord) -> f64 {
 /// The SI values of run `r` of scenario `s`, when `s` states its units.
 pub fn si_values(s: &Scenario, r: &RunRecord) -> Option<SiValues> {
     let scale: Scale = s.units.scale().ok().flatten()?;
-    let m = &r.measurement;
-    let (q, q_err) = (
-        m.flow_rate * scale.flow_rate(),
-        m.flow_rate_err * scale.flow_rate(),
-    );
-    let disk_mass = scale.mass.map(|kg| kg * mean_crossing_mass(r));
+    let m = r.measurement.as_ref();
+    let q = m.map(|m| m.flow_rate * scale.flow_rate());
+    let q_err = m.map(|m| m.flow_rate_err * scale.flow_rate());
+    let disk_mass = scale
+        .mass
+        .zip(m)
+        .map(|(kg, m)| kg * mean_crossing_mass(r, m.steady_window));
     let time = scale.time();
     Some(SiValues {
         disk_diameter_m: scale.diameter,
@@ -64,9 +69,9 @@ pub fn si_values(s: &Scenario, r: &RunRecord) -> Option<SiValues> {
         aperture_m: s.barrier.aperture * scale.length(),
         flow_rate_disks_per_s: q,
         flow_rate_err_disks_per_s: q_err,
-        mass_flow_rate_kg_per_s: disk_mass.map(|kg| q * kg),
-        mass_flow_rate_err_kg_per_s: disk_mass.map(|kg| q_err * kg),
-        steady_window_s: m.steady_window.map(|t| t * time),
+        mass_flow_rate_kg_per_s: disk_mass.zip(q).map(|(kg, q)| q * kg),
+        mass_flow_rate_err_kg_per_s: disk_mass.zip(q_err).map(|(kg, e)| e * kg),
+        steady_window_s: m.map(|m| m.steady_window.map(|t| t * time)),
         settle_time_s: r.settle_time * time,
         discharge_time_s: r.discharge_time * time,
     })
@@ -82,14 +87,16 @@ impl SiValues {
             (Some(q), Some(e)) => format!(", {q:.4e} ± {e:.2e} kg/s"),
             _ => String::new(),
         };
+        let flow = match (self.flow_rate_disks_per_s, self.flow_rate_err_disks_per_s) {
+            (Some(q), Some(e)) => format!("Q = {q:.4} ± {e:.4} disks/s{mass}"),
+            _ => "no steady window".to_string(),
+        };
         format!(
-            "in SI             d = {} m, g = {} m/s^2: v = {:.4} m/s, A = {:.4} m, Q = {:.4} ± {:.4} disks/s{mass}, discharge {:.3} s\n",
+            "in SI             d = {} m, g = {} m/s^2: v = {:.4} m/s, A = {:.4} m, {flow}, discharge {:.3} s\n",
             self.disk_diameter_m,
             self.g_m_per_s2,
             self.belt_velocity_m_per_s,
             self.aperture_m,
-            self.flow_rate_disks_per_s,
-            self.flow_rate_err_disks_per_s,
             self.discharge_time_s
         )
     }

@@ -43,9 +43,11 @@ pub struct System {
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     pub engine: Simulator,
+    /// Absent (its keys left out) only for an avalanche run that ended before its steady
+    /// window filled.
     #[serde(flatten)]
-    pub flow: FlowMeasurement,
-    /// Q ± error of each outlet, by the outlet's name.
+    pub flow: Option<FlowMeasurement>,
+    /// Q ± error of each outlet, by the outlet's name (empty without a steady window).
     pub flow_per_outlet: BTreeMap<String, OutletFlow>,
     /// Q ± error and P of each size class (`small`, `large`) of a bidisperse run.
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
@@ -76,25 +78,27 @@ pub struct Summary {
 
 impl Summary {
     pub fn new(s: &Scenario, r: &RunRecord) -> Self {
-        let m = &r.measurement;
-        let flow_per_outlet = s
-            .geometry()
-            .outlets
-            .iter()
-            .enumerate()
-            .map(|(k, e)| {
-                (
-                    e.name.clone(),
-                    m.per_outlet.get(k).cloned().unwrap_or_default(),
-                )
-            })
-            .collect();
+        let flow_per_outlet = match &r.measurement {
+            Some(m) => s
+                .geometry()
+                .outlets
+                .iter()
+                .enumerate()
+                .map(|(k, e)| {
+                    (
+                        e.name.clone(),
+                        m.per_outlet.get(k).cloned().unwrap_or_default(),
+                    )
+                })
+                .collect(),
+            None => BTreeMap::new(),
+        };
         let size_classes = crate::compute::sensor::measure_classes(&r.crossings, &s.measure, |d| {
             s.disks.size.class_of(d)
         });
         Summary {
             engine: r.engine,
-            flow: m.clone(),
+            flow: r.measurement.clone(),
             flow_per_outlet,
             size_classes,
             psi_6: r.psi_6,
@@ -126,12 +130,54 @@ impl Summary {
     pub fn to_text(&self) -> String {
         let mut o = String::new();
         let _ = writeln!(o, "engine            {}", self.engine);
-        let (y, m) = (&self.system, &self.flow);
+        let y = &self.system;
         let _ = writeln!(
             o,
             "system            N = {} disks, A = {} d, mu = {}, v = {} sqrt(d g), seed {}",
             y.disks, y.aperture, y.belt_friction, y.belt_velocity, y.seed
         );
+        match &self.flow {
+            Some(m) => o.push_str(&self.flow_text(m)),
+            None => o.push_str(
+                "flow rate Q       none: the run ended before its steady window filled\n",
+            ),
+        }
+        if let Some(p) = self.psi_6 {
+            let _ = writeln!(
+                o,
+                "pack order        psi_6 = {p:.3} (1: triangular lattice)"
+            );
+        }
+        if let Some(a) = &self.avalanches {
+            o.push_str(&avalanche_text(a));
+        }
+        let _ = match &self.flow {
+            Some(m) => writeln!(
+                o,
+                "crossings         {} (stopped: {})",
+                m.crossings, self.stop
+            ),
+            None => writeln!(o, "stopped           {}", self.stop),
+        };
+        let _ = writeln!(
+            o,
+            "settling          {:.2} sqrt(d/g) on the {} engine; discharge {:.2} sqrt(d/g)",
+            self.settle_time, self.settle_engine, self.discharge_time
+        );
+        let _ = writeln!(
+            o,
+            "cost              {} steps in {:.2} s wall, {:.3e} particle-steps/s",
+            self.steps, self.wall_seconds, self.particle_steps_per_second
+        );
+        if let Some(si) = &self.si {
+            o.push_str(&si.text());
+        }
+        o
+    }
+
+    /// The lines of Q, P and the steady window.
+    fn flow_text(&self, m: &FlowMeasurement) -> String {
+        let mut o = String::new();
         let _ = writeln!(
             o,
             "flow rate Q       {:.4} ± {:.4} disks per sqrt(d/g)",
@@ -158,12 +204,6 @@ impl Summary {
                 c.diameter, c.flow_rate, c.flow_rate_err, c.p_belt_velocity
             );
         }
-        if let Some(p) = self.psi_6 {
-            let _ = writeln!(
-                o,
-                "pack order        psi_6 = {p:.3} (1: triangular lattice)"
-            );
-        }
         let _ = writeln!(
             o,
             "steady window     t = {:.2} .. {:.2} sqrt(d/g), {} crossings, pile {} -> {} disks",
@@ -173,27 +213,6 @@ impl Summary {
             m.pile_window[0],
             m.pile_window[1]
         );
-        if let Some(a) = &self.avalanches {
-            o.push_str(&avalanche_text(a));
-        }
-        let _ = writeln!(
-            o,
-            "crossings         {} (stopped: {})",
-            m.crossings, self.stop
-        );
-        let _ = writeln!(
-            o,
-            "settling          {:.2} sqrt(d/g) on the {} engine; discharge {:.2} sqrt(d/g)",
-            self.settle_time, self.settle_engine, self.discharge_time
-        );
-        let _ = writeln!(
-            o,
-            "cost              {} steps in {:.2} s wall, {:.3e} particle-steps/s",
-            self.steps, self.wall_seconds, self.particle_steps_per_second
-        );
-        if let Some(si) = &self.si {
-            o.push_str(&si.text());
-        }
         o
     }
 }

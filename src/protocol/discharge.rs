@@ -186,6 +186,8 @@ pub(super) fn discharge(
         ctl.boundary(t, &mut next_save, || d.checkpoint(s, ctl))?;
     };
     let discharge_time = d.engine.steps() as f64 * dt;
+    // An avalanche run's observable is its avalanches: a run that ends arrested, or at
+    // run.max_time, before its steady window filled still keeps them, with no Q.
     let measurement = match sensor::measure_with(&d.sensor.crossings, &s.measure) {
         Err(window) if stop == StopReason::Clogged => {
             return Err(RunError::Clogged {
@@ -195,15 +197,8 @@ pub(super) fn discharge(
                 window,
             })
         }
-        Err(window) if stop == StopReason::Arrested => {
-            return Err(RunError::Arrested {
-                crossings: d.sensor.crossings.len(),
-                since: d.sensor.crossings.last().map_or(0.0, |c| c.t),
-                retries: s.clogging.max_retries.unwrap_or(0),
-                window,
-            })
-        }
-        m => m?,
+        Err(_) if d.unclog.is_some() => None,
+        m => Some(m?),
     };
     Ok(RunRecord {
         engine: kind.into(),

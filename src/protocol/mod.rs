@@ -63,15 +63,6 @@ pub enum RunError {
         clog_time: f64,
         window: WindowError,
     },
-    #[error(
-        "the outlet clogged for good: after the last crossing at t = {since:.1} sqrt(d/g), clogging.max_retries = {retries} perturbations in a row let no disk through, after {crossings} crossings ({window})"
-    )]
-    Arrested {
-        crossings: usize,
-        since: f64,
-        retries: u32,
-        window: WindowError,
-    },
     #[error("{0}")]
     Observer(String),
     /// The settling of a cached pack failed earlier in this process, or the pack could not be
@@ -160,7 +151,9 @@ impl Progress {
 pub struct RunRecord {
     /// The engine that ran it (LAMMPS for an imported run).
     pub engine: Simulator,
-    pub measurement: FlowMeasurement,
+    /// Q over the steady window; None only for an avalanche run that ended before its window
+    /// filled (arrested, or at `run.max_time`).
+    pub measurement: Option<FlowMeasurement>,
     pub crossings: Vec<Crossing>,
     pub stop: StopReason,
     pub settle_time: f64,

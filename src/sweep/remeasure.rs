@@ -311,8 +311,13 @@ fn remeasure_point<'a>(
             ..c.clone()
         })
         .collect();
-    let measurement = sensor::measure_with(&prefix, &s.measure)
-        .map_err(|e| anyhow::anyhow!("point {} ({}): {e}", point.index, point.label()))?;
+    // As in the run itself: an avalanche run keeps its avalanches without a steady window.
+    let measurement = match sensor::measure_with(&prefix, &s.measure) {
+        Err(_) if s.run.mode == FeedMode::Avalanches => None,
+        m => {
+            Some(m.map_err(|e| anyhow::anyhow!("point {} ({}): {e}", point.index, point.label()))?)
+        }
+    };
     let record = RunRecord {
         engine: rec.engine,
         measurement,

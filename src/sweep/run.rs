@@ -307,7 +307,13 @@ pub fn run_point<'a>(
         fields::output::prepare(&dir)?;
         let batches = s.measure.batches as usize;
         let f = Fields::from_sampler(sampler, &g, batches, record.discharge_time)?;
-        fields::output::write(&dir, &f, s, record.engine.name(), &record.measurement)?;
+        fields::output::write(
+            &dir,
+            &f,
+            s,
+            record.engine.name(),
+            record.measurement.as_ref(),
+        )?;
     }
     if let Some(list) = &record.avalanches {
         // Before the results line: a point whose line is there has its avalanches.

@@ -61,7 +61,9 @@ pub fn discharge_rows(disks: u32, seeds: u64, velocities: &[f64]) -> Vec<Row> {
                 Default::default(),
             )
             .expect("the cross-check discharge runs");
-            let m = r.measurement;
+            let m = r
+                .measurement
+                .expect("a discharge's record has its steady window");
             // The binomial error of P over the window's crossings.
             let p_err =
                 (m.p_belt_velocity * (1.0 - m.p_belt_velocity) / m.window_crossings as f64).sqrt();

@@ -38,7 +38,12 @@ pub fn outlet_rows(disks: u32, seeds: u64, v: f64) -> Vec<Row> {
             let s = double_scenario(disks, v, seed).settled_by(kind);
             let r = protocol::run(&s, kind, Default::default())
                 .expect("the double-outlet discharge runs");
-            (kind, r.measurement.per_outlet)
+            (
+                kind,
+                r.measurement
+                    .expect("a discharge's record has its steady window")
+                    .per_outlet,
+            )
         })
         .collect();
     let names = double_scenario(disks, v, 1).geometry().outlets;

@@ -91,6 +91,8 @@ pub fn rows(
                         .measurement
                 }
             };
+            let m =
+                m.ok_or_else(|| LammpsError::Import("a discharge without a steady window".into()))?;
             Ok(((v, e, seed), m))
         })
         .collect();

@@ -273,3 +273,48 @@ fn a_clog_no_perturbation_opens_stops_the_run_as_arrested_after_max_retries() {
         Err(e) => panic!("{e}"),
     }
 }
+
+/// An arrested run whose steady window never filled (its Q is unknown) still writes what it
+/// measured: the opening's avalanche in avalanches.csv, the summary without a flow rate.
+#[test]
+fn an_arrested_run_without_a_steady_window_keeps_its_avalanches() {
+    let dir = common::scratch("avalanches-arrested");
+    let mut args = common::reference_run(&dir);
+    args.push("--no-pack-cache");
+    let sets = [
+        "disks.count=100",
+        "barrier.aperture=2.5",
+        "run.mode=avalanches",
+        "run.max_crossings=null",
+        "run.max_time=400",
+        "measure.min_pile=20",
+        // More crossings than 100 disks at a 2.5 d outlet make before they clog for good.
+        "measure.transient_crossings=100000",
+        "clogging.clog_time=5",
+        "clogging.jet_impulse=1e-9",
+        "clogging.max_retries=2",
+    ];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let (ok, _, err) = common::run_bin(&args);
+    assert!(ok, "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stop"], "arrested");
+    assert!(summary.get("flow_rate").is_none(), "a Q without a window");
+    assert_eq!(
+        summary["avalanches"]["count"], 0,
+        "no perturbation opened it"
+    );
+    let csv = std::fs::read_to_string(dir.join("avalanches.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 1, "the opening's avalanche: {csv}");
+    let crossings = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
+    let size: u64 = rows[0].split(',').nth(2).unwrap().parse().unwrap();
+    assert_eq!(
+        size as usize,
+        crossings.lines().count() - 1,
+        "its size is the crossings"
+    );
+}

@@ -40,7 +40,8 @@ fn q(sets: &[&str], seeds: u64) -> (f64, f64) {
                     all.push(&seed_set);
                     let m = protocol::run(&small(&all), EngineKind::Reference, Default::default())
                         .unwrap()
-                        .measurement;
+                        .measurement
+                        .expect("a discharge has its steady window");
                     (m.flow_rate, m.flow_rate_err)
                 })
             })

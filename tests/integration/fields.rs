@@ -246,8 +246,8 @@ fn the_flux_across_the_outlet_is_the_sensors_flow_rate() {
     .unwrap();
     let f = Fields::from_sampler(sampler, &g, 10, r.discharge_time).unwrap();
     let q_fields = f.profiles[0].flow_rate.value;
-    let q = r.measurement.flow_rate;
-    assert!(r.measurement.window_crossings > 400);
+    let q = r.measurement.as_ref().unwrap().flow_rate;
+    assert!(r.measurement.as_ref().unwrap().window_crossings > 400);
     eprintln!("flux across the outlet {q_fields:.4}, sensor {q:.4} disks/sqrt(d/g)");
     assert!(
         (q_fields / q - 1.0).abs() < 0.02,

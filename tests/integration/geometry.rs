@@ -394,7 +394,7 @@ fn funnel_and_obstacle_discharge_on_both_engines() {
             let r = protocol::run(&s, kind, Default::default())
                 .unwrap_or_else(|e| panic!("{kind_sets:?} on {}: {e}", kind.name()));
             assert!(r.crossings.len() >= 60, "{kind_sets:?} on {}", kind.name());
-            assert!(r.measurement.flow_rate > 0.0);
+            assert!(r.measurement.as_ref().unwrap().flow_rate > 0.0);
             let summary = beltsim::output::summary::Summary::new(&s, &r);
             assert!(summary.flow_per_outlet.contains_key("aperture"));
         }
@@ -459,7 +459,12 @@ fn every_example_discharges_on_both_engines() {
                 .values()
                 .map(|f| f.window_crossings)
                 .sum();
-            assert_eq!(total, summary.flow.window_crossings, "{}", config.display());
+            assert_eq!(
+                total,
+                summary.flow.as_ref().unwrap().window_crossings,
+                "{}",
+                config.display()
+            );
             assert!(names
                 .iter()
                 .all(|n| summary.flow_per_outlet.contains_key(n)));
@@ -619,7 +624,7 @@ mod barrier_edges {
             for &kind in kinds {
                 let r = protocol::run(&s, kind, Default::default())
                     .unwrap_or_else(|e| panic!("{sets:?} on {}: {e}", kind.name()));
-                assert!(r.measurement.flow_rate > 0.0, "{sets:?}");
+                assert!(r.measurement.as_ref().unwrap().flow_rate > 0.0, "{sets:?}");
             }
         }
     }

@@ -227,7 +227,9 @@ fn lammps_discharges_like_both_engines() {
                                         imp.dump.unbracketed, 0,
                                         "crossings the dump missed"
                                     );
-                                    imp.record.measurement
+                                    imp.record
+                                        .measurement
+                                        .expect("a discharge has its steady window")
                                 }
                                 _ => {
                                     let kind = if e == "reference" {
@@ -238,6 +240,7 @@ fn lammps_discharges_like_both_engines() {
                                     protocol::run(&s.settled_by(kind), kind, Default::default())
                                         .unwrap()
                                         .measurement
+                                        .expect("a discharge has its steady window")
                                 }
                             };
                             ((v, e), m)

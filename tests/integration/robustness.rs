@@ -481,8 +481,8 @@ proptest! {
                     Ok(r) => {
                         eprintln!("ran to {} in {:?}: {} crossings", r.stop, start.elapsed(), r.crossings.len());
                         prop_assert!(r.discharge_time <= s.run.max_time + 0.2, "ran past run.max_time: {}", r.discharge_time);
-                        prop_assert!(r.measurement.flow_rate.is_finite() && r.measurement.flow_rate >= 0.0);
-                        prop_assert!(r.measurement.flow_rate_err.is_finite());
+                        prop_assert!(r.measurement.as_ref().unwrap().flow_rate.is_finite() && r.measurement.as_ref().unwrap().flow_rate >= 0.0);
+                        prop_assert!(r.measurement.as_ref().unwrap().flow_rate_err.is_finite());
                     }
                     Err(e) => {
                         let m = e.to_string();

@@ -98,7 +98,7 @@ fn continuous_feed_keeps_the_pile_full() {
     // them; the exit speed is at least half the plateau's centre speed sqrt(mu g lambda W) ~ 2.4
     // (validation/outflow_model), so at most Q x 5 / 1.2 ~ 4 Q. A feed that fell behind loses more at
     // every crossing (before it was fixed: 978 -> 677 disks at N = 1000 over 150 sqrt(d/g)).
-    let q = r.measurement.flow_rate;
+    let q = r.measurement.as_ref().unwrap().flow_rate;
     let in_flight = 4.0 * q;
     let lowest = r.crossings[50..].iter().map(|c| c.pile).min().unwrap();
     assert!(

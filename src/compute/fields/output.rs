@@ -94,14 +94,14 @@ pub fn summary_json(
     f: &Fields,
     s: &Scenario,
     engine: &str,
-    m: &FlowMeasurement,
+    m: Option<&FlowMeasurement>,
 ) -> serde_json::Value {
     let v = s.belt.velocity;
     let outlets: Vec<_> = f
         .profiles
         .iter()
         .map(|p| {
-            let sensor = m.per_outlet.get(p.exit);
+            let sensor = m.and_then(|m| m.per_outlet.get(p.exit));
             let q = sensor.map(|e| e.flow_rate);
             json!({
                 "outlet": p.exit,
@@ -125,7 +125,7 @@ pub fn summary_json(
         "kernel_cutoff": super::kernel::Kernel::new(f.settings.kernel, f.settings.width).cutoff,
         "grid": { "origin": [f.grid.origin.x, f.grid.origin.y], "spacing": f.grid.spacing, "nx": f.grid.nx, "ny": f.grid.ny },
         "window": f.window,
-        "steady_window": m.steady_window,
+        "steady_window": m.map(|m| m.steady_window),
         "outlets": outlets,
         "scenario": s,
     })
@@ -137,7 +137,7 @@ pub fn write(
     f: &Fields,
     s: &Scenario,
     engine: &str,
-    m: &FlowMeasurement,
+    m: Option<&FlowMeasurement>,
 ) -> anyhow::Result<()> {
     let put = |name: &str, text: String| {
         write_atomic(&dir.join(name), text.as_bytes())
