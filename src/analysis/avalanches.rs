@@ -22,6 +22,10 @@ pub struct AvalanchePoint {
     pub engine: String,
     /// The sweep's point label (its grid values).
     pub label: String,
+    /// Why the run stopped (`avalanches`, `arrested`, `max_time`).
+    pub stop: String,
+    /// The discharge's simulated time [sqrt(d/g)], openings, clogs and perturbations included.
+    pub discharge_time: f64,
     pub summary: AvalancheSummary,
     /// The sizes of the avalanches after a perturbation [disks], from the point's
     /// `avalanches.csv` (empty when the file is missing).
@@ -99,6 +103,8 @@ pub fn read_points(files: &[PathBuf]) -> anyhow::Result<Vec<AvalanchePoint>> {
                 friction: s["belt_friction"].as_f64().unwrap_or(f64::NAN),
                 engine: s["engine"].as_str().unwrap_or("?").to_string(),
                 label: v["point"].to_string(),
+                stop: s["stop"].as_str().unwrap_or("?").to_string(),
+                discharge_time: s["discharge_time"].as_f64().unwrap_or(f64::NAN),
                 summary,
                 sizes,
                 csv,
@@ -116,13 +122,18 @@ pub struct LawFit {
     pub c: f64,
     pub a_c: f64,
     pub exponent: f64,
+    /// The exponent's standard error (at the best A_c for the critical-width law).
+    pub exponent_err: f64,
+    /// The critical-width law's A_c within chi2_min + 1 [d]: (lowest, highest), the highest
+    /// None when that range reaches the end of the scan (A_c not bounded above by the data).
+    pub a_c_range: Option<(f64, Option<f64>)>,
     /// Weighted sum of squared residuals of ln <s>, and the points fitted.
     pub chi2: f64,
     pub n: usize,
 }
 
-/// Weighted least squares of y = p + q x: (p, q, chi2).
-fn line_fit(x: &[f64], y: &[f64], w: &[f64]) -> Option<(f64, f64, f64)> {
+/// Weighted least squares of y = p + q x with weights 1/σ²: (p, q, σ_q, chi2).
+fn line_fit(x: &[f64], y: &[f64], w: &[f64]) -> Option<(f64, f64, f64, f64)> {
     let sw: f64 = w.iter().sum();
     let mx = x.iter().zip(w).map(|(a, b)| a * b).sum::<f64>() / sw;
     let my = y.iter().zip(w).map(|(a, b)| a * b).sum::<f64>() / sw;
@@ -144,7 +155,7 @@ fn line_fit(x: &[f64], y: &[f64], w: &[f64]) -> Option<(f64, f64, f64)> {
         .zip(w)
         .map(|((a, c), b)| b * (c - p - q * a).powi(2))
         .sum();
-    Some((p, q, chi2))
+    Some((p, q, sxx.sqrt().recip(), chi2))
 }
 
 /// (A, ln <s>, weight 1/σ²_ln) of the points with a mean and an error.
@@ -161,60 +172,73 @@ fn log_points(points: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 pub fn fit_exponential(points: &[(f64, f64, f64)]) -> Option<LawFit> {
     let (a, y, w) = log_points(points);
     let a2: Vec<f64> = a.iter().map(|x| x * x).collect();
-    let (p, q, chi2) = line_fit(&a2, &y, &w)?;
+    let (p, q, q_err, chi2) = line_fit(&a2, &y, &w)?;
     Some(LawFit {
         c: p.exp(),
         a_c: f64::NAN,
         exponent: q,
+        exponent_err: q_err,
+        a_c_range: None,
         chi2,
         n: a.len(),
     })
 }
 
 /// <s> = C (A_c - A)^-γ fitted to (A, <s>, σ): for each A_c on a grid above the widest aperture
-/// a weighted line of ln <s> against ln(A_c - A), the A_c of least chi2 kept. Needs 3 points.
+/// a weighted line of ln <s> against ln(A_c - A), the A_c of least chi2 kept, and the range of
+/// A_c within chi2_min + 1. Needs 3 points.
 pub fn fit_critical(points: &[(f64, f64, f64)]) -> Option<LawFit> {
     let (a, y, w) = log_points(points);
     if a.len() < 3 {
         return None;
     }
     let a_max = a.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let mut best: Option<LawFit> = None;
     // A_c from just above the widest point to 20 d beyond it, in steps of 1e-3 d.
-    for k in 1..=20_000 {
-        let a_c = a_max + 1e-3 * k as f64;
-        let x: Vec<f64> = a.iter().map(|v| (a_c - v).ln()).collect();
-        let Some((p, q, chi2)) = line_fit(&x, &y, &w) else {
-            continue;
-        };
-        if best.is_none_or(|b| chi2 < b.chi2) {
-            best = Some(LawFit {
-                c: p.exp(),
-                a_c,
-                exponent: -q,
-                chi2,
-                n: a.len(),
-            });
-        }
-    }
-    best
+    const STEPS: usize = 20_000;
+    let scan: Vec<(f64, (f64, f64, f64, f64))> = (1..=STEPS)
+        .filter_map(|k| {
+            let a_c = a_max + 1e-3 * k as f64;
+            let x: Vec<f64> = a.iter().map(|v| (a_c - v).ln()).collect();
+            line_fit(&x, &y, &w).map(|f| (a_c, f))
+        })
+        .collect();
+    let &(a_c, (p, q, q_err, chi2)) = scan.iter().min_by(|l, r| l.1 .3.total_cmp(&r.1 .3))?;
+    // The profile of chi2 over A_c: the range within chi2_min + 1 is its 1-sigma interval.
+    let within: Vec<f64> = scan
+        .iter()
+        .filter(|(_, f)| f.3 <= chi2 + 1.0)
+        .map(|(x, _)| *x)
+        .collect();
+    let lo = within.first().copied().unwrap_or(a_c);
+    let hi = within.last().copied().unwrap_or(a_c);
+    let open = scan.last().is_some_and(|(x, _)| hi >= *x);
+    Some(LawFit {
+        c: p.exp(),
+        a_c,
+        exponent: -q,
+        exponent_err: q_err,
+        a_c_range: Some((lo, (!open).then_some(hi))),
+        chi2,
+        n: a.len(),
+    })
 }
 
 /// The table of the points (A, v, engine, K, <s> ± err, λ, p, arch disks) and the fits per v,
 /// as Markdown.
 pub fn report(points: &[AvalanchePoint]) -> String {
     let mut o = String::from(
-        "| A [d] | v [sqrt(d g)] | engine | K | <s> [disks] | std s [disks] | λ [1/disk] | p [1/disk] | corr(s_k, s_k+1) | arch disks |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| A [d] | v [sqrt(d g)] | engine | stop | K | <s> [disks] | std s [disks] | λ [1/disk] | p [1/disk] | corr(s_k, s_k+1) | arch disks | T / K [sqrt(d/g)] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let f = |x: Option<f64>, d: usize| x.map_or("–".into(), |v| format!("{v:.d$}"));
     for p in points {
         let s = &p.summary;
         let _ = writeln!(
             o,
-            "| {} | {} | {} | {} | {} ± {} | {} | {} ± {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} ± {} | {} | {} ± {} | {} | {} | {} | {} |",
             p.aperture,
             p.velocity,
             p.engine,
+            p.stop,
             s.count,
             f(s.mean_size, 1),
             f(s.mean_size_err, 1),
@@ -223,17 +247,23 @@ pub fn report(points: &[AvalanchePoint]) -> String {
             f(s.tail_rate_err, 4),
             f(s.clog_probability, 4),
             f(s.size_correlation, 2),
-            f(s.mean_arch_disks, 2)
+            f(s.mean_arch_disks, 2),
+            f((s.count > 0).then(|| p.discharge_time / s.count as f64), 0)
         );
     }
     for (v, series) in by_velocity(points) {
         let _ = writeln!(o, "\nv = {v} sqrt(d g):");
         match fit_critical(&series) {
             Some(c) => {
+                let range = match c.a_c_range {
+                    Some((lo, Some(hi))) => format!("{lo:.2} to {hi:.2} d"),
+                    Some((lo, None)) => format!("above {lo:.2} d, not bounded by the points"),
+                    None => "–".into(),
+                };
                 let _ = writeln!(
                     o,
-                    "  <s> = C (A_c - A)^-γ: C = {:.3}, A_c = {:.3} d, γ = {:.2}, chi2 = {:.2} over {} points",
-                    c.c, c.a_c, c.exponent, c.chi2, c.n
+                    "  <s> = C (A_c - A)^-γ: C = {:.3}, A_c = {:.3} d (chi2_min + 1: {range}), γ = {:.2} ± {:.2}, chi2 = {:.2} over {} points",
+                    c.c, c.a_c, c.exponent, c.exponent_err, c.chi2, c.n
                 );
             }
             None => o.push_str("  <s> = C (A_c - A)^-γ: fewer than 3 points\n"),
@@ -241,8 +271,8 @@ pub fn report(points: &[AvalanchePoint]) -> String {
         if let Some(e) = fit_exponential(&series) {
             let _ = writeln!(
                 o,
-                "  <s> = C exp(b A^2): C = {:.3}, b = {:.4} per d^2, chi2 = {:.2} over {} points",
-                e.c, e.exponent, e.chi2, e.n
+                "  <s> = C exp(b A^2): C = {:.3}, b = {:.4} ± {:.4} per d^2, chi2 = {:.2} over {} points",
+                e.c, e.exponent, e.exponent_err, e.chi2, e.n
             );
         }
     }
@@ -299,6 +329,66 @@ mod tests {
         assert!(
             (e.exponent - 0.25).abs() < 1e-9 && (e.c - 0.7).abs() < 1e-9,
             "{e:?}"
+        );
+    }
+
+    /// Standard normal deviates from a fixed xorshift stream (Box-Muller).
+    fn normals(seed: u64) -> impl FnMut() -> f64 {
+        let mut x = seed;
+        let mut uniform = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        move || (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos()
+    }
+
+    /// The errors the fits state are the scatter of their estimates: over many draws of 5 %
+    /// noise on exact points, b's spread is the stated σ_b (to the 5 % a spread of 400 draws
+    /// carries, within 3 of them), and the chi2_min + 1 range holds the true A_c in about 68 % of
+    /// the draws (the binomial spread of 300 draws is 2.7 %; 4 of them allowed).
+    #[test]
+    fn the_fits_errors_match_the_scatter_of_noisy_points() {
+        let a = [3.0, 3.5, 4.0, 4.5, 5.0, 5.5];
+        let mut z = normals(0x9e37_79b9_7f4a_7c15);
+        let draw = |law: &dyn Fn(f64) -> f64, z: &mut dyn FnMut() -> f64| -> Vec<(f64, f64, f64)> {
+            a.iter()
+                .map(|&x| {
+                    let s = law(x);
+                    (x, s * (0.05 * z()).exp(), 0.05 * s)
+                })
+                .collect()
+        };
+        let expo = |x: f64| 0.7 * (0.25 * x * x).exp();
+        let fits: Vec<LawFit> = (0..400)
+            .map(|_| fit_exponential(&draw(&expo, &mut z)).unwrap())
+            .collect();
+        let mean = fits.iter().map(|f| f.exponent).sum::<f64>() / fits.len() as f64;
+        let spread = (fits
+            .iter()
+            .map(|f| (f.exponent - mean).powi(2))
+            .sum::<f64>()
+            / (fits.len() - 1) as f64)
+            .sqrt();
+        let stated = fits[0].exponent_err;
+        assert!(
+            (spread / stated - 1.0).abs() < 0.15,
+            "spread {spread}, stated {stated}"
+        );
+        let crit = |x: f64| 2e3 * (7.0f64 - x).powf(-3.5);
+        let draws = 300;
+        let covered = (0..draws)
+            .filter(|_| {
+                let c = fit_critical(&draw(&crit, &mut z)).unwrap();
+                let (lo, hi) = c.a_c_range.unwrap();
+                lo <= 7.0 && hi.is_none_or(|hi| 7.0 <= hi)
+            })
+            .count() as f64
+            / draws as f64;
+        assert!(
+            (covered - 0.683).abs() < 4.0 * 0.027,
+            "A_c covered in {covered} of the draws"
         );
     }
 
