@@ -251,6 +251,7 @@ pub fn report(points: &[AvalanchePoint]) -> String {
             f((s.count > 0).then(|| p.discharge_time / s.count as f64), 0)
         );
     }
+    o.push_str(&comparisons(points));
     for (v, series) in by_velocity(points) {
         let _ = writeln!(o, "\nv = {v} sqrt(d g):");
         match fit_critical(&series) {
@@ -279,7 +280,65 @@ pub fn report(points: &[AvalanchePoint]) -> String {
     o
 }
 
-/// The points of one engine's reference series, (A, <s>, σ) per belt velocity, sorted by A.
+/// How point `p` was run: its engine and its perturbation with the perturbation's strength.
+fn setup(p: &AvalanchePoint) -> String {
+    use crate::protocol::clogging::Perturbation;
+    let how = p.scenario.as_ref().map(|s| match s.clogging.perturbation {
+        Perturbation::Jet => format!("jet {} m sqrt(g d)", s.clogging.jet_impulse),
+        Perturbation::Reversal => format!("reversal {} sqrt(d/g)", s.clogging.reversal_time),
+    });
+    format!("{}, {}", p.engine, how.unwrap_or_else(|| "?".into()))
+}
+
+/// The points run at one (A, v, μ) in several ways (engines, perturbations), each against the
+/// first: the difference of the means over its error, and the two-sample Kolmogorov-Smirnov
+/// test of the sizes, as Markdown (empty when no two points share an (A, v, μ)).
+pub fn comparisons(points: &[AvalanchePoint]) -> String {
+    let mut groups: Vec<Vec<&AvalanchePoint>> = Vec::new();
+    for p in points.iter().filter(|p| !p.sizes.is_empty()) {
+        let key = |q: &AvalanchePoint| (q.aperture, q.velocity, q.friction);
+        match groups.iter_mut().find(|g| key(g[0]) == key(p)) {
+            Some(g) => g.push(p),
+            None => groups.push(vec![p]),
+        }
+    }
+    let mut o = String::new();
+    for g in groups.iter().filter(|g| g.len() > 1) {
+        let first = g[0];
+        for other in &g[1..] {
+            let (a, b) = (&first.summary, &other.summary);
+            let z = match (a.mean_size, a.mean_size_err, b.mean_size, b.mean_size_err) {
+                (Some(m1), Some(e1), Some(m2), Some(e2)) if e1.hypot(e2) > 0.0 => {
+                    format!("{:.2}", (m2 - m1) / e1.hypot(e2))
+                }
+                _ => "–".into(),
+            };
+            let as_f = |s: &[u64]| s.iter().map(|&x| x as f64).collect::<Vec<_>>();
+            let ks = super::two_sample::ks(&as_f(&first.sizes), &as_f(&other.sizes));
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} | {} |",
+                first.aperture,
+                first.velocity,
+                setup(first),
+                setup(other),
+                z,
+                ks.map_or("–".into(), |k| format!("{:.3}", k.d)),
+                ks.map_or("–".into(), |k| format!("{:.3}", k.p)),
+            );
+        }
+    }
+    if o.is_empty() {
+        return o;
+    }
+    format!(
+        "\nPoints at one (A, v) run in two ways: the difference of the means over its combined error, and the two-sample Kolmogorov-Smirnov test of the sizes (p: the chance of a D this large from one distribution).\n\n| A [d] | v [sqrt(d g)] | against | run | (<s>_2 - <s>_1) / σ | KS D | KS p |\n|---|---|---|---|---|---|---|\n{o}"
+    )
+}
+
+/// The series of <s>(A), (A, <s>, σ) per belt velocity, sorted by A: at each (A, v) the first
+/// point given (the files' order), so the ways of running it that `comparisons` shows later do
+/// not count twice.
 pub fn by_velocity(points: &[AvalanchePoint]) -> Vec<(f64, Vec<(f64, f64, f64)>)> {
     let mut out: Vec<(f64, Vec<(f64, f64, f64)>)> = Vec::new();
     for p in points {
@@ -287,6 +346,8 @@ pub fn by_velocity(points: &[AvalanchePoint]) -> Vec<(f64, Vec<(f64, f64, f64)>)
             continue;
         };
         match out.iter_mut().find(|(v, _)| *v == p.velocity) {
+            // The other ways of running a point (`comparisons`) are not more points of the law.
+            Some((_, s)) if s.iter().any(|q| q.0 == p.aperture) => {}
             Some((_, s)) => s.push((p.aperture, m, e)),
             None => out.push((p.velocity, vec![(p.aperture, m, e)])),
         }
@@ -390,6 +451,79 @@ mod tests {
             (covered - 0.683).abs() < 4.0 * 0.027,
             "A_c covered in {covered} of the draws"
         );
+    }
+
+    /// A point at A = 4 d, v = 1 sqrt(d g) on `engine` with the given sizes after a jet.
+    fn point(engine: &str, sizes: &[u64]) -> AvalanchePoint {
+        use crate::compute::avalanches::Avalanche;
+        let list: Vec<Avalanche> = sizes
+            .iter()
+            .map(|&size| Avalanche {
+                cause: Cause::Jet,
+                size,
+                t_start: 0.0,
+                t_clog: 1.0,
+                retries: 0,
+                arch: None,
+            })
+            .collect();
+        AvalanchePoint {
+            aperture: 4.0,
+            velocity: 1.0,
+            friction: 0.5,
+            engine: engine.into(),
+            label: String::new(),
+            stop: "avalanches".into(),
+            discharge_time: 100.0,
+            summary: avalanches::summarize(&list),
+            sizes: sizes.to_vec(),
+            csv: None,
+            scenario: None,
+        }
+    }
+
+    /// Geometric sizes of mean about `mean` from a fixed stream.
+    fn geometric(seed: u64, mean: f64, n: usize) -> Vec<u64> {
+        let mut x = seed;
+        (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let u = ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+                1 + (-mean * u.ln()) as u64
+            })
+            .collect()
+    }
+
+    /// A second way of running a point is compared with the first, not fitted as one more
+    /// point: the same sizes are no distance apart, sizes of twice the mean are told apart.
+    #[test]
+    fn two_ways_of_running_one_point_are_compared_not_fitted_twice() {
+        let base = geometric(7, 20.0, 200);
+        let points = [
+            point("reference", &base),
+            point("rapier", &base),
+            point("reference", &geometric(8, 40.0, 200)),
+        ];
+        let series = by_velocity(&points);
+        assert_eq!(series.len(), 1);
+        assert_eq!(series[0].1.len(), 1, "one point per (A, v): {series:?}");
+        let table = comparisons(&points);
+        let rows: Vec<Vec<&str>> = table
+            .lines()
+            .filter(|l| l.starts_with("| 4 |"))
+            .map(|l| l.split('|').map(str::trim).collect())
+            .collect();
+        assert_eq!(rows.len(), 2, "{table}");
+        // Columns: "", A, v, against, run, z, D, p.
+        assert_eq!(
+            (rows[0][5], rows[0][6], rows[0][7]),
+            ("0.00", "0.000", "1.000")
+        );
+        let z: f64 = rows[1][5].parse().unwrap();
+        let p: f64 = rows[1][7].parse().unwrap();
+        assert!(z > 3.0 && p < 0.01, "{table}");
     }
 
     #[test]

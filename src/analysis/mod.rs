@@ -6,6 +6,8 @@
 //!   are documented there);
 //! - [`fits`]: least squares and Levenberg-Marquardt with nalgebra;
 //! - [`report`]: the analysis as a text table;
+//! - [`avalanches`]: the avalanche sweeps' table, the silo laws fitted to <s>(A);
+//! - [`two_sample`]: the two-sample Kolmogorov-Smirnov test of two size distributions;
 //! - [`global`]: the Beverloo fit, the free-exponent fit, the v_c fit, the slope spread over mu,
 //!   each beside the paper's value.
 //!
@@ -19,6 +21,7 @@ pub mod regimes;
 pub mod report;
 pub mod results;
 pub mod series;
+pub mod two_sample;
 
 use serde::Serialize;
 

@@ -9,7 +9,8 @@
 //!   pile back from the barrier, then forward again.
 //!
 //! The avalanche starts with its perturbation (its crossings are counted from there) and the
-//! clog clock from the perturbation's end; a perturbation that lets no disk through is
+//! clog clock from the perturbation's end plus the time its disks need to slide back to the
+//! outlet (`Clogging::return_time`: the flow cannot resume before); a perturbation that lets no disk through is
 //! repeated (counted in the next avalanche's `retries`), so every avalanche recorded has a size
 //! of at least one disk. The run stops once `clogging.avalanches` avalanches after a
 //! perturbation are recorded (the opening's flow is recorded too, as a transient), at
@@ -86,7 +87,8 @@ impl Unclogger {
         let since = match self.stage {
             Stage::Reversed { until } if t >= until => {
                 engine.set_belt_velocity(g.belt_direction * v);
-                self.stage = Stage::Flowing { since: t };
+                let back = s.clogging.return_time(v, s.belt.friction);
+                self.stage = Stage::Flowing { since: t + back };
                 return None;
             }
             Stage::Reversed { .. } => return None,
@@ -150,7 +152,8 @@ impl Unclogger {
                     .map(|i| (b.id[i], impulse))
                     .collect();
                 engine.apply_impulses(&hit);
-                self.stage = Stage::Flowing { since: t };
+                let back = c.return_time(s.belt.velocity, s.belt.friction);
+                self.stage = Stage::Flowing { since: t + back };
             }
             Perturbation::Reversal => {
                 self.cause = Cause::Reversal;

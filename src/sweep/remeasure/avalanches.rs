@@ -33,11 +33,15 @@ fn first_step_past(from: f64, span: f64, dt: f64) -> u64 {
 /// The step at which the protocol recorded avalanche `a` (found its clog).
 pub fn detection_step(s: &Scenario, a: &Avalanche) -> u64 {
     let dt = s.time.dt;
+    // After a perturbation the clock waits for the disks to slide back (`return_time`).
+    let back = s.clogging.return_time(s.belt.velocity, s.belt.friction);
     let since = match a.cause {
         Cause::Opening => 0.0,
-        Cause::Jet => a.t_start,
+        Cause::Jet => a.t_start + back,
         // The stage turns to flowing at the first step at or past the reversal's end.
-        Cause::Reversal => first_step_at(a.t_start + s.clogging.reversal_time, dt) as f64 * dt,
+        Cause::Reversal => {
+            first_step_at(a.t_start + s.clogging.reversal_time, dt) as f64 * dt + back
+        }
     };
     let quiet_from = a.t_clog.max(since);
     first_step_past(quiet_from, s.clogging.clog_time_at(s.belt.velocity), dt)
