@@ -115,6 +115,9 @@ pub fn read_points(files: &[PathBuf]) -> anyhow::Result<Vec<AvalanchePoint>> {
     Ok(points)
 }
 
+/// (A [d], <s> [disks], its error [disks]) of the points of one belt velocity.
+pub type MeanSizes = Vec<(f64, f64, f64)>;
+
 /// A fitted law of <s>(A).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawFit {
@@ -339,8 +342,8 @@ pub fn comparisons(points: &[AvalanchePoint]) -> String {
 /// The series of <s>(A), (A, <s>, σ) per belt velocity, sorted by A: at each (A, v) the first
 /// point given (the files' order), so the ways of running it that `comparisons` shows later do
 /// not count twice.
-pub fn by_velocity(points: &[AvalanchePoint]) -> Vec<(f64, Vec<(f64, f64, f64)>)> {
-    let mut out: Vec<(f64, Vec<(f64, f64, f64)>)> = Vec::new();
+pub fn by_velocity(points: &[AvalanchePoint]) -> Vec<(f64, MeanSizes)> {
+    let mut out: Vec<(f64, MeanSizes)> = Vec::new();
     for p in points {
         let (Some(m), Some(e)) = (p.summary.mean_size, p.summary.mean_size_err) else {
             continue;
