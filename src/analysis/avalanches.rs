@@ -365,6 +365,7 @@ pub fn by_velocity(points: &[AvalanchePoint]) -> Vec<(f64, MeanSizes)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stats::samples::{geometric, jet_avalanches, normals};
 
     #[test]
     fn both_laws_are_recovered_from_exact_points() {
@@ -396,18 +397,6 @@ mod tests {
         );
     }
 
-    /// Standard normal deviates from a fixed xorshift stream (Box-Muller).
-    fn normals(seed: u64) -> impl FnMut() -> f64 {
-        let mut x = seed;
-        let mut uniform = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        move || (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos()
-    }
-
     /// The errors the fits state are the scatter of their estimates: over many draws of 5 %
     /// noise on exact points, b's spread is the stated σ_b (to the 5 % a spread of 400 draws
     /// carries, within 3 of them), and the chi2_min + 1 range holds the true A_c in about 68 % of
@@ -415,7 +404,7 @@ mod tests {
     #[test]
     fn the_fits_errors_match_the_scatter_of_noisy_points() {
         let a = [3.0, 3.5, 4.0, 4.5, 5.0, 5.5];
-        let mut z = normals(0x9e37_79b9_7f4a_7c15);
+        let mut z = normals(11);
         let draw = |law: &dyn Fn(f64) -> f64, z: &mut dyn FnMut() -> f64| -> Vec<(f64, f64, f64)> {
             a.iter()
                 .map(|&x| {
@@ -458,18 +447,6 @@ mod tests {
 
     /// A point at A = 4 d, v = 1 sqrt(d g) on `engine` with the given sizes after a jet.
     fn point(engine: &str, sizes: &[u64]) -> AvalanchePoint {
-        use crate::compute::avalanches::Avalanche;
-        let list: Vec<Avalanche> = sizes
-            .iter()
-            .map(|&size| Avalanche {
-                cause: Cause::Jet,
-                size,
-                t_start: 0.0,
-                t_clog: 1.0,
-                retries: 0,
-                arch: None,
-            })
-            .collect();
         AvalanchePoint {
             aperture: 4.0,
             velocity: 1.0,
@@ -478,36 +455,22 @@ mod tests {
             label: String::new(),
             stop: "avalanches".into(),
             discharge_time: 100.0,
-            summary: avalanches::summarize(&list),
+            summary: avalanches::summarize(&jet_avalanches(sizes)),
             sizes: sizes.to_vec(),
             csv: None,
             scenario: None,
         }
     }
 
-    /// Geometric sizes of mean about `mean` from a fixed stream.
-    fn geometric(seed: u64, mean: f64, n: usize) -> Vec<u64> {
-        let mut x = seed;
-        (0..n)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                let u = ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
-                1 + (-mean * u.ln()) as u64
-            })
-            .collect()
-    }
-
     /// A second way of running a point is compared with the first, not fitted as one more
     /// point: the same sizes are no distance apart, sizes of twice the mean are told apart.
     #[test]
     fn two_ways_of_running_one_point_are_compared_not_fitted_twice() {
-        let base = geometric(7, 20.0, 200);
+        let base = geometric(1.0 / 20.0, 200, 7);
         let points = [
             point("reference", &base),
             point("rapier", &base),
-            point("reference", &geometric(8, 40.0, 200)),
+            point("reference", &geometric(1.0 / 40.0, 200, 8)),
         ];
         let series = by_velocity(&points);
         assert_eq!(series.len(), 1);

@@ -64,20 +64,7 @@ fn kolmogorov_q(lambda: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Exponential deviates of mean `mean` from a fixed xorshift stream.
-    fn exponentials(seed: u64, mean: f64, n: usize) -> Vec<f64> {
-        let mut x = seed;
-        (0..n)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                let u = ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
-                -mean * u.ln()
-            })
-            .collect()
-    }
+    use crate::stats::samples::exponential;
 
     /// Under the null (both samples exponential of one mean) p is uniform: it falls below 0.05
     /// in 5 % of 1000 pairs (binomial spread 0.7 %; 4 of them allowed). Means 20 and 40 have
@@ -89,8 +76,8 @@ mod tests {
         let pairs = 1000;
         let below = (0..pairs)
             .filter(|&k| {
-                let a = exponentials(2 * k + 1, 20.0, 100);
-                let b = exponentials(2 * k + 2, 20.0, 80);
+                let a = exponential(20.0, 100, 2 * k + 1);
+                let b = exponential(20.0, 80, 2 * k + 2);
                 ks(&a, &b).unwrap().p < 0.05
             })
             .count() as f64
@@ -101,8 +88,8 @@ mod tests {
         );
         let told = (0..200)
             .filter(|&k| {
-                let a = exponentials(5000 + 2 * k, 20.0, 200);
-                let b = exponentials(5001 + 2 * k, 40.0, 200);
+                let a = exponential(20.0, 200, 5000 + 2 * k);
+                let b = exponential(40.0, 200, 5001 + 2 * k);
                 ks(&a, &b).unwrap().p < 0.05
             })
             .count() as f64

@@ -327,19 +327,9 @@ pub fn parse_csv(text: &str) -> Result<Vec<Avalanche>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use crate::stats::samples::{geometric, jet_avalanches};
 
     /// Geometric sizes s >= 0 with P(s) ∝ exp(-λ s): s = floor(E / λ), E ~ Exp(1).
-    fn geometric(rate: f64, n: usize, seed: u64) -> Vec<u64> {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        (0..n)
-            .map(|_| {
-                let u: f64 = rng.random::<f64>();
-                (-(1.0 - u).ln() / rate).floor() as u64
-            })
-            .collect()
-    }
-
     #[test]
     fn the_tail_estimator_recovers_a_known_rate_within_its_error() {
         for (rate, seed) in [(0.05, 1), (0.2, 2), (1.0, 3)] {
@@ -380,18 +370,7 @@ mod tests {
         // Each disk clogs with p = 1 - exp(-λ): P(s) = (1 - p)^s p for s >= 0 disks through.
         let rate: f64 = 0.1;
         let sizes = geometric(rate, 4000, 7);
-        let av: Vec<Avalanche> = sizes
-            .iter()
-            .map(|&size| Avalanche {
-                cause: Cause::Jet,
-                size,
-                t_start: 0.0,
-                t_clog: 1.0,
-                retries: 0,
-                arch: None,
-            })
-            .collect();
-        let s = summarize(&av);
+        let s = summarize(&jet_avalanches(&sizes));
         // K / (K + sum s) is p's maximum-likelihood estimate, of relative error about
         // sqrt((1 - p) / K) < 1/sqrt(K).
         let expected = 1.0 - (-rate).exp();

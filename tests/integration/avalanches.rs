@@ -159,27 +159,38 @@ fn an_avalanche_run_resumes_from_a_checkpoint_bit_for_bit() {
     assert!(csv(&whole.crossings) == csv(&resumed.crossings));
 }
 
-#[test]
-fn run_out_writes_avalanches_csv_and_the_summary_object() {
-    let dir = common::scratch("avalanches-out");
+/// `run --out DIR` on the reference engine of the 2.5 d outlet of [`scenario`] with `extra`
+/// settings (the protocol's own): DIR, and whether the run succeeded with its stderr.
+fn run_out(name: &str, extra: &[&str]) -> (std::path::PathBuf, bool, String) {
+    let dir = common::scratch(name);
     let mut args = common::reference_run(&dir);
     args.push("--no-pack-cache");
-    let sets = [
+    let base = [
         "disks.count=100",
         "barrier.aperture=2.5",
         "run.mode=avalanches",
         "run.max_crossings=null",
         "run.max_time=400",
         "measure.min_pile=20",
-        "measure.transient_crossings=0",
-        "measure.batches=2",
         "clogging.clog_time=5",
-        "clogging.avalanches=2",
     ];
-    for s in &sets {
+    for s in base.iter().chain(extra) {
         args.extend(["--set", s]);
     }
     let (ok, _, err) = common::run_bin(&args);
+    (dir, ok, err)
+}
+
+#[test]
+fn run_out_writes_avalanches_csv_and_the_summary_object() {
+    let (dir, ok, err) = run_out(
+        "avalanches-out",
+        &[
+            "measure.transient_crossings=0",
+            "measure.batches=2",
+            "clogging.avalanches=2",
+        ],
+    );
     assert!(ok, "{err}");
     let csv = std::fs::read_to_string(dir.join("avalanches.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -278,26 +289,15 @@ fn a_clog_no_perturbation_opens_stops_the_run_as_arrested_after_max_retries() {
 /// measured: the opening's avalanche in avalanches.csv, the summary without a flow rate.
 #[test]
 fn an_arrested_run_without_a_steady_window_keeps_its_avalanches() {
-    let dir = common::scratch("avalanches-arrested");
-    let mut args = common::reference_run(&dir);
-    args.push("--no-pack-cache");
-    let sets = [
-        "disks.count=100",
-        "barrier.aperture=2.5",
-        "run.mode=avalanches",
-        "run.max_crossings=null",
-        "run.max_time=400",
-        "measure.min_pile=20",
-        // More crossings than 100 disks at a 2.5 d outlet make before they clog for good.
-        "measure.transient_crossings=100000",
-        "clogging.clog_time=5",
-        "clogging.jet_impulse=1e-9",
-        "clogging.max_retries=2",
-    ];
-    for s in &sets {
-        args.extend(["--set", s]);
-    }
-    let (ok, _, err) = common::run_bin(&args);
+    let (dir, ok, err) = run_out(
+        "avalanches-arrested",
+        &[
+            // More crossings than 100 disks at a 2.5 d outlet make before they clog for good.
+            "measure.transient_crossings=100000",
+            "clogging.jet_impulse=1e-9",
+            "clogging.max_retries=2",
+        ],
+    );
     assert!(ok, "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();

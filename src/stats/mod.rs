@@ -30,3 +30,6 @@ mod tests {
         assert_eq!(mean_over_runs(&[(7.0, 0.5)]), (7.0, 0.5));
     }
 }
+
+#[cfg(test)]
+pub(crate) mod samples;
