@@ -2,10 +2,14 @@
 # The clogging validation: every sweep resumable (rerun this script after an interruption: the
 # points recorded are kept, a running point continues from its last checkpoint).
 # Run from a checkout, with the binary built: cargo build --release
-# usage: nohup nice -n 10 sh validation/clogging/run.sh OUT > OUT/run.log 2>&1 &
-# On two cores, two shards at once: SHARD=0/2 sh run.sh OUT & SHARD=1/2 sh run.sh OUT &
+# usage: nohup nice -n 10 sh validation/clogging/run.sh > validation/clogging/run.log 2>&1 &
+# On two cores, two shards at once: SHARD=0/2 sh run.sh & SHARD=1/2 sh run.sh &
+# The sweeps write into validation/clogging/SWEEP/ by default, and what they hold between two
+# sittings is committed there: results.jsonl (the points done), avalanches/ (each point's
+# avalanches), checkpoints/ (the last checkpoint of a point still running, so that a sitting on
+# another machine resumes it from there). packs/ is not kept: a pack is settled again if needed.
 set -e
-OUT=${1:-/work/sweeps-running/clogging}
+OUT=${1:-validation/clogging}
 BIN=${BIN:-./target/release/beltsim-rapier}
 CONFIGS=${CONFIGS:-configs}
 mkdir -p "$OUT"
