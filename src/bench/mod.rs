@@ -139,6 +139,9 @@ pub struct BenchResult {
     /// The instruction set the step's loops ran on (ours: [`crate::engine::isa`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub isa: Option<&'static str>,
+    /// The reference engine's pair loop ([`crate::engine::lanes`]); None for the others.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pair_loop: Option<&'static str>,
 }
 
 /// How this binary was built: "pgo" from `validation/bench/pgo-build.sh` (a profile-guided
@@ -216,6 +219,7 @@ pub fn time_engine_ordered(
         lammps_sections: None,
         build: Some(build_kind()),
         isa: Some(crate::engine::isa::current().name()),
+        pair_loop: (kind == EngineKind::Reference).then(|| crate::engine::lanes::current().name()),
     })
 }
 
@@ -282,6 +286,7 @@ pub fn time_lammps(
         lammps_sections: Some(sections),
         build: None,
         isa: None,
+        pair_loop: None,
     })
 }
 
@@ -306,6 +311,7 @@ impl BenchResult {
                 self.label(), self.disks, self.steps, self.seconds, self.particle_steps_per_second, self.contacts,
                 if self.build == Some("pgo") { ", profile-guided build" } else { "" },
                 self.isa.map(|i| format!(", {i} loops")).unwrap_or_default()
+                    + &self.pair_loop.map(|p| format!(", {p} pair loop")).unwrap_or_default()
             ),
             Some(_) => format!(
                 "{:<14} N = {:>7} disks, {} steps in {:.3} s (its loop time): {:.3e} particle-steps/s",

@@ -99,7 +99,7 @@ pub fn main() -> ExitCode {
     if !matches!(cli.command, Command::Serve(_)) {
         crate::checkpoint::signals::quiet_broken_pipe();
     }
-    if let Err(e) = crate::engine::isa::from_env() {
+    if let Err(e) = crate::engine::isa::from_env().and(crate::engine::lanes::from_env()) {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
     }

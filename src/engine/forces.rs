@@ -112,7 +112,7 @@ impl ContactLog {
     }
 
     #[inline(always)]
-    fn see(&mut self, pos: Vec2, branch: Vec2, force: Vec2, with_wall: bool) {
+    pub(super) fn see(&mut self, pos: Vec2, branch: Vec2, force: Vec2, with_wall: bool) {
         if self.recording.get() {
             self.contacts.push(ContactRecord {
                 pos,
@@ -196,6 +196,20 @@ pub struct DiskState {
 }
 
 impl DiskStates<'_> {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Disk i's centre [d].
+    #[inline(always)]
+    pub fn pos(&self, i: usize) -> Vec2 {
+        self.pos[i]
+    }
+
     /// Disk i's state; `i` must be below the number of disks.
     #[inline(always)]
     pub fn disk(&self, i: usize) -> DiskState {
@@ -227,7 +241,7 @@ pub fn pair_force(
         }
         Some(k) => {
             let f = law.between(di.mass, dj.mass).force(&k, zeta, dt);
-            let on_i = f.on_i(&k);
+            let on_i = f.on_i(&k).into();
             let (torque_i, torque_j) = (f.torque(ri), f.torque(rj));
             Some((
                 PairForce {
@@ -261,7 +275,7 @@ pub fn wall_pair(
         }
         Some(k) => {
             let f = law.against_wall(b.mass[i]).force(&k, &mut p.zeta, dt);
-            let (on_i, torque_i) = (f.on_i(&k), f.torque(r));
+            let (on_i, torque_i) = (f.on_i(&k).into(), f.torque(r));
             Some((
                 PairForce {
                     on_i,
@@ -318,7 +332,7 @@ fn disk_disk_logged<const LOG: bool>(
         torque: &mut b.torque[..n],
         first: 0,
     };
-    pair_sums::<LOG>(law, dt, &states, pairs, sums, watch, log);
+    pair_pass::<LOG>(law, dt, &states, pairs, sums, watch, log);
 }
 
 crate::dispatched! {
@@ -334,7 +348,28 @@ crate::dispatched! {
         watch: &mut OverlapWatch,
     ) {
         let mut no_log = ContactLog::default();
-        pair_sums::<false>(law, dt, states, pairs, sums, watch, &mut no_log);
+        pair_pass::<false>(law, dt, states, pairs, sums, watch, &mut no_log);
+    }
+}
+
+/// The pair loop of this process ([`super::lanes::current`]): the same sums either way.
+#[inline(always)]
+fn pair_pass<const LOG: bool>(
+    law: &ContactLaw,
+    dt: f64,
+    states: &DiskStates,
+    pairs: &mut [DiskPair],
+    sums: PairSums,
+    watch: &mut OverlapWatch,
+    log: &mut ContactLog,
+) {
+    match super::lanes::current() {
+        super::lanes::PairLoop::Scalar => {
+            pair_sums::<LOG>(law, dt, states, pairs, sums, watch, log)
+        }
+        super::lanes::PairLoop::Lanes => {
+            super::lanes::pair_sums::<LOG>(law, dt, states, pairs, sums, watch, log)
+        }
     }
 }
 

@@ -7,7 +7,8 @@
 //! point, so each disk gets the torque `-r * ft` with its own radius r (same sign for both).
 //! Between disks of unequal mass the damping follows [`DampingMass`].
 
-use super::{perp, units, Vec2};
+use super::real::{Real, V2};
+use super::{units, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// How the normal damping force behaves at the end of a contact.
@@ -95,39 +96,85 @@ pub struct ContactLaw {
     pub damping_mass: DampingMass,
 }
 
-/// The relative geometry and motion of one contact, seen from disk i.
+/// The relative geometry and motion of one contact (or of a lane of contacts), seen from disk i.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactKinematics {
+pub struct ContactKinematics<R = f64> {
     /// Overlap xi [d]; the contact exists only while it is positive.
-    pub overlap: f64,
+    pub overlap: R,
     /// Unit normal from the partner towards disk i.
-    pub normal: Vec2,
+    pub normal: V2<R>,
     /// d xi / dt: positive while the surfaces approach [sqrt(d g)].
-    pub approach_rate: f64,
+    pub approach_rate: R,
     /// Relative tangential velocity of the contact points along s = perp(n) [sqrt(d g)].
-    pub vt: f64,
+    pub vt: R,
 }
 
 /// The force on disk i, in the contact frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactForce {
+pub struct ContactForce<R = f64> {
     /// Along n (positive pushes the disks apart) [m g].
-    pub normal: f64,
+    pub normal: R,
     /// Along s = perp(n) [m g].
-    pub tangential: f64,
+    pub tangential: R,
 }
 
-impl ContactForce {
+impl<R: Real> ContactForce<R> {
     /// The force on disk i as a vector.
     #[inline(always)]
-    pub fn on_i(&self, k: &ContactKinematics) -> Vec2 {
-        k.normal * self.normal + perp(k.normal) * self.tangential
+    pub fn on_i(&self, k: &ContactKinematics<R>) -> V2<R> {
+        k.normal.scale(self.normal) + k.normal.perp().scale(self.tangential)
     }
 
     /// The torque the tangential force gives a disk of radius `r` on either side of the contact.
     #[inline(always)]
-    pub fn torque(&self, r: f64) -> f64 {
+    pub fn torque(&self, r: R) -> R {
         -r * self.tangential
+    }
+}
+
+/// Where two bodies are relative to each other: the first half of the kinematics, which tells
+/// whether they touch before anything is divided (most candidate pairs do not).
+#[derive(Clone, Copy, Debug)]
+pub struct Separation<R> {
+    /// From the partner's centre (or the wall's closest point) to disk i's centre [d].
+    pub r: V2<R>,
+    /// |r|^2 [d^2].
+    pub dist2: R,
+    /// The distance below which they touch: the sum of the radii, or the disk's radius [d].
+    pub reach: R,
+}
+
+impl<R: Real> Separation<R> {
+    /// Two disks at `xi`, `xj` of radii `ri`, `rj`.
+    #[inline(always)]
+    pub fn of_disks(xi: V2<R>, xj: V2<R>, ri: R, rj: R) -> Self {
+        let r = xi - xj;
+        Separation {
+            r,
+            dist2: r.norm_squared(),
+            reach: ri + rj,
+        }
+    }
+
+    /// Whether they overlap.
+    #[inline(always)]
+    pub fn touching(&self) -> R::Mask {
+        self.dist2.lt(self.reach * self.reach)
+    }
+
+    /// The kinematics of the contact, given the relative velocity `dv` = v_i - v_j of the
+    /// centres and the rolling speed r_i w_i + r_j w_j of the contact points (r w for a wall).
+    /// Meaningful only where [`Separation::touching`].
+    #[inline(always)]
+    pub fn kinematics(&self, dv: V2<R>, rolling: R) -> ContactKinematics<R> {
+        let dist = self.dist2.sqrt();
+        let n = self.r.div(dist);
+        ContactKinematics {
+            overlap: self.reach - dist,
+            normal: n,
+            approach_rate: -dv.dot(n),
+            vt: dv.dot(n.perp()) - rolling,
+        }
     }
 }
 
@@ -144,21 +191,11 @@ pub fn disk_disk(
     ri: f64,
     rj: f64,
 ) -> Option<ContactKinematics> {
-    let r = xi - xj;
-    let dist2 = r.norm_squared();
-    let reach = ri + rj;
-    if dist2 >= reach * reach {
+    let s = Separation::of_disks(xi.into(), xj.into(), ri, rj);
+    if !s.touching() {
         return None;
     }
-    let dist = dist2.sqrt();
-    let n = r / dist;
-    let dv = vi - vj;
-    Some(ContactKinematics {
-        overlap: reach - dist,
-        normal: n,
-        approach_rate: -dv.dot(&n),
-        vt: dv.dot(&perp(n)) - (ri * wi + rj * wj),
-    })
+    Some(s.kinematics((vi - vj).into(), ri * wi + rj * wj))
 }
 
 /// Kinematics of a contact between a disk and a wall at rest (an infinite-mass, infinite-radius
@@ -166,66 +203,96 @@ pub fn disk_disk(
 #[inline(always)]
 pub fn disk_wall(x: Vec2, v: Vec2, w: f64, r: f64, closest: Vec2) -> Option<ContactKinematics> {
     let d = x - closest;
-    let dist2 = d.norm_squared();
-    if dist2 >= r * r || dist2 == 0.0 {
+    let s = Separation {
+        r: d.into(),
+        dist2: d.norm_squared(),
+        reach: r,
+    };
+    if !s.touching() || s.dist2 == 0.0 {
         return None;
     }
-    let dist = dist2.sqrt();
-    let n = d / dist;
-    Some(ContactKinematics {
-        overlap: r - dist,
-        normal: n,
-        approach_rate: -v.dot(&n),
-        vt: v.dot(&perp(n)) - r * w,
-    })
+    Some(s.kinematics(v.into(), r * w))
 }
 
 /// The effective mass m_i m_j / (m_i + m_j) of two bodies [m].
 #[inline(always)]
-pub fn effective_mass(mi: f64, mj: f64) -> f64 {
+pub fn effective_mass<R: Real>(mi: R, mj: R) -> R {
     mi * mj / (mi + mj)
 }
 
+/// The law of one contact in the number type `R`: the coefficients of [`ContactLaw`] with the
+/// damping of that contact's masses ([`ContactLaw::between`], [`ContactLaw::against_wall`]).
+#[derive(Clone, Copy, Debug)]
+pub struct PairLaw<R> {
+    pub kn: R,
+    pub gamma_n: R,
+    pub kt: R,
+    pub gamma_t: R,
+    pub friction: R,
+    pub damping: NormalDamping,
+    pub tangential: TangentialModel,
+}
+
 impl ContactLaw {
-    /// The law with its damping coefficients times `scale`.
+    /// The law with its damping coefficients times `scale` (None: as they are).
     #[inline(always)]
-    fn damped(&self, scale: f64) -> ContactLaw {
-        ContactLaw {
-            gamma_n: self.gamma_n * scale,
-            gamma_t: self.gamma_t * scale,
-            ..*self
+    fn damped<R: Real>(&self, scale: Option<R>) -> PairLaw<R> {
+        let (gamma_n, gamma_t) = (R::splat(self.gamma_n), R::splat(self.gamma_t));
+        let (gamma_n, gamma_t) = match scale {
+            Some(k) => (gamma_n * k, gamma_t * k),
+            None => (gamma_n, gamma_t),
+        };
+        PairLaw {
+            kn: R::splat(self.kn),
+            gamma_n,
+            kt: R::splat(self.kt),
+            gamma_t,
+            friction: R::splat(self.friction),
+            damping: self.damping,
+            tangential: self.tangential,
         }
     }
 
     /// The law of a contact between disks of masses `mi` and `mj` [m] (see [`DampingMass`]).
     #[inline(always)]
-    pub fn between(&self, mi: f64, mj: f64) -> ContactLaw {
+    pub fn between<R: Real>(&self, mi: R, mj: R) -> PairLaw<R> {
+        let m_eff = || effective_mass(mi, mj);
         match self.damping_mass {
-            DampingMass::Constant => *self,
-            DampingMass::Effective => {
-                self.damped(effective_mass(mi, mj) / effective_mass(units::MASS, units::MASS))
-            }
-            DampingMass::PerUnitMass => self.damped(effective_mass(mi, mj) / units::MASS),
+            DampingMass::Constant => self.damped(None),
+            DampingMass::Effective => self.damped(Some(
+                m_eff() / R::splat(effective_mass(units::MASS, units::MASS)),
+            )),
+            DampingMass::PerUnitMass => self.damped(Some(m_eff() / R::splat(units::MASS))),
         }
     }
 
     /// The law of a contact between a disk of mass `mi` [m] and a wall (infinite mass).
     #[inline(always)]
-    pub fn against_wall(&self, mi: f64) -> ContactLaw {
+    pub fn against_wall(&self, mi: f64) -> PairLaw<f64> {
         match self.damping_mass {
-            DampingMass::Constant => *self,
+            DampingMass::Constant => self.damped(None),
             // m_eff = m_i against a wall: per unit effective mass, or scaled from m_eff = m.
-            DampingMass::Effective | DampingMass::PerUnitMass => self.damped(mi / units::MASS),
+            DampingMass::Effective | DampingMass::PerUnitMass => {
+                self.damped(Some(mi / units::MASS))
+            }
         }
     }
 
+    /// The law as its coefficients stand, whatever the masses (the contact of two disks of mass
+    /// m under every [`DampingMass`]).
+    pub fn of_unit_disks(&self) -> PairLaw<f64> {
+        self.between(units::MASS, units::MASS)
+    }
+}
+
+impl<R: Real> PairLaw<R> {
     /// Normal sub-model: linear spring plus linear dashpot, F_n = k_n xi + gamma_n dxi/dt.
     #[inline(always)]
-    pub fn normal_force(&self, overlap: f64, approach_rate: f64) -> f64 {
+    pub fn normal_force(&self, overlap: R, approach_rate: R) -> R {
         let f = self.kn * overlap + self.gamma_n * approach_rate;
         match self.damping {
             NormalDamping::Linear => f,
-            NormalDamping::LimitDamping => f.max(0.0),
+            NormalDamping::LimitDamping => f.max(R::splat(0.0)),
         }
     }
 
@@ -233,40 +300,40 @@ impl ContactLaw {
     /// capped tangential force. `zeta` is the contact's history; the caller keeps it while the
     /// contact lasts and forgets it when the contact ends.
     #[inline(always)]
-    pub fn tangential_force(&self, normal: f64, vt: f64, zeta: &mut f64, dt: f64) -> f64 {
-        *zeta += vt * dt;
-        let fs = -self.kt * *zeta - self.gamma_t * vt;
+    pub fn tangential_force(&self, normal: R, vt: R, zeta: &mut R, dt: f64) -> R {
+        *zeta += vt * R::splat(dt);
+        let z = *zeta;
+        let fs = -self.kt * z - self.gamma_t * vt;
         let cap = self.friction * normal.abs();
         match self.tangential {
             TangentialModel::Rescale => {
-                if fs.abs() > cap {
-                    let ft = cap.copysign(fs);
-                    // Rescale zeta so that the spring and dashpot together give the capped force.
-                    *zeta = -(ft + self.gamma_t * vt) / self.kt;
-                    ft
-                } else {
-                    fs
-                }
+                let slides = fs.abs().gt(cap);
+                let ft = R::pick(slides, || cap.copysign(fs), || fs);
+                // Rescale zeta so that the spring and dashpot together give the capped force.
+                *zeta = R::pick(slides, || -(ft + self.gamma_t * vt) / self.kt, || z);
+                ft
             }
             TangentialModel::PaperSign => {
                 let magnitude = fs.abs().min(cap);
-                if *zeta == 0.0 {
-                    0.0
-                } else {
-                    -magnitude.copysign(*zeta)
-                }
+                R::pick(
+                    z.eq(R::splat(0.0)),
+                    || R::splat(0.0),
+                    || -magnitude.copysign(z),
+                )
             }
         }
     }
 
     /// The whole law for one contact: normal, then tangential with the normal force as its cap.
     #[inline(always)]
-    pub fn force(&self, k: &ContactKinematics, zeta: &mut f64, dt: f64) -> ContactForce {
+    pub fn force(&self, k: &ContactKinematics<R>, zeta: &mut R, dt: f64) -> ContactForce<R> {
         let normal = self.normal_force(k.overlap, k.approach_rate);
         let tangential = self.tangential_force(normal, k.vt, zeta, dt);
         ContactForce { normal, tangential }
     }
+}
 
+impl PairLaw<f64> {
     /// The analytic head-on collision of two bodies of effective mass `m_eff` under the normal
     /// law without damping clipping: (restitution coefficient, contact duration), or `None` if
     /// the contact is overdamped.
@@ -281,6 +348,14 @@ impl ContactLaw {
             (-std::f64::consts::PI * beta / w).exp(),
             std::f64::consts::PI / w,
         ))
+    }
+}
+
+impl ContactLaw {
+    /// The analytic head-on collision of two bodies of effective mass `m_eff` under the
+    /// coefficients as they stand (see [`PairLaw::head_on`]).
+    pub fn head_on(&self, m_eff: f64) -> Option<(f64, f64)> {
+        self.damped::<f64>(None).head_on(m_eff)
     }
 
     /// The shortest time scale of a contact, for the time-step check: the half-period of the
@@ -310,7 +385,7 @@ mod tests {
 
     #[test]
     fn coulomb_cap_rescales_history() {
-        let law = paper();
+        let law = paper().of_unit_disks();
         let mut zeta = 0.0;
         // A fast slide: the spring-dashpot force exceeds the cap at once.
         let ft = law.tangential_force(10.0, 1.0, &mut zeta, 1e-4);
@@ -323,7 +398,7 @@ mod tests {
     fn rolling_torque_opposes_slip() {
         // Disk i slides along +s over a wall below it; the friction torque must spin it so that
         // the contact point slows down (omega > 0 reduces vt = v.s - r w).
-        let law = paper();
+        let law = paper().against_wall(units::MASS);
         let k = disk_wall(
             Vec2::new(0.0, 0.499),
             Vec2::new(-1.0, 0.0),

@@ -5,6 +5,7 @@
 
 pub mod belt;
 pub mod contact;
+pub mod real;
 pub mod units;
 
 pub use belt::{BeltLaw, BeltSpin};
@@ -14,9 +15,3 @@ pub use contact::{
 
 /// The vector type of the whole crate: 2-D, f64 (f32 cannot resolve v·dt = 1e-6 at |x| = 25).
 pub type Vec2 = nalgebra::Vector2<f64>;
-
-/// The unit vector a quarter turn counter-clockwise from `n`: the contact tangent s.
-#[inline(always)]
-pub fn perp(n: Vec2) -> Vec2 {
-    Vec2::new(-n.y, n.x)
-}

@@ -25,6 +25,7 @@ mod layout;
 mod mono_fixture;
 mod optimize;
 mod outflow_model;
+mod pair_loop;
 mod paper_pipeline;
 mod remeasure;
 mod render;
