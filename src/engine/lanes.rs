@@ -75,13 +75,18 @@ struct DiskLanes {
 impl DiskLanes {
     #[inline(always)]
     fn gather(d: [DiskState; 4]) -> Self {
-        let lane = |f: fn(&DiskState) -> f64| f64x4::new([f(&d[0]), f(&d[1]), f(&d[2]), f(&d[3])]);
+        // Written out lane by lane: an array's `map` here was left as calls through closures.
+        macro_rules! lane {
+            ($($f:tt)+) => {
+                f64x4::new([d[0].$($f)+, d[1].$($f)+, d[2].$($f)+, d[3].$($f)+])
+            };
+        }
         DiskLanes {
-            pos: V2::new(lane(|s| s.pos.x), lane(|s| s.pos.y)),
-            vel: V2::new(lane(|s| s.vel.x), lane(|s| s.vel.y)),
-            omega: lane(|s| s.omega),
-            radius: lane(|s| s.radius),
-            mass: lane(|s| s.mass),
+            pos: V2::new(lane!(pos.x), lane!(pos.y)),
+            vel: V2::new(lane!(vel.x), lane!(vel.y)),
+            omega: lane!(omega),
+            radius: lane!(radius),
+            mass: lane!(mass),
         }
     }
 }
@@ -166,10 +171,23 @@ pub fn pair_sums<const LOG: bool>(
     };
     let mut chunks = pairs.chunks_exact_mut(4);
     for chunk in &mut chunks {
-        let ids = [0, 1, 2, 3].map(|k| local(&chunk[k]));
-        let di = DiskLanes::gather(ids.map(|(i, ..)| states.disk(i)));
-        let dj = DiskLanes::gather(ids.map(|(_, j, ..)| states.disk(j)));
-        let c = chunk_forces(law, dt, &di, &dj, [0, 1, 2, 3].map(|k| chunk[k].zeta));
+        let ids = [
+            local(&chunk[0]),
+            local(&chunk[1]),
+            local(&chunk[2]),
+            local(&chunk[3]),
+        ];
+        let disks = |k: fn(&(usize, usize, usize, usize)) -> usize| {
+            DiskLanes::gather([
+                states.disk(k(&ids[0])),
+                states.disk(k(&ids[1])),
+                states.disk(k(&ids[2])),
+                states.disk(k(&ids[3])),
+            ])
+        };
+        let (di, dj) = (disks(|p| p.0), disks(|p| p.1));
+        let zeta = [chunk[0].zeta, chunk[1].zeta, chunk[2].zeta, chunk[3].zeta];
+        let c = chunk_forces(law, dt, &di, &dj, zeta);
         for (k, p) in chunk.iter_mut().enumerate() {
             if c.touching & (1 << k) == 0 {
                 p.zeta = 0.0;
