@@ -139,7 +139,7 @@ pub struct BenchResult {
     /// The instruction set the step's loops ran on (ours: [`crate::engine::isa`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub isa: Option<&'static str>,
-    /// The reference engine's pair loop ([`crate::engine::lanes`]); None for the others.
+    /// The pair loop of the shared force pass ([`crate::engine::lanes`]); None for LAMMPS.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pair_loop: Option<&'static str>,
 }
@@ -219,7 +219,7 @@ pub fn time_engine_ordered(
         lammps_sections: None,
         build: Some(build_kind()),
         isa: Some(crate::engine::isa::current().name()),
-        pair_loop: (kind == EngineKind::Reference).then(|| crate::engine::lanes::current().name()),
+        pair_loop: Some(crate::engine::lanes::for_disks(pack.len()).name()),
     })
 }
 

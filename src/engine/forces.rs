@@ -352,7 +352,7 @@ crate::dispatched! {
     }
 }
 
-/// The pair loop of this process ([`super::lanes::current`]): the same sums either way.
+/// The pair loop for this many disks ([`super::lanes::for_disks`]): the same sums either way.
 #[inline(always)]
 fn pair_pass<const LOG: bool>(
     law: &ContactLaw,
@@ -363,7 +363,7 @@ fn pair_pass<const LOG: bool>(
     watch: &mut OverlapWatch,
     log: &mut ContactLog,
 ) {
-    match super::lanes::current() {
+    match super::lanes::for_disks(states.len()) {
         super::lanes::PairLoop::Scalar => {
             pair_sums::<LOG>(law, dt, states, pairs, sums, watch, log)
         }

@@ -9,10 +9,14 @@
 //! (`physics::real`), hence the same bits on the same pair order: the test below, and
 //! `tests/integration/pair_loop.rs` for whole runs.
 //!
-//! Not the default: measured no faster than the scalar loop (validation/bench/isa.md). The
-//! gathers and scatters of two disks per pair (14 numbers in, 5 out) cost what the lanes save,
-//! since a disk has about 1.3 listed pairs (i < j) and cannot be held in a register over a run
-//! of partners. `BELTSIM_PAIR_LOOP=lanes` selects it, for `bench` and for that test.
+//! Which loop runs: above [`LANES_FROM`] disks the lane pass, below it the scalar one, as
+//! measured on the Zen 5 machine (validation/bench/isa.md): below, the disks' states fit the
+//! core's cache and the lanes' gathers and scatters (14 numbers in, 5 out per pair; a disk has
+//! about 1.3 listed pairs, so it cannot be held in a register over a run of partners) cost what
+//! their arithmetic saves (0.92-0.97 of the scalar loop at N = 2000); above, the states come
+//! from memory, and four pairs' loads issued before any branch on their data run 1.3-1.4 times
+//! faster than one pair's at a time behind its contact test (2e4 and 10^6 disks).
+//! `BELTSIM_PAIR_LOOP=scalar` or `lanes` fixes the choice, for `bench` and the tests.
 
 use super::forces::ContactLog;
 use super::forces::{pair_force, DiskPair, DiskState, DiskStates, OverlapWatch, PairSums};
@@ -24,7 +28,7 @@ use wide::f64x4;
 /// How the reference engine walks its disk–disk candidates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PairLoop {
-    /// One pair at a time (the default).
+    /// One pair at a time.
     Scalar,
     /// Four pairs at a time on SIMD lanes.
     Lanes,
@@ -57,10 +61,19 @@ pub fn from_env() -> Result<Option<PairLoop>, String> {
     }
 }
 
-/// The pair loop of this process: `BELTSIM_PAIR_LOOP`'s when valid, else the scalar one.
-pub fn current() -> PairLoop {
-    static CHOICE: OnceLock<PairLoop> = OnceLock::new();
-    *CHOICE.get_or_init(|| from_env().ok().flatten().unwrap_or(PairLoop::Scalar))
+/// The number of disks from which the lane pass runs by default.
+pub const LANES_FROM: usize = 10_000;
+
+/// The pair loop for a pass over `disks` disks: `BELTSIM_PAIR_LOOP`'s when set and valid (read
+/// once per process), else the lanes from [`LANES_FROM`] disks on.
+#[inline(always)]
+pub fn for_disks(disks: usize) -> PairLoop {
+    static CHOICE: OnceLock<Option<PairLoop>> = OnceLock::new();
+    match *CHOICE.get_or_init(|| from_env().ok().flatten()) {
+        Some(chosen) => chosen,
+        None if disks >= LANES_FROM => PairLoop::Lanes,
+        None => PairLoop::Scalar,
+    }
 }
 
 /// Four disks' states, lane k holding the disk of the chunk's k-th pair.
