@@ -5,34 +5,6 @@
 
 use crate::common;
 
-/// A short discharge's crossings.csv text (numbers in shortest round-trip form: equal text is
-/// equal bits) under the instruction set `isa`, with the extra arguments `extra`.
-fn crossings(tag: &str, isa: &str, extra: &[&str]) -> String {
-    let dir = common::scratch(&format!("isa-{tag}-{isa}"));
-    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
-    args.extend(common::SMALL_RUN);
-    // 32 crossings (about 50 000 steps): a difference in the last bit of one force grows
-    // through the contacts to the printed digits of the crossings long before that.
-    args.extend(["--set", "run.max_crossings=32"]);
-    args.extend(extra);
-    let out = common::bin()
-        .args(&args)
-        .env("BELTSIM_ISA", isa)
-        // Threads from 20 disks each, so that 150 disks take the threaded pass with --threads 2.
-        .env("BELTSIM_MIN_DISKS_PER_THREAD", "20")
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{isa} {extra:?}: {err}");
-    let text = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
-    assert_eq!(
-        text.lines().count(),
-        33,
-        "32 crossings and a header: {text}"
-    );
-    text
-}
-
 #[test]
 fn baseline_and_avx2_loops_give_the_same_crossings_bit_for_bit() {
     if !beltsim::engine::isa::has_avx2() {
@@ -46,8 +18,8 @@ fn baseline_and_avx2_loops_give_the_same_crossings_bit_for_bit() {
         ("rapier", &["--engine", "rapier"]),
     ];
     for (tag, extra) in cases {
-        let base = crossings(tag, "baseline", extra);
-        let avx2 = crossings(tag, "avx2", extra);
+        let base = common::short_crossings_under("BELTSIM_ISA", "baseline", extra);
+        let avx2 = common::short_crossings_under("BELTSIM_ISA", "avx2", extra);
         assert_eq!(base, avx2, "{tag}: the two instruction sets differ");
     }
 }

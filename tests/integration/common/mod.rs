@@ -137,3 +137,35 @@ pub fn wait_while_running(
         std::thread::sleep(std::time::Duration::from_millis(every_ms));
     }
 }
+
+/// The crossings.csv text of a short discharge (SMALL_RUN, 32 crossings; numbers in shortest
+/// round-trip form: equal text is equal bits) under the environment variable `var` = `value`,
+/// with the extra arguments `extra`; for the tests that a choice of loop changes no bit. 32
+/// crossings are about 50 000 steps: a difference in the last bit of one force grows through
+/// the contacts to the printed digits of the crossings long before that.
+pub fn short_crossings_under(var: &str, value: &str, extra: &[&str]) -> String {
+    let dir = scratch(&format!(
+        "under-{var}-{value}-{}",
+        extra.join("_").replace('-', "")
+    ));
+    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
+    args.extend(SMALL_RUN);
+    args.extend(["--set", "run.max_crossings=32"]);
+    args.extend(extra);
+    let out = bin()
+        .args(&args)
+        .env(var, value)
+        // Threads from 20 disks each, so that 150 disks take the threaded pass with --threads 2.
+        .env("BELTSIM_MIN_DISKS_PER_THREAD", "20")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{var}={value} {extra:?}: {err}");
+    let text = std::fs::read_to_string(dir.join("crossings.csv")).unwrap();
+    assert_eq!(
+        text.lines().count(),
+        33,
+        "32 crossings and a header: {text}"
+    );
+    text
+}
