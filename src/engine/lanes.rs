@@ -16,10 +16,12 @@
 //! their arithmetic saves (0.92-0.97 of the scalar loop at N = 2000); above, the states come
 //! from memory, and four pairs' loads issued before any branch on their data run 1.3-1.4 times
 //! faster than one pair's at a time behind its contact test (2e4 and 10^6 disks).
-//! `BELTSIM_PAIR_LOOP=scalar` or `lanes` fixes the choice, for `bench` and the tests.
+//! `BELTSIM_PAIR_LOOP=scalar` or `lanes` fixes the choice, for `bench` and the tests; the
+//! choice is made in `forces.rs`, the scalar loop is `pairs.rs`'s.
 
-use super::forces::ContactLog;
-use super::forces::{pair_force, DiskPair, DiskState, DiskStates, OverlapWatch, PairSums};
+use super::pairs::{
+    pair_force, ContactLog, DiskPair, DiskState, DiskStates, OverlapWatch, PairSums,
+};
 use crate::physics::real::V2;
 use crate::physics::{ContactLaw, Vec2};
 use std::sync::OnceLock;
@@ -153,7 +155,7 @@ fn chunk_forces(
     }
 }
 
-/// [`super::forces::pair_sums`] four pairs at a time: the same sums, to the bit.
+/// [`super::pairs::pair_sums`] four pairs at a time: the same sums, to the bit.
 #[inline(always)]
 pub fn pair_sums<const LOG: bool>(
     law: &ContactLaw,
@@ -316,7 +318,7 @@ mod tests {
         if lanes {
             pair_sums::<true>(law, 1e-4, &states, &mut pairs, sums, &mut watch, &mut log);
         } else {
-            crate::engine::forces::pair_sums::<true>(
+            crate::engine::pairs::pair_sums::<true>(
                 law, 1e-4, &states, &mut pairs, sums, &mut watch, &mut log,
             );
         }

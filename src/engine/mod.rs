@@ -8,6 +8,7 @@ pub mod bodies;
 pub mod forces;
 pub mod isa;
 pub mod lanes;
+pub mod pairs;
 pub mod rapier;
 pub mod reference;
 pub mod state;
