@@ -20,7 +20,7 @@
 //! choice is made in `forces.rs`, the scalar loop is `pairs.rs`'s.
 
 use super::pairs::{
-    pair_force, ContactLog, DiskPair, DiskState, DiskStates, OverlapWatch, PairSums,
+    pair_force, ContactLog, DiskPair, DiskState, DiskStates, OverlapWatch, PairForce, PairSums,
 };
 use crate::physics::real::V2;
 use crate::physics::{ContactLaw, Vec2};
@@ -184,6 +184,22 @@ pub fn pair_sums<const LOG: bool>(
         );
         (i, j, li, lj)
     };
+    // One touching pair into the sums, in the list's order (both loops below).
+    let mut add = |p: &DiskPair,
+                   (i, j, li, lj): (usize, usize, usize, usize),
+                   f: &PairForce,
+                   overlap: f64,
+                   watch: &mut OverlapWatch,
+                   log: &mut ContactLog| {
+        watch.see(overlap, p.i, p.j, false);
+        force[li] += f.on_i;
+        force[lj] -= f.on_i;
+        if LOG {
+            log.see(states.pos(i), states.pos(i) - states.pos(j), f.on_i, false);
+        }
+        torque[li] += f.torque_i;
+        torque[lj] += f.torque_j;
+    };
     let mut chunks = pairs.chunks_exact_mut(4);
     for chunk in &mut chunks {
         let ids = [
@@ -208,33 +224,21 @@ pub fn pair_sums<const LOG: bool>(
                 p.zeta = 0.0;
                 continue;
             }
-            let (i, j, li, lj) = ids[k];
             p.zeta = c.zeta[k];
-            watch.see(c.overlap[k], p.i, p.j, false);
-            let on_i = Vec2::new(c.fx[k], c.fy[k]);
-            force[li] += on_i;
-            force[lj] -= on_i;
-            if LOG {
-                log.see(states.pos(i), states.pos(i) - states.pos(j), on_i, false);
-            }
-            torque[li] += c.torque_i[k];
-            torque[lj] += c.torque_j[k];
+            let f = PairForce {
+                on_i: Vec2::new(c.fx[k], c.fy[k]),
+                torque_i: c.torque_i[k],
+                torque_j: c.torque_j[k],
+            };
+            add(p, ids[k], &f, c.overlap[k], watch, log);
         }
     }
     // The last pairs, fewer than four: the same law on f64.
     for p in chunks.into_remainder() {
-        let (i, j, li, lj) = local(p);
-        if let Some((f, overlap)) =
-            pair_force(law, dt, &states.disk(i), &states.disk(j), &mut p.zeta)
-        {
-            watch.see(overlap, p.i, p.j, false);
-            force[li] += f.on_i;
-            force[lj] -= f.on_i;
-            if LOG {
-                log.see(states.pos(i), states.pos(i) - states.pos(j), f.on_i, false);
-            }
-            torque[li] += f.torque_i;
-            torque[lj] += f.torque_j;
+        let ids = local(p);
+        let (di, dj) = (states.disk(ids.0), states.disk(ids.1));
+        if let Some((f, overlap)) = pair_force(law, dt, &di, &dj, &mut p.zeta) {
+            add(p, ids, &f, overlap, watch, log);
         }
     }
 }

@@ -278,8 +278,8 @@ impl ContactLaw {
         }
     }
 
-    /// The law as its coefficients stand, whatever the masses (the contact of two disks of mass
-    /// m under every [`DampingMass`]).
+    /// The law of a contact between two disks of mass m (the tests' contact).
+    #[cfg(test)]
     pub fn of_unit_disks(&self) -> PairLaw<f64> {
         self.between(units::MASS, units::MASS)
     }
